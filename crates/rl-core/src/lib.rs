@@ -1,0 +1,33 @@
+//! Core abstractions of `cassie-rl`: environments, policies, samplers, baselines, advantage
+//! estimation and optimizers. Algorithms (`rl-algos`) compose these pieces.
+//!
+//! | concept | trait | implementations |
+//! |---|---|---|
+//! | environment | [`Env`] | `rl-envs` |
+//! | policy | [`Policy`] | [`GaussianMlpPolicy`] |
+//! | sampler | [`Sampler`] | [`SerialSampler`] |
+//! | baseline | [`Baseline`] | [`LinearFeatureBaseline`], [`MlpBaseline`], [`ZeroBaseline`] |
+//! | optimizer | — | [`FirstOrderOptimizer`] (Adam), [`ConjugateGradientOptimizer`] |
+
+pub mod advantages;
+pub mod baseline;
+pub mod env;
+pub mod error;
+pub mod flat;
+pub mod optimizer;
+pub mod policy;
+pub mod sampler;
+mod space;
+pub mod tensor;
+
+pub use advantages::{AdvantageConfig, ProcessedSamples, process_samples};
+pub use baseline::{Baseline, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ZeroBaseline};
+pub use env::{Env, EnvFactory, Step};
+pub use error::{Result, RlError};
+pub use optimizer::{
+    ConjugateGradientConfig, ConjugateGradientOptimizer, ConstrainedProblem, FirstOrderOptimizer,
+    LineSearchReport,
+};
+pub use policy::{DiagGaussian, GaussianMlpConfig, GaussianMlpPolicy, Policy};
+pub use sampler::{Batch, Path, Sampler, SerialSampler};
+pub use space::BoxSpace;

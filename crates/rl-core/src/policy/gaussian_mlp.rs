@@ -1,0 +1,176 @@
+//! rllab's `GaussianMLPPolicy`: an MLP mean and a state-independent learnable log-std.
+
+use burn::module::{Module, Param};
+use burn::prelude::*;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use super::{DiagGaussian, Mlp, Policy};
+use crate::tensor::{to_vec_f64, vector_f64};
+use crate::{Result, RlError};
+
+/// How to build a [`GaussianMlpPolicy`].
+///
+/// ```
+/// let config = rl_core::GaussianMlpConfig::default();
+/// assert_eq!(config.hidden_sizes, vec![32, 32]); // as in the Cassie study
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GaussianMlpConfig {
+    /// Widths of the tanh hidden layers.
+    pub hidden_sizes: Vec<usize>,
+    /// The initial standard deviation of every action dimension (the study used 2.0).
+    pub init_std: f64,
+    /// The smallest std the policy can reach: log-std is kept at or above `ln(min_std)`, so the
+    /// std cannot underflow to zero (and log-likelihoods cannot blow up).
+    pub min_std: f64,
+    /// The largest std the policy can reach: log-std is kept at or below `ln(max_std)`, so the
+    /// std cannot overflow.
+    pub max_std: f64,
+    /// Scale of the output layer's initial weights: small values start the mean near zero.
+    pub output_scale: f32,
+}
+
+impl Default for GaussianMlpConfig {
+    fn default() -> Self {
+        Self { hidden_sizes: vec![32, 32], init_std: 1.0, min_std: 1e-3, max_std: 100.0, output_scale: 0.1 }
+    }
+}
+
+impl GaussianMlpConfig {
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`RlError::InvalidConfig`] naming the bad field.
+    pub fn validate(&self) -> Result<()> {
+        let ok = |c: bool, msg: &str| if c { Ok(()) } else { Err(RlError::InvalidConfig(msg.into())) };
+        ok(self.hidden_sizes.iter().all(|&h| h > 0), "hidden_sizes must be positive")?;
+        ok(self.min_std > 0.0 && self.min_std.is_finite(), "min_std must be positive and finite")?;
+        ok(self.max_std.is_finite() && self.max_std > self.min_std, "max_std must be finite and above min_std")?;
+        ok(
+            self.init_std >= self.min_std && self.init_std <= self.max_std,
+            "init_std must lie in [min_std, max_std]",
+        )?;
+        ok(self.output_scale.is_finite(), "output_scale must be finite")
+    }
+}
+
+/// A Gaussian policy `a ~ N(mlp(s), diag(exp(log_std))^2)`.
+///
+/// ```
+/// use rl_core::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
+/// let policy = GaussianMlpPolicy::new(3, 1, &GaussianMlpConfig::default(), 42, &rl_core::tensor::cpu_device()).unwrap();
+/// assert_eq!(policy.flat_params().len(), 3 * 32 + 32 + 32 * 32 + 32 + 32 + 1 + 1);
+/// let a = policy.deterministic_action(&[0.1, 0.2, 0.3]);
+/// assert_eq!(a.len(), 1);
+/// ```
+#[derive(Module, Debug)]
+pub struct GaussianMlpPolicy {
+    /// The mean network.
+    pub mean_network: Mlp,
+    /// Log standard deviations, one per action dimension.
+    pub log_std: Param<Tensor<1>>,
+    #[module(skip)]
+    config: GaussianMlpConfig,
+}
+
+impl GaussianMlpPolicy {
+    /// A new policy with weights drawn from `seed`.
+    ///
+    /// # Errors
+    /// If the config is invalid or a dimension is zero.
+    pub fn new(
+        observation_dim: usize,
+        action_dim: usize,
+        config: &GaussianMlpConfig,
+        seed: u64,
+        device: &Device,
+    ) -> Result<Self> {
+        config.validate()?;
+        if observation_dim == 0 || action_dim == 0 {
+            return Err(RlError::InvalidConfig("observation and action dims must be positive".into()));
+        }
+        let mut sizes = vec![observation_dim];
+        sizes.extend(&config.hidden_sizes);
+        sizes.push(action_dim);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mean_network = Mlp::new(&sizes, config.output_scale, &mut rng, device);
+        let log_std = vector_f64(&vec![config.init_std.ln(); action_dim], device);
+        Ok(Self { mean_network, log_std: Param::from_tensor(log_std), config: config.clone() })
+    }
+
+    /// The config this policy was built from.
+    pub fn config(&self) -> &GaussianMlpConfig {
+        &self.config
+    }
+
+    /// The current standard deviations.
+    pub fn std(&self) -> Vec<f64> {
+        to_vec_f64(self.log_std.val()).into_iter().map(f64::exp).collect()
+    }
+
+    /// The documented log-std range `[ln(min_std), ln(max_std)]`.
+    pub fn log_std_range(&self) -> (f64, f64) {
+        (self.config.min_std.ln(), self.config.max_std.ln())
+    }
+}
+
+impl Policy for GaussianMlpPolicy {
+    fn observation_dim(&self) -> usize {
+        self.mean_network.input_size()
+    }
+
+    fn action_dim(&self) -> usize {
+        self.mean_network.output_size()
+    }
+
+    fn device(&self) -> Device {
+        self.log_std.val().device()
+    }
+
+    fn distribution(&self, observations: Tensor<2>) -> DiagGaussian {
+        let a = self.action_dim();
+        DiagGaussian {
+            mean: self.mean_network.forward(observations),
+            log_std: self.log_std.val().reshape([1, a]),
+        }
+    }
+
+    fn fisher_vector_product(&self, observations: Tensor<2>, v: &[f64]) -> Vec<f64> {
+        // KL(old || new) for diagonal Gaussians has Hessian, at new = old:
+        //   mean block:    (1/N) sum_i J_i^T diag(exp(-2 log_std)) J_i   (J_i = d mean(s_i) / d theta)
+        //   log-std block: 2 I, no cross terms.
+        // J v comes from a forward-mode pass; J^T u from one reverse pass of sum(mean * u).
+        let n_mean = self.mean_network.num_parameters();
+        assert_eq!(v.len(), n_mean + self.action_dim(), "Fisher-vector product: wrong vector length");
+        let n = observations.dims()[0];
+        let plain_obs = observations.without_autodiff();
+        let device = plain_obs.device();
+        let jv = self.mean_network.jvp(plain_obs.clone(), &v[..n_mean]);
+        let inv_var = self.log_std.val().without_autodiff().mul_scalar(-2.0).exp();
+        let u = (jv * inv_var.reshape([1, self.action_dim()])).div_scalar(n as f64);
+        let u = u.autodiff(); // a constant in the reverse pass
+
+        let autodiff_net = self.mean_network.clone().train().fork(&device.autodiff());
+        let mean = autodiff_net.forward(plain_obs.autodiff());
+        let grads = (mean * u).sum().backward();
+        let mut fv = crate::flat::flat_gradient(&autodiff_net, &grads);
+        fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
+        fv
+    }
+
+    fn with_flat_params(self, params: &[f64]) -> Result<Self> {
+        let (lo, hi) = self.log_std_range();
+        let n_mean = self.mean_network.num_parameters();
+        let mut params = params.to_vec();
+        if params.len() == self.num_params() {
+            for x in &mut params[n_mean..] {
+                *x = x.clamp(lo, hi);
+            }
+        }
+        let config = self.config.clone();
+        let mut policy = crate::flat::with_flat_params(self, &params)?;
+        policy.config = config;
+        Ok(policy)
+    }
+}

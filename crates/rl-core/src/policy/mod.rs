@@ -1,0 +1,83 @@
+//! Policies: distributions over actions given observations.
+
+mod distribution;
+mod gaussian_mlp;
+mod mlp;
+
+pub use distribution::DiagGaussian;
+pub use gaussian_mlp::{GaussianMlpConfig, GaussianMlpPolicy};
+pub use mlp::Mlp;
+
+use burn::module::Module;
+use burn::prelude::*;
+use rand::Rng;
+use rand_distr::StandardNormal;
+
+use crate::Result;
+use crate::tensor::{matrix, to_vec_f32};
+
+/// A stochastic policy with a diagonal-Gaussian action distribution (the family used for
+/// continuous control by REINFORCE and TRPO), as a burn [`Module`] whose float parameters are
+/// the policy's parameters.
+///
+/// Algorithms use it through tensors: [`distribution`](Policy::distribution) is differentiable
+/// on an autodiff device; samplers call [`sample_action`](Policy::sample_action) on a plain copy
+/// (`policy.valid()`), which is several times faster.
+pub trait Policy: Module + Clone {
+    /// Length of an observation.
+    fn observation_dim(&self) -> usize;
+
+    /// Length of an action.
+    fn action_dim(&self) -> usize;
+
+    /// The device the parameters live on.
+    fn device(&self) -> Device;
+
+    /// The action distribution for a `[N, observation_dim]` batch of observations.
+    fn distribution(&self, observations: Tensor<2>) -> DiagGaussian;
+
+    /// The exact Fisher-vector product `F v`, with `F` the Hessian of the mean
+    /// `KL(pi_old(.|s) || pi(.|s))` over `observations` at the current parameters (= the
+    /// Fisher information of the policy). `v` and the result are laid out as
+    /// [`flat_params`](Policy::flat_params).
+    fn fisher_vector_product(&self, observations: Tensor<2>, v: &[f64]) -> Vec<f64>;
+
+    /// The parameters, flattened (see [`crate::flat`]).
+    fn flat_params(&self) -> Vec<f64> {
+        crate::flat::flat_params(self)
+    }
+
+    /// The policy with parameters `params`, projected onto the policy's valid set (for
+    /// Gaussian policies: the log-std range).
+    ///
+    /// # Errors
+    /// On a length mismatch or non-finite values.
+    fn with_flat_params(self, params: &[f64]) -> Result<Self>;
+
+    /// Restores the policy's invariants after a raw update (e.g. an Adam step).
+    fn project(self) -> Self {
+        let params = self.flat_params();
+        self.with_flat_params(&params).expect("own parameters have the right length")
+    }
+
+    /// Samples one action for one observation.
+    fn sample_action<R: Rng + ?Sized>(&self, observation: &[f32], rng: &mut R) -> Vec<f32> {
+        let (mean, log_std) = self.mean_and_log_std(observation);
+        mean.iter()
+            .zip(&log_std)
+            .map(|(m, s)| m + s.exp() * rng.sample::<f32, _>(StandardNormal))
+            .collect()
+    }
+
+    /// The distribution's mean for one observation: the action used for evaluation.
+    fn deterministic_action(&self, observation: &[f32]) -> Vec<f32> {
+        self.mean_and_log_std(observation).0
+    }
+
+    /// Mean and log-std for one observation, on the host.
+    fn mean_and_log_std(&self, observation: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let obs = matrix(observation, 1, observation.len(), &self.device());
+        let d = self.distribution(obs);
+        (to_vec_f32(d.mean), to_vec_f32(d.log_std))
+    }
+}

@@ -1,0 +1,50 @@
+//! Moving data between host vectors and burn tensors.
+//!
+//! Host-side values that must be exact (flat parameters, conjugate-gradient vectors, line-search
+//! values) are `f64`; tensors use whatever float dtype their device is configured with (`f32`
+//! by default, `f64` in the gradient-check tests).
+
+use burn::prelude::*;
+use burn::tensor::TensorData;
+
+/// The default device for plain (non-differentiable) computation: burn's ndarray CPU backend.
+#[allow(deprecated)] // ndarray is the backend this project targets; flex is its successor
+pub fn cpu_device() -> Device {
+    Device::ndarray()
+}
+
+/// [`cpu_device`] with autodiff enabled, for losses that are differentiated.
+pub fn autodiff_device() -> Device {
+    cpu_device().autodiff()
+}
+
+/// A `[rows, cols]` tensor from row-major `f32` data.
+pub fn matrix(data: &[f32], rows: usize, cols: usize, device: &Device) -> Tensor<2> {
+    assert_eq!(data.len(), rows * cols, "matrix data has the wrong length");
+    Tensor::from_data(TensorData::new(data.to_vec(), [rows, cols]), device)
+}
+
+/// A 1-D tensor from `f64` data (converted to the device's dtype).
+pub fn vector_f64(data: &[f64], device: &Device) -> Tensor<1> {
+    Tensor::from_data(TensorData::new(data.to_vec(), [data.len()]), device)
+}
+
+/// A 1-D tensor from `f32` data.
+pub fn vector(data: &[f32], device: &Device) -> Tensor<1> {
+    Tensor::from_data(TensorData::new(data.to_vec(), [data.len()]), device)
+}
+
+/// The tensor's values as `f64`, row-major.
+pub fn to_vec_f64<const D: usize>(t: Tensor<D>) -> Vec<f64> {
+    t.into_data().convert::<f64>().try_into_vec::<f64>().expect("a float tensor converts to f64")
+}
+
+/// The tensor's values as `f32`, row-major.
+pub fn to_vec_f32<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_into_vec::<f32>().expect("a float tensor converts to f32")
+}
+
+/// The single value of a one-element tensor.
+pub fn scalar(t: Tensor<1>) -> f64 {
+    to_vec_f64(t)[0]
+}
