@@ -1,1 +1,20 @@
+//! `cassie-rl`: policy-gradient reinforcement learning (REINFORCE, TRPO) that robotics people
+//! can trust, on burn tensors.
+//!
+//! One crate to depend on; it re-exports the workspace's crates:
+//! - [`core`] (`rl-core`): `Env`, `Policy`, `Sampler`, baselines, advantages, optimizers;
+//! - [`algos`] (`rl-algos`): [`Reinforce`](algos::Reinforce) and [`Trpo`](algos::Trpo);
+//! - [`envs`] (`rl-envs`): `Pendulum` (Gymnasium's Pendulum-v1) and `PointMass` (LQR-solvable).
+//!
+//! ```no_run
+//! use cassie_rl::algos::{Trpo, TrpoConfig};
+//! let mut agent = Trpo::new(cassie_rl::envs::Pendulum::new, TrpoConfig::pendulum()).unwrap();
+//! agent.learn(100_000, |stats| println!("{stats}")).unwrap();
+//! agent.save("pendulum-trpo.json").unwrap();
+//! ```
 
+pub use rl_algos as algos;
+pub use rl_core as core;
+pub use rl_envs as envs;
+
+pub mod experiment;

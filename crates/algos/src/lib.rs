@@ -1,1 +1,16 @@
+//! Policy-gradient algorithms on burn tensors: [`Reinforce`] and [`Trpo`].
+//!
+//! Each algorithm is one file whose `train_iteration` reads top to bottom like its paper; the
+//! pieces it composes (policy, baseline, sampler, optimizer) live in `rl-core`.
 
+pub mod agent;
+pub mod reinforce;
+pub mod stats;
+pub mod surrogate;
+pub mod trpo;
+
+pub use agent::Agent;
+pub use reinforce::{Reinforce, ReinforceConfig};
+pub use stats::IterationStats;
+pub use surrogate::SurrogateProblem;
+pub use trpo::{Trpo, TrpoConfig};

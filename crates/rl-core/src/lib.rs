@@ -11,6 +11,7 @@
 
 pub mod advantages;
 pub mod baseline;
+pub mod checkpoint;
 pub mod env;
 pub mod error;
 pub mod flat;

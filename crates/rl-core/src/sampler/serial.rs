@@ -19,7 +19,7 @@ use crate::{Env, EnvFactory, Policy, Result, RlError};
 /// #   }
 /// # }
 /// use rl_core::{GaussianMlpConfig, GaussianMlpPolicy, Sampler, SerialSampler};
-/// let mut sampler = SerialSampler::new(|| Counter(0, BoxSpace::symmetric(1, 1.0)), 4, 0).unwrap();
+/// let mut sampler = SerialSampler::new(&|| Counter(0, BoxSpace::symmetric(1, 1.0)), 4, 0).unwrap();
 /// let policy = GaussianMlpPolicy::new(1, 1, &GaussianMlpConfig::default(), 0, &rl_core::tensor::cpu_device()).unwrap();
 /// let batch = sampler.obtain_samples(&policy, 10).unwrap();
 /// assert_eq!(batch.paths.len(), 3); // 4 + 4 + 4 >= 10
@@ -38,7 +38,7 @@ impl<E: Env> SerialSampler<E> {
     ///
     /// # Errors
     /// If `max_path_length` is zero.
-    pub fn new<F: EnvFactory<Env = E>>(factory: F, max_path_length: usize, seed: u64) -> Result<Self> {
+    pub fn new<F: EnvFactory<Env = E>>(factory: &F, max_path_length: usize, seed: u64) -> Result<Self> {
         if max_path_length == 0 {
             return Err(RlError::InvalidConfig("max_path_length must be positive".into()));
         }

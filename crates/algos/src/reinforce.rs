@@ -1,0 +1,240 @@
+//! REINFORCE (Williams, 1992): the vanilla policy gradient of the study's Figure 3.
+//!
+//! Each iteration:
+//! 1. sample paths with the current policy;
+//! 2. weigh each `grad log pi(a_t|s_t)` by its advantage (return-to-go minus an optional
+//!    baseline; with `ZeroBaseline` and `gae_lambda = 1` exactly the return-to-go);
+//! 3. take one Adam step on `-mean(log pi(a|s) * A)`.
+
+use std::time::Instant;
+
+use burn::module::Module;
+
+use rl_core::sampler::evaluate;
+use rl_core::tensor::{autodiff_device, scalar, vector_f64};
+use rl_core::{
+    AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig, GaussianMlpPolicy,
+    LinearFeatureBaseline, Policy, Result, RlError, Sampler, SerialSampler, process_samples,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::stats::{IterationStats, return_summary};
+
+/// REINFORCE's settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReinforceConfig {
+    /// Minimum env steps per iteration.
+    pub batch_size: usize,
+    /// Longest path.
+    pub max_path_length: usize,
+    /// Discount, GAE lambda, advantage normalisation.
+    pub advantage: AdvantageConfig,
+    /// Adam's learning rate.
+    pub learning_rate: f64,
+    /// The policy network.
+    pub policy: GaussianMlpConfig,
+    /// Seed of the policy's initial weights and the sampler.
+    pub seed: u64,
+}
+
+impl Default for ReinforceConfig {
+    fn default() -> Self {
+        Self {
+            batch_size: 15_000,
+            max_path_length: 1000,
+            advantage: AdvantageConfig { discount: 0.99, gae_lambda: 1.0, normalize: true },
+            learning_rate: 1e-3,
+            policy: GaussianMlpConfig { init_std: 2.0, ..GaussianMlpConfig::default() },
+            seed: 0,
+        }
+    }
+}
+
+impl ReinforceConfig {
+    /// Settings for `Pendulum-v1`, with the same batches and discounting as
+    /// [`crate::TrpoConfig::pendulum`].
+    pub fn pendulum() -> Self {
+        Self {
+            batch_size: 2000,
+            max_path_length: 200,
+            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.95, normalize: true },
+            learning_rate: 3e-3,
+            policy: GaussianMlpConfig { init_std: 1.0, ..GaussianMlpConfig::default() },
+            seed: 0,
+        }
+    }
+
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`RlError::InvalidConfig`] naming the bad field.
+    pub fn validate(&self) -> Result<()> {
+        let check = |ok: bool, msg: &str| if ok { Ok(()) } else { Err(RlError::InvalidConfig(msg.into())) };
+        check(self.batch_size > 0, "batch_size must be positive")?;
+        check(self.max_path_length > 0, "max_path_length must be positive")?;
+        check(self.learning_rate > 0.0 && self.learning_rate.is_finite(), "learning_rate must be positive")?;
+        check((0.0..=1.0).contains(&self.advantage.discount), "discount must lie in [0, 1]")?;
+        check((0.0..=1.0).contains(&self.advantage.gae_lambda), "gae_lambda must lie in [0, 1]")?;
+        self.policy.validate()
+    }
+}
+
+/// A REINFORCE agent.
+///
+/// ```no_run
+/// use rl_algos::{Reinforce, ReinforceConfig};
+/// let mut agent = Reinforce::new(rl_envs::Pendulum::new, ReinforceConfig::pendulum()).unwrap();
+/// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
+/// ```
+pub struct Reinforce<F: EnvFactory, B: Baseline = LinearFeatureBaseline, S: Sampler = SerialSampler<<F as EnvFactory>::Env>> {
+    factory: F,
+    policy: GaussianMlpPolicy,
+    baseline: B,
+    sampler: S,
+    optimizer: FirstOrderOptimizer,
+    config: ReinforceConfig,
+    iteration: usize,
+    total_env_steps: usize,
+    wall_time: f64,
+}
+
+impl<F: EnvFactory> Reinforce<F> {
+    /// An agent with a fresh policy, the linear feature baseline and a serial sampler.
+    ///
+    /// # Errors
+    /// If the config is invalid.
+    pub fn new(factory: F, config: ReinforceConfig) -> Result<Self> {
+        let baseline = LinearFeatureBaseline::new(factory.make().observation_space().dim());
+        Self::with_baseline(factory, baseline, config)
+    }
+}
+
+impl<F: EnvFactory, B: Baseline> Reinforce<F, B> {
+    /// An agent with the given baseline ([`rl_core::ZeroBaseline`] for none).
+    ///
+    /// # Errors
+    /// If the config is invalid.
+    pub fn with_baseline(factory: F, baseline: B, config: ReinforceConfig) -> Result<Self> {
+        config.validate()?;
+        let env = factory.make();
+        let policy = GaussianMlpPolicy::new(
+            env.observation_space().dim(),
+            env.action_space().dim(),
+            &config.policy,
+            config.seed,
+            &autodiff_device(),
+        )?;
+        let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
+        Ok(Self {
+            factory,
+            policy,
+            baseline,
+            sampler,
+            optimizer: FirstOrderOptimizer::adam(config.learning_rate),
+            config,
+            iteration: 0,
+            total_env_steps: 0,
+            wall_time: 0.0,
+        })
+    }
+}
+
+impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
+    /// One iteration: sample, estimate advantages, refit the baseline, one Adam step.
+    ///
+    /// # Errors
+    /// If the batch or the update is non-finite (the policy is then left unchanged), or the
+    /// env rejects an action.
+    pub fn train_iteration(&mut self) -> Result<IterationStats> {
+        let start = Instant::now();
+
+        // 1. Sample.
+        let batch = self.sampler.obtain_samples(&self.policy.valid(), self.config.batch_size)?;
+        batch.ensure_finite()?;
+
+        // 2. Advantages; refit the baseline.
+        let samples = process_samples(&batch, &self.baseline, &self.config.advantage);
+        rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
+        self.baseline.fit(&batch, &samples.value_targets)?;
+
+        // 3. Policy gradient step: minimise -mean(log pi(a|s) A).
+        let device = autodiff_device();
+        let observations = batch.observations(&device);
+        let old = self.policy.valid().distribution(observations.clone().without_autodiff());
+        let log_likelihood = self.policy.distribution(observations.clone()).log_likelihood(batch.actions(&device));
+        let loss = (log_likelihood * vector_f64(&samples.advantages, &device)).mean().neg();
+        let updated = self.optimizer.step(self.policy.clone(), loss).project();
+        let new_params = updated.flat_params();
+        rl_core::error::ensure_finite(new_params.iter().copied(), "REINFORCE update")?;
+        self.policy = updated;
+
+        // 4. Statistics.
+        let plain = self.policy.valid();
+        let observations = observations.without_autodiff();
+        let new = plain.distribution(observations);
+        self.total_env_steps += batch.num_steps();
+        self.wall_time += start.elapsed().as_secs_f64();
+        let (average_return, std_return, max_return, min_return) = return_summary(&batch);
+        let stats = IterationStats {
+            iteration: self.iteration,
+            average_return,
+            std_return,
+            max_return,
+            min_return,
+            average_discounted_return: samples.average_discounted_return,
+            num_trajs: batch.paths.len(),
+            average_policy_std: self.policy.std().iter().sum::<f64>() / self.policy.action_dim() as f64,
+            entropy: scalar(new.entropy().mean()),
+            mean_kl: scalar(old.kl(&new).mean()),
+            explained_variance: samples.explained_variance(),
+            line_search_steps: 0,
+            step_accepted: true,
+            total_env_steps: self.total_env_steps,
+            wall_time: self.wall_time,
+        };
+        self.iteration += 1;
+        Ok(stats)
+    }
+
+    /// Trains until at least `total_env_steps` env steps, calling `on_iteration` after each
+    /// iteration; returns every iteration's stats.
+    ///
+    /// # Errors
+    /// As [`train_iteration`](Self::train_iteration).
+    pub fn learn(&mut self, total_env_steps: usize, mut on_iteration: impl FnMut(&IterationStats)) -> Result<Vec<IterationStats>> {
+        let mut all = Vec::new();
+        while self.total_env_steps < total_env_steps {
+            let stats = self.train_iteration()?;
+            on_iteration(&stats);
+            all.push(stats);
+        }
+        Ok(all)
+    }
+
+    /// Mean-action returns of `episodes` fresh episodes.
+    ///
+    /// # Errors
+    /// If the env rejects an action.
+    pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
+        evaluate(&mut self.factory.make(), &self.policy.valid(), episodes, seed)
+    }
+
+    /// The current policy.
+    pub fn policy(&self) -> &GaussianMlpPolicy {
+        &self.policy
+    }
+
+    /// Env steps taken so far.
+    pub fn total_env_steps(&self) -> usize {
+        self.total_env_steps
+    }
+
+    /// Saves the policy to a JSON checkpoint, atomically.
+    ///
+    /// # Errors
+    /// On I/O errors; an existing file is then left as it was.
+    pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
+        rl_core::checkpoint::PolicyCheckpoint::new("reinforce", &self.policy, self.iteration, self.total_env_steps)
+            .save(path)
+    }
+}

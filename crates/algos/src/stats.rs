@@ -1,0 +1,76 @@
+//! Per-iteration statistics under rllab's names.
+
+use rl_core::Batch;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// What one training iteration reports. Serialised with rllab's column names
+/// (`AverageReturn`, `MeanKL`, ...), so logs line up with rllab/garage plots.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "PascalCase")]
+pub struct IterationStats {
+    /// Iteration index, from 0.
+    pub iteration: usize,
+    /// Mean undiscounted return of the batch's paths (exploration policy).
+    pub average_return: f64,
+    /// Standard deviation of those returns.
+    pub std_return: f64,
+    /// Largest path return.
+    pub max_return: f64,
+    /// Smallest path return.
+    pub min_return: f64,
+    /// Mean discounted return from the first step.
+    pub average_discounted_return: f64,
+    /// Number of paths in the batch.
+    pub num_trajs: usize,
+    /// Mean std of the policy after the update.
+    pub average_policy_std: f64,
+    /// Mean entropy of the policy after the update.
+    pub entropy: f64,
+    /// Mean KL(old || new) of the update.
+    #[serde(rename = "MeanKL")]
+    pub mean_kl: f64,
+    /// Explained variance of the baseline (before refitting) for the value targets.
+    pub explained_variance: f64,
+    /// Step sizes the line search tried (0 for first-order algorithms).
+    pub line_search_steps: usize,
+    /// Whether the update was applied (TRPO rejects steps that break the trust region).
+    pub step_accepted: bool,
+    /// Env steps since training started.
+    pub total_env_steps: usize,
+    /// Wall-clock seconds since training started.
+    pub wall_time: f64,
+}
+
+/// Summary of a batch's path returns: (mean, std, max, min).
+pub fn return_summary(batch: &Batch) -> (f64, f64, f64, f64) {
+    let r = batch.returns();
+    let n = r.len().max(1) as f64;
+    let mean = r.iter().sum::<f64>() / n;
+    let std = (r.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let max = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let min = r.iter().copied().fold(f64::INFINITY, f64::min);
+    (mean, std, max, min)
+}
+
+impl fmt::Display for IterationStats {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "iter {:>4} | steps {:>8} | {:>7.1}s | AverageReturn {:>9.2} | StdReturn {:>8.2} | \
+             NumTrajs {:>4} | AveragePolicyStd {:.3} | MeanKL {:.5} | ExplainedVariance {:>6.3} | \
+             LineSearchSteps {:>2} | StepAccepted {}",
+            self.iteration,
+            self.total_env_steps,
+            self.wall_time,
+            self.average_return,
+            self.std_return,
+            self.num_trajs,
+            self.average_policy_std,
+            self.mean_kl,
+            self.explained_variance,
+            self.line_search_steps,
+            self.step_accepted
+        )
+    }
+}

@@ -1,0 +1,266 @@
+//! Trust Region Policy Optimization (Schulman et al., 2015), as in rllab.
+//!
+//! Each iteration:
+//! 1. sample at least `batch_size` steps with the current policy;
+//! 2. estimate advantages with the baseline (GAE), then refit the baseline;
+//! 3. maximise the surrogate `mean(pi/pi_old * A)` subject to `mean KL(pi_old || pi) <= delta`
+//!    with [`ConjugateGradientOptimizer`]: natural-gradient direction by conjugate gradient on
+//!    exact Fisher-vector products, step scaled to the KL radius, backtracking line search that
+//!    accepts only an improving step inside the radius, else keeps the old policy.
+
+use std::time::Instant;
+
+use burn::module::Module;
+
+use rand::SeedableRng;
+use rand::seq::index::sample as sample_indices;
+use rand_chacha::ChaCha8Rng;
+use rl_core::sampler::evaluate;
+use rl_core::tensor::{autodiff_device, scalar};
+use rl_core::{
+    AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env, EnvFactory,
+    GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline, Policy, Result, RlError, Sampler,
+    SerialSampler, process_samples,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::stats::{IterationStats, return_summary};
+use crate::surrogate::SurrogateProblem;
+
+/// TRPO's settings. [`TrpoConfig::default`] is the Cassie study's (rllab defaults elsewhere).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrpoConfig {
+    /// Minimum env steps per iteration.
+    pub batch_size: usize,
+    /// Longest path.
+    pub max_path_length: usize,
+    /// Discount, GAE lambda, advantage normalisation.
+    pub advantage: AdvantageConfig,
+    /// KL radius delta (the study: 0.005).
+    pub step_size: f64,
+    /// Conjugate gradient and line search.
+    pub optimizer: ConjugateGradientConfig,
+    /// Fraction of the batch on which Fisher-vector products are computed (rllab: 0.1).
+    pub fisher_subsample: f64,
+    /// The policy network.
+    pub policy: GaussianMlpConfig,
+    /// Seed of the policy's initial weights, the sampler and the subsampling.
+    pub seed: u64,
+}
+
+impl Default for TrpoConfig {
+    fn default() -> Self {
+        Self {
+            batch_size: 15_000,
+            max_path_length: 1000,
+            advantage: AdvantageConfig { discount: 0.99, gae_lambda: 1.0, normalize: true },
+            step_size: 0.005,
+            optimizer: ConjugateGradientConfig::default(),
+            fisher_subsample: 1.0,
+            policy: GaussianMlpConfig { init_std: 2.0, ..GaussianMlpConfig::default() },
+            seed: 0,
+        }
+    }
+}
+
+impl TrpoConfig {
+    /// Settings for `Pendulum-v1` (short horizon: gamma 0.9, GAE 0.95, batches of 2000).
+    pub fn pendulum() -> Self {
+        Self {
+            batch_size: 2000,
+            max_path_length: 200,
+            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.95, normalize: true },
+            step_size: 0.02,
+            optimizer: ConjugateGradientConfig { damping: 0.1, ..ConjugateGradientConfig::default() },
+            fisher_subsample: 1.0,
+            policy: GaussianMlpConfig { init_std: 1.0, ..GaussianMlpConfig::default() },
+            seed: 0,
+        }
+    }
+
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`RlError::InvalidConfig`] naming the bad field.
+    pub fn validate(&self) -> Result<()> {
+        let check = |ok: bool, msg: &str| if ok { Ok(()) } else { Err(RlError::InvalidConfig(msg.into())) };
+        check(self.batch_size > 0, "batch_size must be positive")?;
+        check(self.max_path_length > 0, "max_path_length must be positive")?;
+        check(self.step_size > 0.0 && self.step_size.is_finite(), "step_size (KL radius) must be positive")?;
+        check((0.0..=1.0).contains(&self.advantage.discount), "discount must lie in [0, 1]")?;
+        check((0.0..=1.0).contains(&self.advantage.gae_lambda), "gae_lambda must lie in [0, 1]")?;
+        check(self.fisher_subsample > 0.0 && self.fisher_subsample <= 1.0, "fisher_subsample must lie in (0, 1]")?;
+        check(self.optimizer.cg_iterations > 0, "cg_iterations must be positive")?;
+        check(self.optimizer.damping >= 0.0, "damping must be non-negative")?;
+        check(
+            self.optimizer.backtrack_ratio > 0.0 && self.optimizer.backtrack_ratio < 1.0,
+            "backtrack_ratio must lie in (0, 1)",
+        )?;
+        check(self.optimizer.max_backtracks > 0, "max_backtracks must be positive")?;
+        self.policy.validate()
+    }
+}
+
+/// A TRPO agent: policy, baseline, sampler and optimizer.
+///
+/// ```no_run
+/// use rl_algos::{Trpo, TrpoConfig};
+/// let mut agent = Trpo::new(rl_envs::Pendulum::new, TrpoConfig::pendulum()).unwrap();
+/// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
+/// agent.save("pendulum-trpo.json").unwrap();
+/// ```
+pub struct Trpo<F: EnvFactory, B: Baseline = LinearFeatureBaseline, S: Sampler = SerialSampler<<F as EnvFactory>::Env>> {
+    factory: F,
+    policy: GaussianMlpPolicy,
+    baseline: B,
+    sampler: S,
+    optimizer: ConjugateGradientOptimizer,
+    config: TrpoConfig,
+    rng: ChaCha8Rng,
+    iteration: usize,
+    total_env_steps: usize,
+    wall_time: f64,
+}
+
+impl<F: EnvFactory> Trpo<F> {
+    /// An agent with a fresh [`GaussianMlpPolicy`], rllab's linear feature baseline and a
+    /// serial sampler.
+    ///
+    /// # Errors
+    /// If the config is invalid.
+    pub fn new(factory: F, config: TrpoConfig) -> Result<Self> {
+        let env = factory.make();
+        let baseline = LinearFeatureBaseline::new(env.observation_space().dim());
+        Self::with_baseline(factory, baseline, config)
+    }
+}
+
+impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
+    /// An agent with the given baseline (e.g. [`rl_core::MlpBaseline`]).
+    ///
+    /// # Errors
+    /// If the config is invalid.
+    pub fn with_baseline(factory: F, baseline: B, config: TrpoConfig) -> Result<Self> {
+        config.validate()?;
+        let env = factory.make();
+        let policy = GaussianMlpPolicy::new(
+            env.observation_space().dim(),
+            env.action_space().dim(),
+            &config.policy,
+            config.seed,
+            &autodiff_device(),
+        )?;
+        let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
+        Ok(Self {
+            factory,
+            policy,
+            baseline,
+            sampler,
+            optimizer: ConjugateGradientOptimizer::new(config.optimizer.clone()),
+            rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7472_706f),
+            config,
+            iteration: 0,
+            total_env_steps: 0,
+            wall_time: 0.0,
+        })
+    }
+}
+
+impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
+    /// One iteration: sample, estimate advantages, refit the baseline, take the trust-region step.
+    ///
+    /// # Errors
+    /// If the batch holds non-finite rewards or observations (the policy is left unchanged),
+    /// or the env rejects an action.
+    pub fn train_iteration(&mut self) -> Result<IterationStats> {
+        let start = Instant::now();
+
+        // 1. Sample with the current policy (a plain-device copy rolls out faster).
+        let batch = self.sampler.obtain_samples(&self.policy.valid(), self.config.batch_size)?;
+        batch.ensure_finite()?;
+
+        // 2. Advantages under the current baseline; then refit it to this batch's targets.
+        let samples = process_samples(&batch, &self.baseline, &self.config.advantage);
+        rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
+        self.baseline.fit(&batch, &samples.value_targets)?;
+
+        // 3. The trust-region step on the surrogate.
+        let n = batch.num_steps();
+        let fisher_count = ((n as f64 * self.config.fisher_subsample).ceil() as usize).clamp(1, n);
+        let mut fisher_rows = if fisher_count == n {
+            (0..n).collect()
+        } else {
+            sample_indices(&mut self.rng, n, fisher_count).into_vec()
+        };
+        fisher_rows.sort_unstable();
+        let mut problem = SurrogateProblem::new(self.policy.clone(), &batch, &samples.advantages, &fisher_rows);
+        let report = self.optimizer.optimize(&mut problem, self.config.step_size)?;
+        self.policy = problem.into_policy();
+
+        // 4. Statistics.
+        self.total_env_steps += n;
+        self.wall_time += start.elapsed().as_secs_f64();
+        let (average_return, std_return, max_return, min_return) = return_summary(&batch);
+        let stats = IterationStats {
+            iteration: self.iteration,
+            average_return,
+            std_return,
+            max_return,
+            min_return,
+            average_discounted_return: samples.average_discounted_return,
+            num_trajs: batch.paths.len(),
+            average_policy_std: self.policy.std().iter().sum::<f64>() / self.policy.action_dim() as f64,
+            entropy: scalar(self.policy.valid().distribution(batch.observations(&rl_core::tensor::cpu_device())).entropy().mean()),
+            mean_kl: report.constraint_after,
+            explained_variance: samples.explained_variance(),
+            line_search_steps: report.steps_tried,
+            step_accepted: report.accepted,
+            total_env_steps: self.total_env_steps,
+            wall_time: self.wall_time,
+        };
+        self.iteration += 1;
+        Ok(stats)
+    }
+
+    /// Trains until at least `total_env_steps` env steps have been taken (counting earlier
+    /// calls), calling `on_iteration` after each iteration; returns every iteration's stats.
+    ///
+    /// # Errors
+    /// As [`train_iteration`](Self::train_iteration).
+    pub fn learn(&mut self, total_env_steps: usize, mut on_iteration: impl FnMut(&IterationStats)) -> Result<Vec<IterationStats>> {
+        let mut all = Vec::new();
+        while self.total_env_steps < total_env_steps {
+            let stats = self.train_iteration()?;
+            on_iteration(&stats);
+            all.push(stats);
+        }
+        Ok(all)
+    }
+
+    /// Mean-action returns of `episodes` fresh episodes (resets seeded `seed, seed + 1, ...`).
+    ///
+    /// # Errors
+    /// If the env rejects an action.
+    pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
+        evaluate(&mut self.factory.make(), &self.policy.valid(), episodes, seed)
+    }
+
+    /// The current policy.
+    pub fn policy(&self) -> &GaussianMlpPolicy {
+        &self.policy
+    }
+
+    /// Env steps taken so far.
+    pub fn total_env_steps(&self) -> usize {
+        self.total_env_steps
+    }
+
+    /// Saves the policy to a JSON checkpoint, atomically (see [`rl_core::checkpoint`]).
+    ///
+    /// # Errors
+    /// On I/O errors; an existing file is then left as it was.
+    pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
+        rl_core::checkpoint::PolicyCheckpoint::new("trpo", &self.policy, self.iteration, self.total_env_steps)
+            .save(path)
+    }
+}

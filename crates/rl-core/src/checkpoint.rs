@@ -1,0 +1,120 @@
+//! Policy checkpoints: JSON files written atomically.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::policy::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
+use crate::{Result, RlError};
+
+/// The tag that marks a file as one of ours.
+pub const FORMAT: &str = "cassie-rl/gaussian-mlp-policy";
+/// The current format version.
+pub const VERSION: u32 = 1;
+
+/// A saved [`GaussianMlpPolicy`] with where training stood.
+///
+/// ```
+/// use rl_core::checkpoint::PolicyCheckpoint;
+/// use rl_core::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
+/// let device = rl_core::tensor::cpu_device();
+/// let policy = GaussianMlpPolicy::new(3, 1, &GaussianMlpConfig::default(), 7, &device).unwrap();
+/// let path = std::env::temp_dir().join("doc-checkpoint.json");
+/// PolicyCheckpoint::new("trpo", &policy, 3, 600).save(&path).unwrap();
+/// let restored = PolicyCheckpoint::load(&path).unwrap().policy(&device).unwrap();
+/// assert_eq!(restored.flat_params(), policy.flat_params());
+/// assert!(PolicyCheckpoint::load("no/such/file.json").is_err());
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyCheckpoint {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`] for files this version writes.
+    pub version: u32,
+    /// The algorithm that trained it ("trpo", "reinforce").
+    pub algorithm: String,
+    /// Observation length.
+    pub observation_dim: usize,
+    /// Action length.
+    pub action_dim: usize,
+    /// The network's configuration.
+    pub policy_config: GaussianMlpConfig,
+    /// Flat parameters (see [`crate::flat`]).
+    pub parameters: Vec<f64>,
+    /// Iterations trained.
+    pub iteration: usize,
+    /// Env steps trained.
+    pub total_env_steps: usize,
+}
+
+impl PolicyCheckpoint {
+    /// A checkpoint of `policy`.
+    pub fn new(algorithm: &str, policy: &GaussianMlpPolicy, iteration: usize, total_env_steps: usize) -> Self {
+        Self {
+            format: FORMAT.into(),
+            version: VERSION,
+            algorithm: algorithm.into(),
+            observation_dim: policy.observation_dim(),
+            action_dim: policy.action_dim(),
+            policy_config: policy.config().clone(),
+            parameters: policy.flat_params(),
+            iteration,
+            total_env_steps,
+        }
+    }
+
+    /// Writes to a temporary file beside `path`, then renames it over `path`: a crash never
+    /// leaves a half-written checkpoint, and an existing one stays intact until replaced.
+    ///
+    /// # Errors
+    /// [`RlError::Io`] naming the file.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let io = |source| RlError::Io { path: path.display().to_string(), source };
+        let json = serde_json::to_vec_pretty(self).expect("a checkpoint serialises");
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, json).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+
+    /// Reads and checks a checkpoint.
+    ///
+    /// # Errors
+    /// [`RlError::Io`] if unreadable; [`RlError::Checkpoint`] if it is not JSON, not one of
+    /// ours, of another version, or inconsistent (parameter count, non-finite values).
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| RlError::Io { path: name.clone(), source })?;
+        let bad = |reason: String| RlError::Checkpoint { path: name.clone(), reason };
+        let value: serde_json::Value =
+            serde_json::from_slice(&bytes).map_err(|e| bad(format!("not valid JSON ({e})")))?;
+        if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
+            return Err(bad(format!("not a policy checkpoint (expected format \"{FORMAT}\")")));
+        }
+        let checkpoint: Self = serde_json::from_value(value).map_err(|e| bad(format!("malformed ({e})")))?;
+        if checkpoint.version != VERSION {
+            return Err(bad(format!("version {} is not supported (expected {VERSION})", checkpoint.version)));
+        }
+        checkpoint.policy_config.validate().map_err(|e| bad(e.to_string()))?;
+        if checkpoint.parameters.iter().any(|p| !p.is_finite()) {
+            return Err(bad("parameters hold NaN or infinity".into()));
+        }
+        Ok(checkpoint)
+    }
+
+    /// The policy, on `device`.
+    ///
+    /// # Errors
+    /// If the parameter count does not match the architecture.
+    pub fn policy(&self, device: &burn::prelude::Device) -> Result<GaussianMlpPolicy> {
+        let policy = GaussianMlpPolicy::new(self.observation_dim, self.action_dim, &self.policy_config, 0, device)?;
+        let expected = policy.flat_params().len();
+        if self.parameters.len() != expected {
+            return Err(RlError::Checkpoint {
+                path: String::new(),
+                reason: format!("{} parameters for an architecture with {expected}", self.parameters.len()),
+            });
+        }
+        policy.with_flat_params(&self.parameters)
+    }
+}

@@ -1,0 +1,114 @@
+//! Training runs with periodic evaluation: the learning curves of the CLI.
+
+use std::time::Instant;
+
+use rl_algos::{Agent, IterationStats, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
+use rl_core::{Env, MlpBaseline, MlpBaselineConfig, Result};
+use rl_envs::{Pendulum, PointMass};
+use serde::Serialize;
+
+/// The algorithms the runner knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// Trust Region Policy Optimization.
+    Trpo,
+    /// Vanilla policy gradient.
+    Reinforce,
+}
+
+/// The envs the runner knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnvName {
+    /// Gymnasium's Pendulum-v1.
+    Pendulum,
+    /// The LQR-solvable point mass.
+    PointMass,
+}
+
+/// One point of a learning curve.
+#[derive(Clone, Debug, Serialize)]
+pub struct CurvePoint {
+    /// Algorithm.
+    pub algorithm: Algorithm,
+    /// Env.
+    pub env: EnvName,
+    /// Seed.
+    pub seed: u64,
+    /// The iteration's statistics (rllab names).
+    #[serde(flatten)]
+    pub stats: IterationStats,
+    /// Mean deterministic return over the evaluation episodes (NaN when not evaluated).
+    pub eval_return: f64,
+}
+
+/// How a run is set up.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    /// Algorithm.
+    pub algorithm: Algorithm,
+    /// Env.
+    pub env: EnvName,
+    /// Seed.
+    pub seed: u64,
+    /// Env-step budget.
+    pub total_env_steps: usize,
+    /// Evaluate every this many iterations (and at the end).
+    pub eval_every: usize,
+    /// Evaluation episodes.
+    pub eval_episodes: usize,
+}
+
+/// Builds the agent of `spec` with the env's tuned settings.
+///
+/// # Errors
+/// On an invalid configuration.
+pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
+    fn build<E: Env + 'static>(factory: fn() -> E, spec: &RunSpec, trpo: TrpoConfig, reinforce: ReinforceConfig) -> Result<Box<dyn Agent>> {
+        let od = factory().observation_space().dim();
+        let baseline = MlpBaseline::new(od, MlpBaselineConfig::default(), spec.seed);
+        Ok(match spec.algorithm {
+            Algorithm::Trpo => Box::new(Trpo::with_baseline(factory, baseline, TrpoConfig { seed: spec.seed, ..trpo })?),
+            Algorithm::Reinforce => {
+                Box::new(Reinforce::with_baseline(factory, baseline, ReinforceConfig { seed: spec.seed, ..reinforce })?)
+            }
+        })
+    }
+    match spec.env {
+        EnvName::Pendulum => build(Pendulum::new, spec, TrpoConfig::pendulum(), ReinforceConfig::pendulum()),
+        EnvName::PointMass => build(
+            PointMass::new,
+            spec,
+            TrpoConfig { batch_size: 1000, max_path_length: 50, ..TrpoConfig::pendulum() },
+            ReinforceConfig { batch_size: 1000, max_path_length: 50, ..ReinforceConfig::pendulum() },
+        ),
+    }
+}
+
+/// Runs `spec`, calling `on_point` after every iteration; returns the curve and the agent.
+///
+/// # Errors
+/// As the agent's.
+pub fn run(spec: &RunSpec, mut on_point: impl FnMut(&CurvePoint)) -> Result<(Vec<CurvePoint>, Box<dyn Agent>)> {
+    let mut agent = make_agent(spec)?;
+    let mut curve = Vec::new();
+    let started = Instant::now();
+    let mut iteration = 0;
+    while agent.total_env_steps() < spec.total_env_steps {
+        let mut stats = agent.train_iteration()?;
+        stats.wall_time = started.elapsed().as_secs_f64();
+        iteration += 1;
+        let last = agent.total_env_steps() >= spec.total_env_steps;
+        let eval_return = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
+            let r = agent.evaluate(spec.eval_episodes, 1_000_000 + spec.seed * 1000)?;
+            r.iter().sum::<f64>() / r.len().max(1) as f64
+        } else {
+            f64::NAN
+        };
+        let point = CurvePoint { algorithm: spec.algorithm, env: spec.env, seed: spec.seed, stats, eval_return };
+        on_point(&point);
+        curve.push(point);
+    }
+    Ok((curve, agent))
+}
