@@ -55,10 +55,10 @@ impl ReinforceConfig {
     /// [`crate::TrpoConfig::pendulum`].
     pub fn pendulum() -> Self {
         Self {
-            batch_size: 2000,
+            batch_size: 1000,
             max_path_length: 200,
-            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.95, normalize: true },
-            learning_rate: 3e-3,
+            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.9, normalize: true },
+            learning_rate: 1e-2,
             policy: GaussianMlpConfig { init_std: 1.0, ..GaussianMlpConfig::default() },
             seed: 0,
         }

@@ -64,13 +64,14 @@ impl Default for TrpoConfig {
 }
 
 impl TrpoConfig {
-    /// Settings for `Pendulum-v1` (short horizon: gamma 0.9, GAE 0.95, batches of 2000).
+    /// Settings for `Pendulum-v1`: short horizon (gamma 0.9, GAE 0.9), batches of 1000 steps
+    /// (5 episodes), KL radius 0.01, damping 0.1; meant with [`rl_core::MlpBaseline`].
     pub fn pendulum() -> Self {
         Self {
-            batch_size: 2000,
+            batch_size: 1000,
             max_path_length: 200,
-            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.95, normalize: true },
-            step_size: 0.02,
+            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.9, normalize: true },
+            step_size: 0.01,
             optimizer: ConjugateGradientConfig { damping: 0.1, ..ConjugateGradientConfig::default() },
             fisher_subsample: 1.0,
             policy: GaussianMlpConfig { init_std: 1.0, ..GaussianMlpConfig::default() },

@@ -27,7 +27,7 @@ pub struct MlpBaselineConfig {
 
 impl Default for MlpBaselineConfig {
     fn default() -> Self {
-        Self { hidden_sizes: vec![64, 64], learning_rate: 1e-3, epochs: 10, minibatch_size: 128 }
+        Self { hidden_sizes: vec![64, 64], learning_rate: 1e-3, epochs: 20, minibatch_size: 128 }
     }
 }
 
