@@ -1,0 +1,123 @@
+//! Gradient correctness in f64: every gradient the algorithms use against central finite
+//! differences, and the Fisher-vector product against a finite-difference Hessian-vector
+//! product of the mean KL. This test binary configures burn's CPU device for f64 before any
+//! tensor exists, so the checks measure the math, not f32 round-off.
+
+mod common;
+
+use burn::prelude::*;
+use burn::tensor::FloatDType;
+use common::{finite_difference, random_problem, relative_error};
+use proptest::prelude::*;
+use rl_core::tensor::{autodiff_device, cpu_device, scalar};
+use rl_core::{DiagGaussian, GaussianMlpPolicy, Policy};
+
+fn f64_device() -> Device {
+    static INIT: std::sync::Once = std::sync::Once::new();
+    INIT.call_once(|| {
+        cpu_device().configure(FloatDType::F64).expect("f64 is configured before any tensor");
+        let _ = autodiff_device().configure(FloatDType::F64);
+    });
+    cpu_device()
+}
+
+fn mean_log_likelihood(policy: &GaussianMlpPolicy, obs: &Tensor<2>, act: &Tensor<2>) -> Tensor<1> {
+    policy.distribution(obs.clone()).log_likelihood(act.clone()).mean()
+}
+
+fn autodiff_gradient(policy: &GaussianMlpPolicy, loss: impl Fn(&GaussianMlpPolicy) -> Tensor<1>) -> Vec<f64> {
+    let grads = loss(policy).backward();
+    rl_core::flat::flat_gradient(policy, &grads)
+}
+
+fn mean_kl(old: &DiagGaussian, policy: &GaussianMlpPolicy, obs: &Tensor<2>) -> Tensor<1> {
+    old.kl(&policy.distribution(obs.clone())).mean()
+}
+
+/// Worst errors seen, printed at the end of each property for the record.
+fn report(name: &str, worst: f64) {
+    eprintln!("{name}: worst relative error {worst:.3e}");
+}
+
+#[test]
+fn tensors_are_f64_here() {
+    let d = f64_device();
+    let t = Tensor::<1>::from_floats([1.0], &d.clone().autodiff());
+    assert_eq!(t.dtype(), burn::tensor::DType::F64);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn log_likelihood_gradient_matches_finite_differences(seed in 0u64..1000, od in 1usize..5, ad in 1usize..4, n in 2usize..12) {
+        let plain = f64_device();
+        let ad_dev = plain.clone().autodiff();
+        let (policy, obs, act) = random_problem(seed, od, ad, 5, n, &ad_dev);
+        let analytic = autodiff_gradient(&policy, |p| mean_log_likelihood(p, &obs, &act));
+        let base = policy.valid();
+        let (obs_p, act_p) = (obs.clone().without_autodiff(), act.clone().without_autodiff());
+        let numeric = finite_difference(
+            |x| scalar(mean_log_likelihood(&base.clone().with_flat_params(x).unwrap(), &obs_p, &act_p)),
+            &policy.flat_params(), 1e-6);
+        let err = relative_error(&analytic, &numeric);
+        report("log-likelihood gradient", err);
+        prop_assert!(err < 1e-6, "relative error {err}");
+    }
+
+    #[test]
+    fn kl_gradient_is_zero_at_the_old_parameters_and_matches_fd_elsewhere(seed in 0u64..1000, od in 1usize..5, ad in 1usize..4, n in 2usize..12) {
+        let ad_dev = f64_device().autodiff();
+        let (policy, obs, _) = random_problem(seed, od, ad, 5, n, &ad_dev);
+        let old = policy.valid().distribution(obs.clone().without_autodiff()).detach();
+        let at_old = autodiff_gradient(&policy, |p| mean_kl(&old, p, &obs));
+        let norm = at_old.iter().map(|g| g * g).sum::<f64>().sqrt();
+        prop_assert!(norm < 1e-12, "gradient of KL at old params has norm {norm}");
+
+        // Away from the old parameters the KL gradient is non-zero and still exact.
+        let moved: Vec<f64> = policy.flat_params().iter().enumerate().map(|(i, p)| p + 0.05 * ((i % 7) as f64 - 3.0) / 3.0).collect();
+        let moved_policy = policy.clone().with_flat_params(&moved).unwrap();
+        let analytic = autodiff_gradient(&moved_policy, |p| mean_kl(&old, p, &obs));
+        let plain_obs = obs.clone().without_autodiff();
+        let base = policy.valid();
+        let numeric = finite_difference(|x| scalar(mean_kl(&old, &base.clone().with_flat_params(x).unwrap(), &plain_obs)), &moved, 1e-6);
+        let err = relative_error(&analytic, &numeric);
+        report("KL gradient", err);
+        prop_assert!(err < 1e-6, "relative error {err}");
+    }
+
+    #[test]
+    fn fisher_vector_product_matches_finite_difference_hessian_of_kl(seed in 0u64..1000, od in 1usize..5, ad in 1usize..4, n in 2usize..12) {
+        let ad_dev = f64_device().autodiff();
+        let (policy, obs, _) = random_problem(seed, od, ad, 5, n, &ad_dev);
+        let old = policy.valid().distribution(obs.clone().without_autodiff()).detach();
+        let theta = policy.flat_params();
+        let v: Vec<f64> = (0..theta.len()).map(|i| ((i * 37 + seed as usize) % 11) as f64 / 5.0 - 1.0).collect();
+        let fv = policy.fisher_vector_product(obs.clone(), &v);
+        let eps = 1e-5;
+        let grad_at = |sign: f64| {
+            let x: Vec<f64> = theta.iter().zip(&v).map(|(t, d)| t + sign * eps * d).collect();
+            let p = policy.clone().with_flat_params(&x).unwrap();
+            autodiff_gradient(&p, |p| mean_kl(&old, p, &obs))
+        };
+        let (up, down) = (grad_at(1.0), grad_at(-1.0));
+        let hv: Vec<f64> = up.iter().zip(&down).map(|(u, d)| (u - d) / (2.0 * eps)).collect();
+        let err = relative_error(&fv, &hv);
+        report("Fisher-vector product", err);
+        prop_assert!(err < 1e-6, "relative error {err}");
+    }
+
+    #[test]
+    fn fisher_matrix_is_symmetric_and_positive_definite(seed in 0u64..1000, od in 1usize..5, ad in 1usize..4, n in 2usize..12) {
+        let ad_dev = f64_device().autodiff();
+        let (policy, obs, _) = random_problem(seed, od, ad, 5, n, &ad_dev);
+        let dim = policy.flat_params().len();
+        let u: Vec<f64> = (0..dim).map(|i| ((i * 13 + 5) % 9) as f64 - 4.0).collect();
+        let v: Vec<f64> = (0..dim).map(|i| ((i * 29 + seed as usize) % 7) as f64 - 3.0).collect();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let (fu, fv) = (policy.fisher_vector_product(obs.clone(), &u), policy.fisher_vector_product(obs.clone(), &v));
+        let (ufv, vfu) = (dot(&u, &fv), dot(&v, &fu));
+        prop_assert!((ufv - vfu).abs() <= 1e-9 * ufv.abs().max(1.0), "u.Fv {ufv} != v.Fu {vfu}");
+        prop_assert!(dot(&v, &fv) > 0.0, "v.Fv = {} is not positive", dot(&v, &fv));
+    }
+}
