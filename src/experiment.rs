@@ -77,12 +77,7 @@ pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
     }
     match spec.env {
         EnvName::Pendulum => build(Pendulum::new, spec, TrpoConfig::pendulum(), ReinforceConfig::pendulum()),
-        EnvName::PointMass => build(
-            PointMass::new,
-            spec,
-            TrpoConfig { batch_size: 1000, max_path_length: 50, ..TrpoConfig::pendulum() },
-            ReinforceConfig { batch_size: 1000, max_path_length: 50, ..ReinforceConfig::pendulum() },
-        ),
+        EnvName::PointMass => build(PointMass::new, spec, TrpoConfig::point_mass(), ReinforceConfig::point_mass()),
     }
 }
 

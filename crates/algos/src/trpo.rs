@@ -79,6 +79,17 @@ impl TrpoConfig {
         }
     }
 
+    /// Settings for point-mass-like short linear-quadratic tasks (50-step episodes).
+    pub fn point_mass() -> Self {
+        Self {
+            batch_size: 1000,
+            max_path_length: 50,
+            advantage: AdvantageConfig { discount: 0.99, gae_lambda: 0.95, normalize: true },
+            step_size: 0.05,
+            ..Self::pendulum()
+        }
+    }
+
     /// Checks the values.
     ///
     /// # Errors
