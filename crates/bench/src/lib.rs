@@ -1,1 +1,1 @@
-
+//! Benchmarks of `cassie-rl` live in `benches/`: `cargo bench -p rl-bench`.

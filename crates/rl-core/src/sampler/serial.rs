@@ -7,7 +7,7 @@ use crate::{Env, EnvFactory, Policy, Result, RlError};
 ///
 /// ```
 /// # use rl_core::{BoxSpace, Env, Result, Step};
-/// # #[derive(Default)] struct Counter(usize, BoxSpace);
+/// # struct Counter(usize, BoxSpace);
 /// # impl Env for Counter {
 /// #   fn observation_space(&self) -> &BoxSpace { &self.1 }
 /// #   fn action_space(&self) -> &BoxSpace { &self.1 }
