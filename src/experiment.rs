@@ -43,6 +43,32 @@ pub struct CurvePoint {
     pub eval_return: f64,
 }
 
+/// Hyperparameters that replace an env's tuned defaults, read from a JSON file such as
+/// `{"trpo": {...TrpoConfig...}, "reinforce": {...ReinforceConfig...}}` (each part optional;
+/// each given part must be complete).
+#[derive(Clone, Debug, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Overrides {
+    /// TRPO's settings.
+    pub trpo: Option<TrpoConfig>,
+    /// REINFORCE's settings.
+    pub reinforce: Option<ReinforceConfig>,
+}
+
+impl Overrides {
+    /// Reads overrides from a JSON file.
+    ///
+    /// # Errors
+    /// [`rl_core::RlError::Io`] if unreadable, [`rl_core::RlError::InvalidConfig`] naming the
+    /// file and the problem if malformed.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| rl_core::RlError::Io { path: path.display().to_string(), source })?;
+        serde_json::from_str(&text)
+            .map_err(|e| rl_core::RlError::InvalidConfig(format!("{}: {e}", path.display())))
+    }
+}
+
 /// How a run is set up.
 #[derive(Clone, Debug)]
 pub struct RunSpec {
@@ -58,6 +84,8 @@ pub struct RunSpec {
     pub eval_every: usize,
     /// Evaluation episodes.
     pub eval_episodes: usize,
+    /// Hyperparameters replacing the env's defaults.
+    pub overrides: Overrides,
 }
 
 /// Builds the agent of `spec` with the env's tuned settings.
@@ -66,6 +94,8 @@ pub struct RunSpec {
 /// On an invalid configuration.
 pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
     fn build<E: Env + 'static>(factory: fn() -> E, spec: &RunSpec, trpo: TrpoConfig, reinforce: ReinforceConfig) -> Result<Box<dyn Agent>> {
+        let trpo = spec.overrides.trpo.clone().unwrap_or(trpo);
+        let reinforce = spec.overrides.reinforce.clone().unwrap_or(reinforce);
         let od = factory().observation_space().dim();
         let baseline = MlpBaseline::new(od, MlpBaselineConfig::default(), spec.seed);
         Ok(match spec.algorithm {

@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use cassie_rl::experiment::{Algorithm, CurvePoint, EnvName, RunSpec, run};
+use cassie_rl::experiment::{Algorithm, CurvePoint, EnvName, Overrides, RunSpec, run};
+use cassie_rl::core::sampler::evaluate;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
@@ -27,6 +28,22 @@ enum Command {
         /// Where to save the trained policy (JSON).
         #[arg(long)]
         save: Option<PathBuf>,
+        /// JSON file with {"trpo": TrpoConfig, "reinforce": ReinforceConfig} replacing the defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+    /// Evaluate a saved policy with its mean action.
+    Evaluate {
+        /// The checkpoint written by `train --save`.
+        #[arg(long)]
+        checkpoint: PathBuf,
+        #[arg(long, value_enum, default_value = "pendulum")]
+        env: EnvName,
+        #[arg(long, default_value_t = 10)]
+        episodes: usize,
+        /// Seed of the first episode's reset (then seed + 1, ...).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
     },
     /// Train each algorithm on several seeds and write the learning curves as CSV.
     Compare {
@@ -38,12 +55,18 @@ enum Command {
         seeds: Vec<u64>,
         #[arg(long, default_value_t = 100_000)]
         steps: usize,
-        /// Evaluate (10 mean-action episodes) every this many iterations.
+        /// Evaluate (mean action) every this many iterations.
         #[arg(long, default_value_t = 5)]
         eval_every: usize,
+        /// Episodes per evaluation.
+        #[arg(long, default_value_t = 10)]
+        eval_episodes: usize,
         /// The CSV file to write.
         #[arg(long, default_value = "results/curves.csv")]
         out: PathBuf,
+        /// JSON file with {"trpo": TrpoConfig, "reinforce": ReinforceConfig} replacing the defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
     },
 }
 
@@ -55,6 +78,7 @@ fn main() {
         steps: 100_000,
         seed: 0,
         save: None,
+        config: None,
     });
     if let Err(e) = execute(command) {
         eprintln!("error: {e}");
@@ -64,8 +88,9 @@ fn main() {
 
 fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
-        Command::Train { algo, env, steps, seed, save } => {
-            let spec = RunSpec { algorithm: algo, env, seed, total_env_steps: steps, eval_every: 10, eval_episodes: 10 };
+        Command::Train { algo, env, steps, seed, save, config } => {
+            let overrides = config.as_deref().map(Overrides::load).transpose()?.unwrap_or_default();
+            let spec = RunSpec { algorithm: algo, env, seed, total_env_steps: steps, eval_every: 10, eval_episodes: 10, overrides };
             println!("training {algo:?} on {env:?}, seed {seed}, {steps} env steps");
             let (curve, agent) = run(&spec, |p| {
                 println!("{}", p.stats);
@@ -86,11 +111,24 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("policy saved to {}", path.display());
             }
         }
-        Command::Compare { env, algos, seeds, steps, eval_every, out } => {
+        Command::Evaluate { checkpoint, env, episodes, seed } => {
+            let policy = cassie_rl::core::checkpoint::PolicyCheckpoint::load(&checkpoint)?
+                .policy(&cassie_rl::core::tensor::cpu_device())?;
+            let returns = match env {
+                EnvName::Pendulum => evaluate(&mut cassie_rl::envs::Pendulum::new(), &policy, episodes, seed)?,
+                EnvName::PointMass => evaluate(&mut cassie_rl::envs::PointMass::new(), &policy, episodes, seed)?,
+            };
+            let mean = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
+            let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / returns.len().max(1) as f64).sqrt();
+            println!("{episodes} episodes: mean return {mean:.2}, std {std:.2}, min {:.2}, max {:.2}",
+                returns.iter().copied().fold(f64::INFINITY, f64::min), returns.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        }
+        Command::Compare { env, algos, seeds, steps, eval_every, eval_episodes, out, config } => {
+            let overrides = config.as_deref().map(Overrides::load).transpose()?.unwrap_or_default();
             let mut points: Vec<CurvePoint> = Vec::new();
             for &algorithm in &algos {
                 for &seed in &seeds {
-                    let spec = RunSpec { algorithm, env, seed, total_env_steps: steps, eval_every, eval_episodes: 10 };
+                    let spec = RunSpec { algorithm, env, seed, total_env_steps: steps, eval_every, eval_episodes, overrides: overrides.clone() };
                     let (curve, _) = run(&spec, |p| {
                         if p.eval_return.is_finite() {
                             println!(
@@ -103,7 +141,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
             write_csv(&out, &points)?;
-            println!("\nsummary (final mean deterministic return over 10 episodes, {steps} env steps):");
+            println!("\nsummary (final mean deterministic return over {eval_episodes} episodes, {steps} env steps):");
             for &algorithm in &algos {
                 let finals: Vec<f64> = seeds
                     .iter()
