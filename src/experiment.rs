@@ -62,8 +62,10 @@ impl Overrides {
     /// [`rl_core::RlError::Io`] if unreadable, [`rl_core::RlError::InvalidConfig`] naming the
     /// file and the problem if malformed.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| rl_core::RlError::Io { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| rl_core::RlError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         serde_json::from_str(&text)
             .map_err(|e| rl_core::RlError::InvalidConfig(format!("{}: {e}", path.display())))
     }
@@ -93,21 +95,48 @@ pub struct RunSpec {
 /// # Errors
 /// On an invalid configuration.
 pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
-    fn build<E: Env + 'static>(factory: fn() -> E, spec: &RunSpec, trpo: TrpoConfig, reinforce: ReinforceConfig) -> Result<Box<dyn Agent>> {
+    fn build<E: Env + 'static>(
+        factory: fn() -> E,
+        spec: &RunSpec,
+        trpo: TrpoConfig,
+        reinforce: ReinforceConfig,
+    ) -> Result<Box<dyn Agent>> {
         let trpo = spec.overrides.trpo.clone().unwrap_or(trpo);
         let reinforce = spec.overrides.reinforce.clone().unwrap_or(reinforce);
         let od = factory().observation_space().dim();
         let baseline = MlpBaseline::new(od, MlpBaselineConfig::default(), spec.seed);
         Ok(match spec.algorithm {
-            Algorithm::Trpo => Box::new(Trpo::with_baseline(factory, baseline, TrpoConfig { seed: spec.seed, ..trpo })?),
-            Algorithm::Reinforce => {
-                Box::new(Reinforce::with_baseline(factory, baseline, ReinforceConfig { seed: spec.seed, ..reinforce })?)
-            }
+            Algorithm::Trpo => Box::new(Trpo::with_baseline(
+                factory,
+                baseline,
+                TrpoConfig {
+                    seed: spec.seed,
+                    ..trpo
+                },
+            )?),
+            Algorithm::Reinforce => Box::new(Reinforce::with_baseline(
+                factory,
+                baseline,
+                ReinforceConfig {
+                    seed: spec.seed,
+                    ..reinforce
+                },
+            )?),
         })
     }
     match spec.env {
-        EnvName::Pendulum => build(Pendulum::new, spec, TrpoConfig::pendulum(), ReinforceConfig::pendulum()),
-        EnvName::PointMass => build(PointMass::new, spec, TrpoConfig::point_mass(), ReinforceConfig::point_mass()),
+        EnvName::Pendulum => build(
+            Pendulum::new,
+            spec,
+            TrpoConfig::pendulum(),
+            ReinforceConfig::pendulum(),
+        ),
+        EnvName::PointMass => build(
+            PointMass::new,
+            spec,
+            TrpoConfig::point_mass(),
+            ReinforceConfig::point_mass(),
+        ),
     }
 }
 
@@ -115,7 +144,10 @@ pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
 ///
 /// # Errors
 /// As the agent's.
-pub fn run(spec: &RunSpec, mut on_point: impl FnMut(&CurvePoint)) -> Result<(Vec<CurvePoint>, Box<dyn Agent>)> {
+pub fn run(
+    spec: &RunSpec,
+    mut on_point: impl FnMut(&CurvePoint),
+) -> Result<(Vec<CurvePoint>, Box<dyn Agent>)> {
     let mut agent = make_agent(spec)?;
     let mut curve = Vec::new();
     let started = Instant::now();
@@ -131,7 +163,13 @@ pub fn run(spec: &RunSpec, mut on_point: impl FnMut(&CurvePoint)) -> Result<(Vec
         } else {
             f64::NAN
         };
-        let point = CurvePoint { algorithm: spec.algorithm, env: spec.env, seed: spec.seed, stats, eval_return };
+        let point = CurvePoint {
+            algorithm: spec.algorithm,
+            env: spec.env,
+            seed: spec.seed,
+            stats,
+            eval_return,
+        };
         on_point(&point);
         curve.push(point);
     }

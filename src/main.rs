@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use cassie_rl::experiment::{Algorithm, CurvePoint, EnvName, Overrides, RunSpec, run};
 use cassie_rl::core::sampler::evaluate;
+use cassie_rl::experiment::{Algorithm, CurvePoint, EnvName, Overrides, RunSpec, run};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
@@ -88,14 +88,36 @@ fn main() {
 
 fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
-        Command::Train { algo, env, steps, seed, save, config } => {
-            let overrides = config.as_deref().map(Overrides::load).transpose()?.unwrap_or_default();
-            let spec = RunSpec { algorithm: algo, env, seed, total_env_steps: steps, eval_every: 10, eval_episodes: 10, overrides };
+        Command::Train {
+            algo,
+            env,
+            steps,
+            seed,
+            save,
+            config,
+        } => {
+            let overrides = config
+                .as_deref()
+                .map(Overrides::load)
+                .transpose()?
+                .unwrap_or_default();
+            let spec = RunSpec {
+                algorithm: algo,
+                env,
+                seed,
+                total_env_steps: steps,
+                eval_every: 10,
+                eval_episodes: 10,
+                overrides,
+            };
             println!("training {algo:?} on {env:?}, seed {seed}, {steps} env steps");
             let (curve, agent) = run(&spec, |p| {
                 println!("{}", p.stats);
                 if p.eval_return.is_finite() {
-                    println!("     eval: mean deterministic return over 10 episodes {:.2}", p.eval_return);
+                    println!(
+                        "     eval: mean deterministic return over 10 episodes {:.2}",
+                        p.eval_return
+                    );
                 }
             })?;
             let last = curve.last().expect("at least one iteration");
@@ -111,29 +133,73 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("policy saved to {}", path.display());
             }
         }
-        Command::Evaluate { checkpoint, env, episodes, seed } => {
+        Command::Evaluate {
+            checkpoint,
+            env,
+            episodes,
+            seed,
+        } => {
             let policy = cassie_rl::core::checkpoint::PolicyCheckpoint::load(&checkpoint)?
                 .policy(&cassie_rl::core::tensor::cpu_device())?;
             let returns = match env {
-                EnvName::Pendulum => evaluate(&mut cassie_rl::envs::Pendulum::new(), &policy, episodes, seed)?,
-                EnvName::PointMass => evaluate(&mut cassie_rl::envs::PointMass::new(), &policy, episodes, seed)?,
+                EnvName::Pendulum => evaluate(
+                    &mut cassie_rl::envs::Pendulum::new(),
+                    &policy,
+                    episodes,
+                    seed,
+                )?,
+                EnvName::PointMass => evaluate(
+                    &mut cassie_rl::envs::PointMass::new(),
+                    &policy,
+                    episodes,
+                    seed,
+                )?,
             };
             let mean = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
-            let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / returns.len().max(1) as f64).sqrt();
-            println!("{episodes} episodes: mean return {mean:.2}, std {std:.2}, min {:.2}, max {:.2}",
-                returns.iter().copied().fold(f64::INFINITY, f64::min), returns.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+            let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>()
+                / returns.len().max(1) as f64)
+                .sqrt();
+            println!(
+                "{episodes} episodes: mean return {mean:.2}, std {std:.2}, min {:.2}, max {:.2}",
+                returns.iter().copied().fold(f64::INFINITY, f64::min),
+                returns.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            );
         }
-        Command::Compare { env, algos, seeds, steps, eval_every, eval_episodes, out, config } => {
-            let overrides = config.as_deref().map(Overrides::load).transpose()?.unwrap_or_default();
+        Command::Compare {
+            env,
+            algos,
+            seeds,
+            steps,
+            eval_every,
+            eval_episodes,
+            out,
+            config,
+        } => {
+            let overrides = config
+                .as_deref()
+                .map(Overrides::load)
+                .transpose()?
+                .unwrap_or_default();
             let mut points: Vec<CurvePoint> = Vec::new();
             for &algorithm in &algos {
                 for &seed in &seeds {
-                    let spec = RunSpec { algorithm, env, seed, total_env_steps: steps, eval_every, eval_episodes, overrides: overrides.clone() };
+                    let spec = RunSpec {
+                        algorithm,
+                        env,
+                        seed,
+                        total_env_steps: steps,
+                        eval_every,
+                        eval_episodes,
+                        overrides: overrides.clone(),
+                    };
                     let (curve, _) = run(&spec, |p| {
                         if p.eval_return.is_finite() {
                             println!(
                                 "{algorithm:?} seed {seed}: {:>7} steps {:>6.1}s train return {:>9.2} eval return {:>9.2}",
-                                p.stats.total_env_steps, p.stats.wall_time, p.stats.average_return, p.eval_return
+                                p.stats.total_env_steps,
+                                p.stats.wall_time,
+                                p.stats.average_return,
+                                p.eval_return
                             );
                         }
                     })?;
@@ -141,11 +207,18 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
             write_csv(&out, &points)?;
-            println!("\nsummary (final mean deterministic return over {eval_episodes} episodes, {steps} env steps):");
+            println!(
+                "\nsummary (final mean deterministic return over {eval_episodes} episodes, {steps} env steps):"
+            );
             for &algorithm in &algos {
                 let finals: Vec<f64> = seeds
                     .iter()
-                    .filter_map(|&s| points.iter().rev().find(|p| p.algorithm == algorithm && p.seed == s))
+                    .filter_map(|&s| {
+                        points
+                            .iter()
+                            .rev()
+                            .find(|p| p.algorithm == algorithm && p.seed == s)
+                    })
                     .map(|p| p.eval_return)
                     .collect();
                 let mean = finals.iter().sum::<f64>() / finals.len() as f64;
@@ -168,9 +241,23 @@ fn write_csv(path: &std::path::Path, points: &[CurvePoint]) -> std::io::Result<(
         let s = &p.stats;
         text.push_str(&format!(
             "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.5},{:.6},{:.4},{},{}\n",
-            p.algorithm, p.env, p.seed, s.iteration, s.total_env_steps, s.wall_time, s.average_return, s.std_return,
-            s.average_policy_std, s.mean_kl, s.explained_variance, s.step_accepted,
-            if p.eval_return.is_finite() { format!("{:.4}", p.eval_return) } else { String::new() }
+            p.algorithm,
+            p.env,
+            p.seed,
+            s.iteration,
+            s.total_env_steps,
+            s.wall_time,
+            s.average_return,
+            s.std_return,
+            s.average_policy_std,
+            s.mean_kl,
+            s.explained_variance,
+            s.step_accepted,
+            if p.eval_return.is_finite() {
+                format!("{:.4}", p.eval_return)
+            } else {
+                String::new()
+            }
         ));
     }
     let tmp = path.with_extension("csv.tmp");

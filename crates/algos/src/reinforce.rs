@@ -13,8 +13,9 @@ use burn::module::Module;
 use rl_core::sampler::evaluate;
 use rl_core::tensor::{autodiff_device, scalar, vector_f64};
 use rl_core::{
-    AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig, GaussianMlpPolicy,
-    LinearFeatureBaseline, Policy, Result, RlError, Sampler, SerialSampler, process_samples,
+    AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig,
+    GaussianMlpPolicy, LinearFeatureBaseline, Policy, Result, RlError, Sampler, SerialSampler,
+    process_samples,
 };
 use serde::{Deserialize, Serialize};
 
@@ -42,9 +43,16 @@ impl Default for ReinforceConfig {
         Self {
             batch_size: 15_000,
             max_path_length: 1000,
-            advantage: AdvantageConfig { discount: 0.99, gae_lambda: 1.0, normalize: true },
+            advantage: AdvantageConfig {
+                discount: 0.99,
+                gae_lambda: 1.0,
+                normalize: true,
+            },
             learning_rate: 1e-3,
-            policy: GaussianMlpConfig { init_std: 2.0, ..GaussianMlpConfig::default() },
+            policy: GaussianMlpConfig {
+                init_std: 2.0,
+                ..GaussianMlpConfig::default()
+            },
             seed: 0,
         }
     }
@@ -57,9 +65,17 @@ impl ReinforceConfig {
         Self {
             batch_size: 1000,
             max_path_length: 200,
-            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.9, normalize: true },
+            advantage: AdvantageConfig {
+                discount: 0.95,
+                gae_lambda: 0.95,
+                normalize: true,
+            },
             learning_rate: 1e-2,
-            policy: GaussianMlpConfig { init_std: 1.0, ..GaussianMlpConfig::default() },
+            policy: GaussianMlpConfig {
+                hidden_sizes: vec![64, 64],
+                init_std: 1.0,
+                ..GaussianMlpConfig::default()
+            },
             seed: 0,
         }
     }
@@ -69,7 +85,11 @@ impl ReinforceConfig {
         Self {
             batch_size: 1000,
             max_path_length: 50,
-            advantage: AdvantageConfig { discount: 0.99, gae_lambda: 0.95, normalize: true },
+            advantage: AdvantageConfig {
+                discount: 0.99,
+                gae_lambda: 0.95,
+                normalize: true,
+            },
             ..Self::pendulum()
         }
     }
@@ -79,12 +99,27 @@ impl ReinforceConfig {
     /// # Errors
     /// [`RlError::InvalidConfig`] naming the bad field.
     pub fn validate(&self) -> Result<()> {
-        let check = |ok: bool, msg: &str| if ok { Ok(()) } else { Err(RlError::InvalidConfig(msg.into())) };
+        let check = |ok: bool, msg: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(RlError::InvalidConfig(msg.into()))
+            }
+        };
         check(self.batch_size > 0, "batch_size must be positive")?;
         check(self.max_path_length > 0, "max_path_length must be positive")?;
-        check(self.learning_rate > 0.0 && self.learning_rate.is_finite(), "learning_rate must be positive")?;
-        check((0.0..=1.0).contains(&self.advantage.discount), "discount must lie in [0, 1]")?;
-        check((0.0..=1.0).contains(&self.advantage.gae_lambda), "gae_lambda must lie in [0, 1]")?;
+        check(
+            self.learning_rate > 0.0 && self.learning_rate.is_finite(),
+            "learning_rate must be positive",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.advantage.discount),
+            "discount must lie in [0, 1]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.advantage.gae_lambda),
+            "gae_lambda must lie in [0, 1]",
+        )?;
         self.policy.validate()
     }
 }
@@ -96,7 +131,11 @@ impl ReinforceConfig {
 /// let mut agent = Reinforce::new(rl_envs::Pendulum::new, ReinforceConfig::pendulum()).unwrap();
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// ```
-pub struct Reinforce<F: EnvFactory, B: Baseline = LinearFeatureBaseline, S: Sampler = SerialSampler<<F as EnvFactory>::Env>> {
+pub struct Reinforce<
+    F: EnvFactory,
+    B: Baseline = LinearFeatureBaseline,
+    S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
+> {
     factory: F,
     policy: GaussianMlpPolicy,
     baseline: B,
@@ -159,7 +198,9 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         let start = Instant::now();
 
         // 1. Sample.
-        let batch = self.sampler.obtain_samples(&self.policy.valid(), self.config.batch_size)?;
+        let batch = self
+            .sampler
+            .obtain_samples(&self.policy.valid(), self.config.batch_size)?;
         batch.ensure_finite()?;
 
         // 2. Advantages; refit the baseline.
@@ -170,9 +211,17 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         // 3. Policy gradient step: minimise -mean(log pi(a|s) A).
         let device = autodiff_device();
         let observations = batch.observations(&device);
-        let old = self.policy.valid().distribution(observations.clone().without_autodiff());
-        let log_likelihood = self.policy.distribution(observations.clone()).log_likelihood(batch.actions(&device));
-        let loss = (log_likelihood * vector_f64(&samples.advantages, &device)).mean().neg();
+        let old = self
+            .policy
+            .valid()
+            .distribution(observations.clone().without_autodiff());
+        let log_likelihood = self
+            .policy
+            .distribution(observations.clone())
+            .log_likelihood(batch.actions(&device));
+        let loss = (log_likelihood * vector_f64(&samples.advantages, &device))
+            .mean()
+            .neg();
         let updated = self.optimizer.step(self.policy.clone(), loss).project();
         let new_params = updated.flat_params();
         rl_core::error::ensure_finite(new_params.iter().copied(), "REINFORCE update")?;
@@ -193,7 +242,8 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
             min_return,
             average_discounted_return: samples.average_discounted_return,
             num_trajs: batch.paths.len(),
-            average_policy_std: self.policy.std().iter().sum::<f64>() / self.policy.action_dim() as f64,
+            average_policy_std: self.policy.std().iter().sum::<f64>()
+                / self.policy.action_dim() as f64,
             entropy: scalar(new.entropy().mean()),
             mean_kl: scalar(old.kl(&new).mean()),
             explained_variance: samples.explained_variance(),
@@ -211,7 +261,11 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
     ///
     /// # Errors
     /// As [`train_iteration`](Self::train_iteration).
-    pub fn learn(&mut self, total_env_steps: usize, mut on_iteration: impl FnMut(&IterationStats)) -> Result<Vec<IterationStats>> {
+    pub fn learn(
+        &mut self,
+        total_env_steps: usize,
+        mut on_iteration: impl FnMut(&IterationStats),
+    ) -> Result<Vec<IterationStats>> {
         let mut all = Vec::new();
         while self.total_env_steps < total_env_steps {
             let stats = self.train_iteration()?;
@@ -226,7 +280,12 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
     /// # Errors
     /// If the env rejects an action.
     pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
-        evaluate(&mut self.factory.make(), &self.policy.valid(), episodes, seed)
+        evaluate(
+            &mut self.factory.make(),
+            &self.policy.valid(),
+            episodes,
+            seed,
+        )
     }
 
     /// The current policy.
@@ -244,7 +303,12 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
     /// # Errors
     /// On I/O errors; an existing file is then left as it was.
     pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
-        rl_core::checkpoint::PolicyCheckpoint::new("reinforce", &self.policy, self.iteration, self.total_env_steps)
-            .save(path)
+        rl_core::checkpoint::PolicyCheckpoint::new(
+            "reinforce",
+            &self.policy,
+            self.iteration,
+            self.total_env_steps,
+        )
+        .save(path)
     }
 }

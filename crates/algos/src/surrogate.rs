@@ -26,13 +26,23 @@ impl<P: Policy> SurrogateProblem<P> {
         let actions = batch.actions(&device);
         // The old policy is a constant: detached, so KL(old || old) has a zero gradient but a
         // non-zero Hessian (an FVP through a live old policy would be identically zero).
-        let old_distribution = policy.valid().distribution(observations.clone().without_autodiff()).detach();
-        let old_log_likelihood = old_distribution.log_likelihood(actions.clone().without_autodiff());
+        let old_distribution = policy
+            .valid()
+            .distribution(observations.clone().without_autodiff())
+            .detach();
+        let old_log_likelihood =
+            old_distribution.log_likelihood(actions.clone().without_autodiff());
         let rows = Tensor::<1, Int>::from_data(
-            burn::tensor::TensorData::new(fisher_rows.iter().map(|&r| r as i64).collect::<Vec<_>>(), [fisher_rows.len()]),
+            burn::tensor::TensorData::new(
+                fisher_rows.iter().map(|&r| r as i64).collect::<Vec<_>>(),
+                [fisher_rows.len()],
+            ),
             &observations.device(),
         );
-        let fisher_observations = observations.clone().without_autodiff().select(0, rows.without_autodiff());
+        let fisher_observations = observations
+            .clone()
+            .without_autodiff()
+            .select(0, rows.without_autodiff());
         Self {
             policy,
             observations,
@@ -54,7 +64,13 @@ impl<P: Policy> SurrogateProblem<P> {
         &self.policy
     }
 
-    fn surrogate_loss(policy: &P, obs: Tensor<2>, actions: Tensor<2>, old_logp: Tensor<1>, adv: Tensor<1>) -> Tensor<1> {
+    fn surrogate_loss(
+        policy: &P,
+        obs: Tensor<2>,
+        actions: Tensor<2>,
+        old_logp: Tensor<1>,
+        adv: Tensor<1>,
+    ) -> Tensor<1> {
         let log_likelihood = policy.distribution(obs).log_likelihood(actions);
         let ratio = (log_likelihood - old_logp).exp();
         (ratio * adv).mean().neg()
@@ -99,6 +115,7 @@ impl<P: Policy> ConstrainedProblem for SurrogateProblem<P> {
     }
 
     fn constraint_hessian_product(&mut self, v: &[f64]) -> Vec<f64> {
-        self.policy.fisher_vector_product(self.fisher_observations.clone(), v)
+        self.policy
+            .fisher_vector_product(self.fisher_observations.clone(), v)
     }
 }

@@ -18,9 +18,9 @@ use rand_chacha::ChaCha8Rng;
 use rl_core::sampler::evaluate;
 use rl_core::tensor::{autodiff_device, scalar};
 use rl_core::{
-    AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env, EnvFactory,
-    GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline, Policy, Result, RlError, Sampler,
-    SerialSampler, process_samples,
+    AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env,
+    EnvFactory, GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline, Policy, Result,
+    RlError, Sampler, SerialSampler, process_samples,
 };
 use serde::{Deserialize, Serialize};
 
@@ -53,28 +53,46 @@ impl Default for TrpoConfig {
         Self {
             batch_size: 15_000,
             max_path_length: 1000,
-            advantage: AdvantageConfig { discount: 0.99, gae_lambda: 1.0, normalize: true },
+            advantage: AdvantageConfig {
+                discount: 0.99,
+                gae_lambda: 1.0,
+                normalize: true,
+            },
             step_size: 0.005,
             optimizer: ConjugateGradientConfig::default(),
             fisher_subsample: 1.0,
-            policy: GaussianMlpConfig { init_std: 2.0, ..GaussianMlpConfig::default() },
+            policy: GaussianMlpConfig {
+                init_std: 2.0,
+                ..GaussianMlpConfig::default()
+            },
             seed: 0,
         }
     }
 }
 
 impl TrpoConfig {
-    /// Settings for `Pendulum-v1`: short horizon (gamma 0.9, GAE 0.9), batches of 1000 steps
-    /// (5 episodes), KL radius 0.01, damping 0.1; meant with [`rl_core::MlpBaseline`].
+    /// Settings for `Pendulum-v1`: gamma 0.95, GAE 0.95, batches of 1000 steps (5 episodes),
+    /// KL radius 0.01, damping 0.1, a 64 x 64 policy; meant with [`rl_core::MlpBaseline`].
     pub fn pendulum() -> Self {
         Self {
             batch_size: 1000,
             max_path_length: 200,
-            advantage: AdvantageConfig { discount: 0.9, gae_lambda: 0.9, normalize: true },
+            advantage: AdvantageConfig {
+                discount: 0.95,
+                gae_lambda: 0.95,
+                normalize: true,
+            },
             step_size: 0.01,
-            optimizer: ConjugateGradientConfig { damping: 0.1, ..ConjugateGradientConfig::default() },
+            optimizer: ConjugateGradientConfig {
+                damping: 0.1,
+                ..ConjugateGradientConfig::default()
+            },
             fisher_subsample: 1.0,
-            policy: GaussianMlpConfig { init_std: 1.0, ..GaussianMlpConfig::default() },
+            policy: GaussianMlpConfig {
+                hidden_sizes: vec![64, 64],
+                init_std: 1.0,
+                ..GaussianMlpConfig::default()
+            },
             seed: 0,
         }
     }
@@ -84,7 +102,11 @@ impl TrpoConfig {
         Self {
             batch_size: 1000,
             max_path_length: 50,
-            advantage: AdvantageConfig { discount: 0.99, gae_lambda: 0.95, normalize: true },
+            advantage: AdvantageConfig {
+                discount: 0.99,
+                gae_lambda: 0.95,
+                normalize: true,
+            },
             step_size: 0.05,
             ..Self::pendulum()
         }
@@ -95,20 +117,47 @@ impl TrpoConfig {
     /// # Errors
     /// [`RlError::InvalidConfig`] naming the bad field.
     pub fn validate(&self) -> Result<()> {
-        let check = |ok: bool, msg: &str| if ok { Ok(()) } else { Err(RlError::InvalidConfig(msg.into())) };
+        let check = |ok: bool, msg: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(RlError::InvalidConfig(msg.into()))
+            }
+        };
         check(self.batch_size > 0, "batch_size must be positive")?;
         check(self.max_path_length > 0, "max_path_length must be positive")?;
-        check(self.step_size > 0.0 && self.step_size.is_finite(), "step_size (KL radius) must be positive")?;
-        check((0.0..=1.0).contains(&self.advantage.discount), "discount must lie in [0, 1]")?;
-        check((0.0..=1.0).contains(&self.advantage.gae_lambda), "gae_lambda must lie in [0, 1]")?;
-        check(self.fisher_subsample > 0.0 && self.fisher_subsample <= 1.0, "fisher_subsample must lie in (0, 1]")?;
-        check(self.optimizer.cg_iterations > 0, "cg_iterations must be positive")?;
-        check(self.optimizer.damping >= 0.0, "damping must be non-negative")?;
+        check(
+            self.step_size > 0.0 && self.step_size.is_finite(),
+            "step_size (KL radius) must be positive",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.advantage.discount),
+            "discount must lie in [0, 1]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.advantage.gae_lambda),
+            "gae_lambda must lie in [0, 1]",
+        )?;
+        check(
+            self.fisher_subsample > 0.0 && self.fisher_subsample <= 1.0,
+            "fisher_subsample must lie in (0, 1]",
+        )?;
+        check(
+            self.optimizer.cg_iterations > 0,
+            "cg_iterations must be positive",
+        )?;
+        check(
+            self.optimizer.damping >= 0.0,
+            "damping must be non-negative",
+        )?;
         check(
             self.optimizer.backtrack_ratio > 0.0 && self.optimizer.backtrack_ratio < 1.0,
             "backtrack_ratio must lie in (0, 1)",
         )?;
-        check(self.optimizer.max_backtracks > 0, "max_backtracks must be positive")?;
+        check(
+            self.optimizer.max_backtracks > 0,
+            "max_backtracks must be positive",
+        )?;
         self.policy.validate()
     }
 }
@@ -121,7 +170,11 @@ impl TrpoConfig {
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// agent.save("pendulum-trpo.json").unwrap();
 /// ```
-pub struct Trpo<F: EnvFactory, B: Baseline = LinearFeatureBaseline, S: Sampler = SerialSampler<<F as EnvFactory>::Env>> {
+pub struct Trpo<
+    F: EnvFactory,
+    B: Baseline = LinearFeatureBaseline,
+    S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
+> {
     factory: F,
     policy: GaussianMlpPolicy,
     baseline: B,
@@ -188,7 +241,9 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
         let start = Instant::now();
 
         // 1. Sample with the current policy (a plain-device copy rolls out faster).
-        let batch = self.sampler.obtain_samples(&self.policy.valid(), self.config.batch_size)?;
+        let batch = self
+            .sampler
+            .obtain_samples(&self.policy.valid(), self.config.batch_size)?;
         batch.ensure_finite()?;
 
         // 2. Advantages under the current baseline; then refit it to this batch's targets.
@@ -205,8 +260,15 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
             sample_indices(&mut self.rng, n, fisher_count).into_vec()
         };
         fisher_rows.sort_unstable();
-        let mut problem = SurrogateProblem::new(self.policy.clone(), &batch, &samples.advantages, &fisher_rows);
-        let report = self.optimizer.optimize(&mut problem, self.config.step_size)?;
+        let mut problem = SurrogateProblem::new(
+            self.policy.clone(),
+            &batch,
+            &samples.advantages,
+            &fisher_rows,
+        );
+        let report = self
+            .optimizer
+            .optimize(&mut problem, self.config.step_size)?;
         self.policy = problem.into_policy();
 
         // 4. Statistics.
@@ -221,8 +283,15 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
             min_return,
             average_discounted_return: samples.average_discounted_return,
             num_trajs: batch.paths.len(),
-            average_policy_std: self.policy.std().iter().sum::<f64>() / self.policy.action_dim() as f64,
-            entropy: scalar(self.policy.valid().distribution(batch.observations(&rl_core::tensor::cpu_device())).entropy().mean()),
+            average_policy_std: self.policy.std().iter().sum::<f64>()
+                / self.policy.action_dim() as f64,
+            entropy: scalar(
+                self.policy
+                    .valid()
+                    .distribution(batch.observations(&rl_core::tensor::cpu_device()))
+                    .entropy()
+                    .mean(),
+            ),
             mean_kl: report.constraint_after,
             explained_variance: samples.explained_variance(),
             line_search_steps: report.steps_tried,
@@ -239,7 +308,11 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     ///
     /// # Errors
     /// As [`train_iteration`](Self::train_iteration).
-    pub fn learn(&mut self, total_env_steps: usize, mut on_iteration: impl FnMut(&IterationStats)) -> Result<Vec<IterationStats>> {
+    pub fn learn(
+        &mut self,
+        total_env_steps: usize,
+        mut on_iteration: impl FnMut(&IterationStats),
+    ) -> Result<Vec<IterationStats>> {
         let mut all = Vec::new();
         while self.total_env_steps < total_env_steps {
             let stats = self.train_iteration()?;
@@ -254,7 +327,12 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     /// # Errors
     /// If the env rejects an action.
     pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
-        evaluate(&mut self.factory.make(), &self.policy.valid(), episodes, seed)
+        evaluate(
+            &mut self.factory.make(),
+            &self.policy.valid(),
+            episodes,
+            seed,
+        )
     }
 
     /// The current policy.
@@ -272,7 +350,12 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     /// # Errors
     /// On I/O errors; an existing file is then left as it was.
     pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
-        rl_core::checkpoint::PolicyCheckpoint::new("trpo", &self.policy, self.iteration, self.total_env_steps)
-            .save(path)
+        rl_core::checkpoint::PolicyCheckpoint::new(
+            "trpo",
+            &self.policy,
+            self.iteration,
+            self.total_env_steps,
+        )
+        .save(path)
     }
 }

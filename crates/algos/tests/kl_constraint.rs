@@ -7,12 +7,20 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rl_algos::SurrogateProblem;
 use rl_core::tensor::{cpu_device, matrix, scalar, vector_f64};
-use rl_core::{Batch, ConjugateGradientConfig, ConjugateGradientOptimizer, GaussianMlpConfig, GaussianMlpPolicy, Path, Policy};
+use rl_core::{
+    Batch, ConjugateGradientConfig, ConjugateGradientOptimizer, GaussianMlpConfig,
+    GaussianMlpPolicy, Path, Policy,
+};
 
 fn random_case(seed: u64, od: usize, ad: usize, n: usize) -> (GaussianMlpPolicy, Batch, Vec<f64>) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let config = GaussianMlpConfig { hidden_sizes: vec![8, 8], output_scale: 1.0, ..Default::default() };
-    let policy = GaussianMlpPolicy::new(od, ad, &config, seed, &rl_core::tensor::autodiff_device()).unwrap();
+    let config = GaussianMlpConfig {
+        hidden_sizes: vec![8, 8],
+        output_scale: 1.0,
+        ..Default::default()
+    };
+    let policy =
+        GaussianMlpPolicy::new(od, ad, &config, seed, &rl_core::tensor::autodiff_device()).unwrap();
     let mut params = policy.flat_params();
     let n_mean = params.len() - ad;
     for p in &mut params[n_mean..] {
@@ -28,19 +36,40 @@ fn random_case(seed: u64, od: usize, ad: usize, n: usize) -> (GaussianMlpPolicy,
         truncated: true,
     };
     let scale = 10f64.powf(rng.random_range(-2.0..2.0));
-    let advantages = (0..n).map(|_| scale * rng.random_range(-1.0..1.0)).collect();
-    (policy, Batch { paths: vec![path], observation_dim: od, action_dim: ad }, advantages)
+    let advantages = (0..n)
+        .map(|_| scale * rng.random_range(-1.0..1.0))
+        .collect();
+    (
+        policy,
+        Batch {
+            paths: vec![path],
+            observation_dim: od,
+            action_dim: ad,
+        },
+        advantages,
+    )
 }
 
 /// Surrogate mean(pi/pi_old A) and KL(old || new), recomputed from scratch on the plain device.
-fn surrogate_and_kl(old: &GaussianMlpPolicy, new: &GaussianMlpPolicy, batch: &Batch, adv: &[f64]) -> (f64, f64) {
+fn surrogate_and_kl(
+    old: &GaussianMlpPolicy,
+    new: &GaussianMlpPolicy,
+    batch: &Batch,
+    adv: &[f64],
+) -> (f64, f64) {
     let d = cpu_device();
     let p = &batch.paths[0];
     let obs = matrix(&p.observations, p.len(), batch.observation_dim, &d);
     let act = matrix(&p.actions, p.len(), batch.action_dim, &d);
-    let (old_d, new_d) = (old.valid().distribution(obs.clone()), new.valid().distribution(obs));
+    let (old_d, new_d) = (
+        old.valid().distribution(obs.clone()),
+        new.valid().distribution(obs),
+    );
     let ratio = (new_d.log_likelihood(act.clone()) - old_d.log_likelihood(act)).exp();
-    (scalar((ratio * vector_f64(adv, &d)).mean()), scalar(old_d.kl(&new_d).mean()))
+    (
+        scalar((ratio * vector_f64(adv, &d)).mean()),
+        scalar(old_d.kl(&new_d).mean()),
+    )
 }
 
 proptest! {

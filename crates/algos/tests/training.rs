@@ -3,7 +3,10 @@
 
 use rl_algos::{Reinforce, ReinforceConfig, Trpo, TrpoConfig};
 use rl_core::checkpoint::PolicyCheckpoint;
-use rl_core::{BoxSpace, Env, GaussianMlpConfig, MlpBaseline, MlpBaselineConfig, Policy, Result, RlError, Step, ZeroBaseline};
+use rl_core::{
+    BoxSpace, Env, GaussianMlpConfig, MlpBaseline, MlpBaselineConfig, Policy, Result, RlError,
+    Step, ZeroBaseline,
+};
 use rl_envs::{Pendulum, PointMass};
 
 fn mean(x: &[f64]) -> f64 {
@@ -13,7 +16,12 @@ fn mean(x: &[f64]) -> f64 {
 #[test]
 fn trpo_improves_on_point_mass_within_a_small_budget() {
     let config = TrpoConfig::point_mass();
-    let mut agent = Trpo::with_baseline(PointMass::new, MlpBaseline::new(4, MlpBaselineConfig::default(), 0), config).unwrap();
+    let mut agent = Trpo::with_baseline(
+        PointMass::new,
+        MlpBaseline::new(4, MlpBaselineConfig::default(), 0),
+        config,
+    )
+    .unwrap();
     let before = mean(&agent.evaluate(10, 77).unwrap());
     agent.learn(10_000, |_| {}).unwrap();
     let after = mean(&agent.evaluate(10, 77).unwrap());
@@ -26,23 +34,36 @@ fn trpo_improves_on_point_mass_within_a_small_budget() {
                 let s = env.step(&PointMass::lqr_action(&obs)).unwrap();
                 total += s.reward;
                 obs = s.observation;
-                if s.truncated { break; }
+                if s.truncated {
+                    break;
+                }
             }
         }
         total / 10.0
     };
     eprintln!("point mass: before {before:.2}, after {after:.2}, LQR {lqr:.2}");
-    assert!(after > before + 0.8 * (lqr - before), "TRPO {after} did not close 80% of the gap from {before} to LQR {lqr}");
+    assert!(
+        after > before + 0.8 * (lqr - before),
+        "TRPO {after} did not close 80% of the gap from {before} to LQR {lqr}"
+    );
 }
 
 #[test]
-fn trpo_improves_on_pendulum_within_20k_steps() {
-    let mut agent = Trpo::with_baseline(Pendulum::new, MlpBaseline::new(3, MlpBaselineConfig::default(), 0), TrpoConfig::pendulum()).unwrap();
+fn trpo_improves_on_pendulum_within_40k_steps() {
+    let mut agent = Trpo::with_baseline(
+        Pendulum::new,
+        MlpBaseline::new(3, MlpBaselineConfig::default(), 0),
+        TrpoConfig::pendulum(),
+    )
+    .unwrap();
     let before = mean(&agent.evaluate(10, 5).unwrap());
-    agent.learn(20_000, |_| {}).unwrap();
+    agent.learn(40_000, |_| {}).unwrap();
     let after = mean(&agent.evaluate(10, 5).unwrap());
-    eprintln!("pendulum TRPO: before {before:.1}, after 20k steps {after:.1}");
-    assert!(after > before + 200.0, "no clear improvement: {before} -> {after}");
+    eprintln!("pendulum TRPO: before {before:.1}, after 40k steps {after:.1}");
+    assert!(
+        after > before + 500.0,
+        "no clear improvement: {before} -> {after}"
+    );
 }
 
 #[test]
@@ -53,7 +74,10 @@ fn reinforce_improves_on_point_mass() {
     agent.learn(10_000, |_| {}).unwrap();
     let after = mean(&agent.evaluate(10, 77).unwrap());
     eprintln!("point mass REINFORCE: before {before:.2}, after {after:.2}");
-    assert!(after > before, "REINFORCE did not improve: {before} -> {after}");
+    assert!(
+        after > before,
+        "REINFORCE did not improve: {before} -> {after}"
+    );
 }
 
 fn strip_time(mut s: rl_algos::IterationStats) -> rl_algos::IterationStats {
@@ -64,19 +88,46 @@ fn strip_time(mut s: rl_algos::IterationStats) -> rl_algos::IterationStats {
 #[test]
 fn same_seed_same_statistics_bit_for_bit() {
     let run = || {
-        let config = TrpoConfig { batch_size: 400, seed: 11, fisher_subsample: 0.5, ..TrpoConfig::pendulum() };
-        let mut agent = Trpo::with_baseline(Pendulum::new, MlpBaseline::new(3, MlpBaselineConfig::default(), 11), config).unwrap();
-        let stats: Vec<_> = agent.learn(1200, |_| {}).unwrap().into_iter().map(strip_time).collect();
+        let config = TrpoConfig {
+            batch_size: 400,
+            seed: 11,
+            fisher_subsample: 0.5,
+            ..TrpoConfig::pendulum()
+        };
+        let mut agent = Trpo::with_baseline(
+            Pendulum::new,
+            MlpBaseline::new(3, MlpBaselineConfig::default(), 11),
+            config,
+        )
+        .unwrap();
+        let stats: Vec<_> = agent
+            .learn(1200, |_| {})
+            .unwrap()
+            .into_iter()
+            .map(strip_time)
+            .collect();
         (stats, agent.policy().flat_params())
     };
     let (a, pa) = run();
     let (b, pb) = run();
     assert_eq!(a, b);
-    assert_eq!(pa.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), pb.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    assert_eq!(
+        pa.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        pb.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    );
     let run_reinforce = || {
-        let config = ReinforceConfig { batch_size: 400, seed: 3, ..ReinforceConfig::pendulum() };
+        let config = ReinforceConfig {
+            batch_size: 400,
+            seed: 3,
+            ..ReinforceConfig::pendulum()
+        };
         let mut agent = Reinforce::new(Pendulum::new, config).unwrap();
-        let stats: Vec<_> = agent.learn(1200, |_| {}).unwrap().into_iter().map(strip_time).collect();
+        let stats: Vec<_> = agent
+            .learn(1200, |_| {})
+            .unwrap()
+            .into_iter()
+            .map(strip_time)
+            .collect();
         stats
     };
     assert_eq!(run_reinforce(), run_reinforce());
@@ -91,15 +142,27 @@ struct Poisoned {
 }
 
 impl Env for Poisoned {
-    fn observation_space(&self) -> &BoxSpace { self.inner.observation_space() }
-    fn action_space(&self) -> &BoxSpace { self.inner.action_space() }
-    fn max_episode_steps(&self) -> usize { self.inner.max_episode_steps() }
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> { self.inner.reset(seed) }
+    fn observation_space(&self) -> &BoxSpace {
+        self.inner.observation_space()
+    }
+    fn action_space(&self) -> &BoxSpace {
+        self.inner.action_space()
+    }
+    fn max_episode_steps(&self) -> usize {
+        self.inner.max_episode_steps()
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        self.inner.reset(seed)
+    }
     fn step(&mut self, action: &[f32]) -> Result<Step> {
         let mut s = self.inner.step(action)?;
         self.t += 1;
         if self.t > self.after {
-            if self.observation { s.observation[2] = f32::INFINITY } else { s.reward = f64::NAN }
+            if self.observation {
+                s.observation[2] = f32::INFINITY
+            } else {
+                s.reward = f64::NAN
+            }
         }
         Ok(s)
     }
@@ -108,8 +171,16 @@ impl Env for Poisoned {
 #[test]
 fn non_finite_batches_are_rejected_and_parameters_stay_finite_and_unchanged() {
     for observation in [false, true] {
-        let factory = move || Poisoned { inner: Pendulum::new(), t: 0, after: 250, observation };
-        let config = TrpoConfig { batch_size: 200, ..TrpoConfig::pendulum() };
+        let factory = move || Poisoned {
+            inner: Pendulum::new(),
+            t: 0,
+            after: 250,
+            observation,
+        };
+        let config = TrpoConfig {
+            batch_size: 200,
+            ..TrpoConfig::pendulum()
+        };
         let mut trpo = Trpo::new(factory, config).unwrap();
         trpo.train_iteration().unwrap(); // first 200 steps are clean
         let before = trpo.policy().flat_params();
@@ -117,11 +188,17 @@ fn non_finite_batches_are_rejected_and_parameters_stay_finite_and_unchanged() {
         assert!(matches!(err, RlError::NonFinite { .. }), "{err}");
         assert_eq!(trpo.policy().flat_params(), before);
 
-        let config = ReinforceConfig { batch_size: 200, ..ReinforceConfig::pendulum() };
+        let config = ReinforceConfig {
+            batch_size: 200,
+            ..ReinforceConfig::pendulum()
+        };
         let mut reinforce = Reinforce::new(factory, config).unwrap();
         reinforce.train_iteration().unwrap();
         let before = reinforce.policy().flat_params();
-        assert!(matches!(reinforce.train_iteration(), Err(RlError::NonFinite { .. })));
+        assert!(matches!(
+            reinforce.train_iteration(),
+            Err(RlError::NonFinite { .. })
+        ));
         assert_eq!(reinforce.policy().flat_params(), before);
     }
 }
@@ -130,20 +207,38 @@ fn non_finite_batches_are_rejected_and_parameters_stay_finite_and_unchanged() {
 struct ActionCost(f64, BoxSpace, BoxSpace, usize);
 
 impl Env for ActionCost {
-    fn observation_space(&self) -> &BoxSpace { &self.1 }
-    fn action_space(&self) -> &BoxSpace { &self.2 }
-    fn max_episode_steps(&self) -> usize { 10 }
-    fn reset(&mut self, _: Option<u64>) -> Vec<f32> { self.3 = 0; vec![0.0] }
+    fn observation_space(&self) -> &BoxSpace {
+        &self.1
+    }
+    fn action_space(&self) -> &BoxSpace {
+        &self.2
+    }
+    fn max_episode_steps(&self) -> usize {
+        10
+    }
+    fn reset(&mut self, _: Option<u64>) -> Vec<f32> {
+        self.3 = 0;
+        vec![0.0]
+    }
     fn step(&mut self, a: &[f32]) -> Result<Step> {
         self.3 += 1;
-        Ok(Step { observation: vec![0.0], reward: self.0 * (a[0] as f64).powi(2), terminated: false, truncated: self.3 >= 10 })
+        Ok(Step {
+            observation: vec![0.0],
+            reward: self.0 * (a[0] as f64).powi(2),
+            terminated: false,
+            truncated: self.3 >= 10,
+        })
     }
 }
 
 #[test]
 fn log_std_stays_in_its_documented_range_under_adversarial_advantages() {
     for sign in [1.0, -1.0] {
-        let policy = GaussianMlpConfig { min_std: 0.05, max_std: 3.0, ..GaussianMlpConfig::default() };
+        let policy = GaussianMlpConfig {
+            min_std: 0.05,
+            max_std: 3.0,
+            ..GaussianMlpConfig::default()
+        };
         let config = ReinforceConfig {
             batch_size: 100,
             max_path_length: 10,
@@ -155,27 +250,60 @@ fn log_std_stays_in_its_documented_range_under_adversarial_advantages() {
         let mut agent = Reinforce::with_baseline(factory, ZeroBaseline, config).unwrap();
         agent.learn(3000, |_| {}).unwrap();
         let std = agent.policy().std()[0];
-        assert!(std >= 0.05 * (1.0 - 1e-6) && std <= 3.0 * (1.0 + 1e-6), "std {std} left [0.05, 3]");
+        assert!(
+            std >= 0.05 * (1.0 - 1e-6) && std <= 3.0 * (1.0 + 1e-6),
+            "std {std} left [0.05, 3]"
+        );
         assert!(agent.policy().flat_params().iter().all(|p| p.is_finite()));
         let expected_bound = if sign > 0.0 { 3.0 } else { 0.05 };
-        assert!((std - expected_bound).abs() / expected_bound < 0.05, "std {std} should be pushed to {expected_bound}");
+        assert!(
+            (std - expected_bound).abs() / expected_bound < 0.05,
+            "std {std} should be pushed to {expected_bound}"
+        );
 
-        let trpo_config = TrpoConfig { batch_size: 100, max_path_length: 10, step_size: 0.5, policy, ..TrpoConfig::pendulum() };
+        let trpo_config = TrpoConfig {
+            batch_size: 100,
+            max_path_length: 10,
+            step_size: 0.5,
+            policy,
+            ..TrpoConfig::pendulum()
+        };
         let mut trpo = Trpo::with_baseline(factory, ZeroBaseline, trpo_config).unwrap();
         trpo.learn(3000, |_| {}).unwrap();
         let std = trpo.policy().std()[0];
-        assert!(std >= 0.05 * (1.0 - 1e-6) && std <= 3.0 * (1.0 + 1e-6), "TRPO std {std} left [0.05, 3]");
+        assert!(
+            std >= 0.05 * (1.0 - 1e-6) && std <= 3.0 * (1.0 + 1e-6),
+            "TRPO std {std} left [0.05, 3]"
+        );
     }
 }
 
 #[test]
 fn invalid_configs_are_clear_errors() {
     let bad = [
-        TrpoConfig { batch_size: 0, ..TrpoConfig::pendulum() },
-        TrpoConfig { step_size: -1.0, ..TrpoConfig::pendulum() },
-        TrpoConfig { step_size: f64::NAN, ..TrpoConfig::pendulum() },
-        TrpoConfig { fisher_subsample: 0.0, ..TrpoConfig::pendulum() },
-        TrpoConfig { policy: GaussianMlpConfig { init_std: 0.0, ..Default::default() }, ..TrpoConfig::pendulum() },
+        TrpoConfig {
+            batch_size: 0,
+            ..TrpoConfig::pendulum()
+        },
+        TrpoConfig {
+            step_size: -1.0,
+            ..TrpoConfig::pendulum()
+        },
+        TrpoConfig {
+            step_size: f64::NAN,
+            ..TrpoConfig::pendulum()
+        },
+        TrpoConfig {
+            fisher_subsample: 0.0,
+            ..TrpoConfig::pendulum()
+        },
+        TrpoConfig {
+            policy: GaussianMlpConfig {
+                init_std: 0.0,
+                ..Default::default()
+            },
+            ..TrpoConfig::pendulum()
+        },
     ];
     for config in bad {
         match Trpo::new(Pendulum::new, config) {
@@ -184,36 +312,77 @@ fn invalid_configs_are_clear_errors() {
             Ok(_) => panic!("invalid config accepted"),
         }
     }
-    assert!(Reinforce::new(Pendulum::new, ReinforceConfig { learning_rate: 0.0, ..ReinforceConfig::pendulum() }).is_err());
+    assert!(
+        Reinforce::new(
+            Pendulum::new,
+            ReinforceConfig {
+                learning_rate: 0.0,
+                ..ReinforceConfig::pendulum()
+            }
+        )
+        .is_err()
+    );
 }
 
 #[test]
 fn checkpoints_round_trip_and_bad_files_are_clear_errors() {
     let dir = std::env::temp_dir().join(format!("cassie-rl-ckpt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut agent = Trpo::new(Pendulum::new, TrpoConfig { batch_size: 200, ..TrpoConfig::pendulum() }).unwrap();
+    let mut agent = Trpo::new(
+        Pendulum::new,
+        TrpoConfig {
+            batch_size: 200,
+            ..TrpoConfig::pendulum()
+        },
+    )
+    .unwrap();
     agent.train_iteration().unwrap();
     let path = dir.join("policy.json");
     agent.save(&path).unwrap();
-    let restored = PolicyCheckpoint::load(&path).unwrap().policy(&rl_core::tensor::cpu_device()).unwrap();
+    let restored = PolicyCheckpoint::load(&path)
+        .unwrap()
+        .policy(&rl_core::tensor::cpu_device())
+        .unwrap();
     assert_eq!(restored.flat_params(), agent.policy().flat_params());
 
     let text = std::fs::read_to_string(&path).unwrap();
     let cases = [
-        ("truncated.json", text[..text.len() / 2].to_string(), "not valid JSON"),
-        ("foreign.json", r#"{"weights": [1, 2, 3]}"#.to_string(), "not a policy checkpoint"),
-        ("version.json", text.replace("\"version\": 1", "\"version\": 99"), "version 99"),
-        ("garbage.json", "\u{0}\u{1}binary".to_string(), "not valid JSON"),
+        (
+            "truncated.json",
+            text[..text.len() / 2].to_string(),
+            "not valid JSON",
+        ),
+        (
+            "foreign.json",
+            r#"{"weights": [1, 2, 3]}"#.to_string(),
+            "not a policy checkpoint",
+        ),
+        (
+            "version.json",
+            text.replace("\"version\": 1", "\"version\": 99"),
+            "version 99",
+        ),
+        (
+            "garbage.json",
+            "\u{0}\u{1}binary".to_string(),
+            "not valid JSON",
+        ),
     ];
     for (name, content, expected) in cases {
         let p = dir.join(name);
         std::fs::write(&p, content).unwrap();
         let err = PolicyCheckpoint::load(&p).unwrap_err().to_string();
-        assert!(err.contains(expected) && err.contains(name), "{name}: {err}");
+        assert!(
+            err.contains(expected) && err.contains(name),
+            "{name}: {err}"
+        );
     }
     let mut wrong_count: PolicyCheckpoint = serde_json::from_str(&text).unwrap();
     wrong_count.parameters.pop();
     assert!(wrong_count.policy(&rl_core::tensor::cpu_device()).is_err());
-    assert!(matches!(PolicyCheckpoint::load(dir.join("missing.json")), Err(RlError::Io { .. })));
+    assert!(matches!(
+        PolicyCheckpoint::load(dir.join("missing.json")),
+        Err(RlError::Io { .. })
+    ));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -5,7 +5,10 @@ use burn::module::Module;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rl_algos::{Trpo, TrpoConfig};
 use rl_core::tensor::cpu_device;
-use rl_core::{Env, GaussianMlpConfig, GaussianMlpPolicy, MlpBaseline, MlpBaselineConfig, Policy, Sampler, SerialSampler};
+use rl_core::{
+    Env, GaussianMlpConfig, GaussianMlpPolicy, MlpBaseline, MlpBaselineConfig, Policy, Sampler,
+    SerialSampler,
+};
 use rl_envs::Pendulum;
 
 fn pendulum(c: &mut Criterion) {
@@ -20,7 +23,8 @@ fn pendulum(c: &mut Criterion) {
             }
         })
     });
-    let policy = GaussianMlpPolicy::new(3, 1, &GaussianMlpConfig::default(), 0, &cpu_device()).unwrap();
+    let policy =
+        GaussianMlpPolicy::new(3, 1, &GaussianMlpConfig::default(), 0, &cpu_device()).unwrap();
     group.bench_function("policy_rollout_episode", |b| {
         let mut env = Pendulum::new();
         let mut k = 0;
@@ -41,7 +45,8 @@ fn pendulum(c: &mut Criterion) {
     group.throughput(Throughput::Elements(1000));
     group.bench_function("pendulum_iteration_batch_1000", |b| {
         let baseline = MlpBaseline::new(3, MlpBaselineConfig::default(), 0);
-        let mut agent = Trpo::with_baseline(Pendulum::new, baseline, TrpoConfig::pendulum()).unwrap();
+        let mut agent =
+            Trpo::with_baseline(Pendulum::new, baseline, TrpoConfig::pendulum()).unwrap();
         b.iter(|| std::hint::black_box(agent.train_iteration().unwrap()))
     });
     group.finish();

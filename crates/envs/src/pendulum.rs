@@ -70,7 +70,8 @@ impl Pendulum {
         let [th, th_dot] = state;
         let cost = angle_normalize(th).powi(2) + 0.1 * th_dot.powi(2) + 0.001 * u.powi(2);
         let new_th_dot = (th_dot
-            + (3.0 * Self::G / (2.0 * Self::L) * th.sin() + 3.0 / (Self::M * Self::L.powi(2)) * u) * Self::DT)
+            + (3.0 * Self::G / (2.0 * Self::L) * th.sin() + 3.0 / (Self::M * Self::L.powi(2)) * u)
+                * Self::DT)
             .clamp(-Self::MAX_SPEED, Self::MAX_SPEED);
         let new_th = th + new_th_dot * Self::DT;
         ([new_th, new_th_dot], -cost)
@@ -105,7 +106,10 @@ impl Env for Pendulum {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
-        self.state = [self.rng.random_range(-PI..=PI), self.rng.random_range(-1.0..=1.0)];
+        self.state = [
+            self.rng.random_range(-PI..=PI),
+            self.rng.random_range(-1.0..=1.0),
+        ];
         self.steps = 0;
         self.observation()
     }

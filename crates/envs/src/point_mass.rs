@@ -57,9 +57,16 @@ impl PointMass {
 
     fn matrices() -> (Matrix4<f64>, Matrix4x2<f64>, Matrix4<f64>, Matrix2<f64>) {
         let dt = Self::DT;
-        let a = Matrix4::new(1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        let a = Matrix4::new(
+            1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        );
         let b = Matrix4x2::new(0.0, 0.0, 0.0, 0.0, dt, 0.0, 0.0, dt);
-        let q = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, Self::VELOCITY_COST, Self::VELOCITY_COST));
+        let q = Matrix4::from_diagonal(&Vector4::new(
+            1.0,
+            1.0,
+            Self::VELOCITY_COST,
+            Self::VELOCITY_COST,
+        ));
         let r = Matrix2::identity() * Self::CONTROL_COST;
         (a, b, q, r)
     }
@@ -72,7 +79,11 @@ impl PointMass {
         let mut k = nalgebra::Matrix2x4::zeros();
         for _ in 0..10_000 {
             let btp = b.transpose() * p;
-            k = (r + btp * b).try_inverse().expect("R + B'PB is positive definite") * btp * a;
+            k = (r + btp * b)
+                .try_inverse()
+                .expect("R + B'PB is positive definite")
+                * btp
+                * a;
             let next = q + a.transpose() * p * (a - b * k);
             let done = (next - p).abs().max() < 1e-12;
             p = next;
@@ -114,16 +125,25 @@ impl Env for PointMass {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
-        self.state = [self.rng.random_range(-1.0..=1.0), self.rng.random_range(-1.0..=1.0), 0.0, 0.0];
+        self.state = [
+            self.rng.random_range(-1.0..=1.0),
+            self.rng.random_range(-1.0..=1.0),
+            0.0,
+            0.0,
+        ];
         self.steps = 0;
         self.state.iter().map(|&x| x as f32).collect()
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step> {
         check_action(&self.action_space, action)?;
-        let u: Vec<f64> = action.iter().map(|&a| (a as f64).clamp(-Self::MAX_FORCE, Self::MAX_FORCE)).collect();
+        let u: Vec<f64> = action
+            .iter()
+            .map(|&a| (a as f64).clamp(-Self::MAX_FORCE, Self::MAX_FORCE))
+            .collect();
         let [px, py, vx, vy] = self.state;
-        let reward = -(px * px + py * py
+        let reward = -(px * px
+            + py * py
             + Self::VELOCITY_COST * (vx * vx + vy * vy)
             + Self::CONTROL_COST * (u[0] * u[0] + u[1] * u[1]));
         let dt = Self::DT;

@@ -69,10 +69,19 @@ fn bad_actions_are_errors_not_panics() {
     for env in envs.iter_mut() {
         env.reset(Some(0));
         let n = env.action_space().dim();
-        assert!(matches!(env.step(&vec![0.0; n + 1]), Err(RlError::ActionLength { .. })));
+        assert!(matches!(
+            env.step(&vec![0.0; n + 1]),
+            Err(RlError::ActionLength { .. })
+        ));
         assert!(matches!(env.step(&[]), Err(RlError::ActionLength { .. })));
-        assert!(matches!(env.step(&vec![f32::NAN; n]), Err(RlError::NonFinite { .. })));
-        assert!(matches!(env.step(&vec![f32::INFINITY; n]), Err(RlError::NonFinite { .. })));
+        assert!(matches!(
+            env.step(&vec![f32::NAN; n]),
+            Err(RlError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            env.step(&vec![f32::INFINITY; n]),
+            Err(RlError::NonFinite { .. })
+        ));
         // Out-of-bound actions are clipped, not rejected.
         assert!(env.step(&vec![1e6; n]).is_ok());
     }

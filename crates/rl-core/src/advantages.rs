@@ -32,8 +32,9 @@ pub fn discount_cumsum(x: &[f64], gamma: f64) -> Vec<f64> {
 /// ```
 pub fn gae(rewards: &[f64], values: &[f64], gamma: f64, lambda: f64) -> Vec<f64> {
     assert_eq!(values.len(), rewards.len() + 1, "gae needs V(s_0..s_T)");
-    let deltas: Vec<f64> =
-        (0..rewards.len()).map(|t| rewards[t] + gamma * values[t + 1] - values[t]).collect();
+    let deltas: Vec<f64> = (0..rewards.len())
+        .map(|t| rewards[t] + gamma * values[t + 1] - values[t])
+        .collect();
     discount_cumsum(&deltas, gamma * lambda)
 }
 
@@ -50,7 +51,11 @@ pub struct AdvantageConfig {
 
 impl Default for AdvantageConfig {
     fn default() -> Self {
-        Self { discount: 0.99, gae_lambda: 1.0, normalize: true }
+        Self {
+            discount: 0.99,
+            gae_lambda: 1.0,
+            normalize: true,
+        }
     }
 }
 
@@ -73,16 +78,27 @@ impl ProcessedSamples {
     /// `1 - Var(target - prediction) / Var(target)`; 1 is perfect, 0 no better than a constant.
     pub fn explained_variance(&self) -> f64 {
         let targets: Vec<f64> = self.value_targets.iter().flatten().copied().collect();
-        let residual: Vec<f64> =
-            targets.iter().zip(&self.baseline_predictions).map(|(y, p)| y - p).collect();
+        let residual: Vec<f64> = targets
+            .iter()
+            .zip(&self.baseline_predictions)
+            .map(|(y, p)| y - p)
+            .collect();
         let var_y = variance(&targets);
-        if var_y < 1e-12 { f64::NAN } else { 1.0 - variance(&residual) / var_y }
+        if var_y < 1e-12 {
+            f64::NAN
+        } else {
+            1.0 - variance(&residual) / var_y
+        }
     }
 }
 
 /// Advantages for every transition of `batch` under `baseline`: the value at the end of a path
 /// is bootstrapped from the baseline when the path was truncated and zero when it terminated.
-pub fn process_samples<B: Baseline + ?Sized>(batch: &Batch, baseline: &B, config: &AdvantageConfig) -> ProcessedSamples {
+pub fn process_samples<B: Baseline + ?Sized>(
+    batch: &Batch,
+    baseline: &B,
+    config: &AdvantageConfig,
+) -> ProcessedSamples {
     let mut advantages = Vec::with_capacity(batch.num_steps());
     let mut value_targets = Vec::with_capacity(batch.paths.len());
     let mut baseline_predictions = Vec::with_capacity(batch.num_steps());
@@ -96,7 +112,10 @@ pub fn process_samples<B: Baseline + ?Sized>(batch: &Batch, baseline: &B, config
         value_targets.push(adv.iter().zip(&values).map(|(a, v)| a + v).collect());
         baseline_predictions.extend_from_slice(&values[..path.len()]);
         advantages.extend(adv);
-        discounted += discount_cumsum(&path.rewards, config.discount).first().copied().unwrap_or(0.0);
+        discounted += discount_cumsum(&path.rewards, config.discount)
+            .first()
+            .copied()
+            .unwrap_or(0.0);
     }
     if config.normalize && advantages.len() > 1 {
         let mean = advantages.iter().sum::<f64>() / advantages.len() as f64;

@@ -48,7 +48,12 @@ pub struct PolicyCheckpoint {
 
 impl PolicyCheckpoint {
     /// A checkpoint of `policy`.
-    pub fn new(algorithm: &str, policy: &GaussianMlpPolicy, iteration: usize, total_env_steps: usize) -> Self {
+    pub fn new(
+        algorithm: &str,
+        policy: &GaussianMlpPolicy,
+        iteration: usize,
+        total_env_steps: usize,
+    ) -> Self {
         Self {
             format: FORMAT.into(),
             version: VERSION,
@@ -69,7 +74,10 @@ impl PolicyCheckpoint {
     /// [`RlError::Io`] naming the file.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
-        let io = |source| RlError::Io { path: path.display().to_string(), source };
+        let io = |source| RlError::Io {
+            path: path.display().to_string(),
+            source,
+        };
         let json = serde_json::to_vec_pretty(self).expect("a checkpoint serialises");
         let tmp = path.with_extension("json.tmp");
         std::fs::write(&tmp, json).map_err(io)?;
@@ -84,18 +92,33 @@ impl PolicyCheckpoint {
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| RlError::Io { path: name.clone(), source })?;
-        let bad = |reason: String| RlError::Checkpoint { path: name.clone(), reason };
+        let bytes = std::fs::read(path).map_err(|source| RlError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        let bad = |reason: String| RlError::Checkpoint {
+            path: name.clone(),
+            reason,
+        };
         let value: serde_json::Value =
             serde_json::from_slice(&bytes).map_err(|e| bad(format!("not valid JSON ({e})")))?;
         if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
-            return Err(bad(format!("not a policy checkpoint (expected format \"{FORMAT}\")")));
+            return Err(bad(format!(
+                "not a policy checkpoint (expected format \"{FORMAT}\")"
+            )));
         }
-        let checkpoint: Self = serde_json::from_value(value).map_err(|e| bad(format!("malformed ({e})")))?;
+        let checkpoint: Self =
+            serde_json::from_value(value).map_err(|e| bad(format!("malformed ({e})")))?;
         if checkpoint.version != VERSION {
-            return Err(bad(format!("version {} is not supported (expected {VERSION})", checkpoint.version)));
+            return Err(bad(format!(
+                "version {} is not supported (expected {VERSION})",
+                checkpoint.version
+            )));
         }
-        checkpoint.policy_config.validate().map_err(|e| bad(e.to_string()))?;
+        checkpoint
+            .policy_config
+            .validate()
+            .map_err(|e| bad(e.to_string()))?;
         if checkpoint.parameters.iter().any(|p| !p.is_finite()) {
             return Err(bad("parameters hold NaN or infinity".into()));
         }
@@ -107,12 +130,21 @@ impl PolicyCheckpoint {
     /// # Errors
     /// If the parameter count does not match the architecture.
     pub fn policy(&self, device: &burn::prelude::Device) -> Result<GaussianMlpPolicy> {
-        let policy = GaussianMlpPolicy::new(self.observation_dim, self.action_dim, &self.policy_config, 0, device)?;
+        let policy = GaussianMlpPolicy::new(
+            self.observation_dim,
+            self.action_dim,
+            &self.policy_config,
+            0,
+            device,
+        )?;
         let expected = policy.flat_params().len();
         if self.parameters.len() != expected {
             return Err(RlError::Checkpoint {
                 path: String::new(),
-                reason: format!("{} parameters for an architecture with {expected}", self.parameters.len()),
+                reason: format!(
+                    "{} parameters for an architecture with {expected}",
+                    self.parameters.len()
+                ),
             });
         }
         policy.with_flat_params(&self.parameters)

@@ -112,7 +112,10 @@ impl<E: Env, F: Fn() -> E + Send + Sync> EnvFactory for F {
 /// ```
 pub fn check_action(space: &BoxSpace, action: &[f32]) -> Result<()> {
     if action.len() != space.dim() {
-        return Err(crate::RlError::ActionLength { expected: space.dim(), got: action.len() });
+        return Err(crate::RlError::ActionLength {
+            expected: space.dim(),
+            got: action.len(),
+        });
     }
     crate::error::ensure_finite(action.iter().copied(), "action")
 }

@@ -67,6 +67,8 @@ where
     if values.into_iter().all(|v| v.into().is_finite()) {
         Ok(())
     } else {
-        Err(RlError::NonFinite { what: what.to_string() })
+        Err(RlError::NonFinite {
+            what: what.to_string(),
+        })
     }
 }

@@ -40,7 +40,9 @@ pub fn flat_gradient<M: Module>(module: &M, grads: &Gradients) -> Vec<f64> {
             let value = param.val();
             match value.grad(self.1) {
                 Some(g) => self.0.extend(to_vec_f64(g)),
-                None => self.0.extend(std::iter::repeat_n(0.0, value.shape().num_elements())),
+                None => self
+                    .0
+                    .extend(std::iter::repeat_n(0.0, value.shape().num_elements())),
             }
         }
     }

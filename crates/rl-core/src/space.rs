@@ -27,7 +27,10 @@ impl BoxSpace {
     /// from constants, so a wrong one is a programming error.
     pub fn new(low: Vec<f32>, high: Vec<f32>) -> Self {
         assert_eq!(low.len(), high.len(), "BoxSpace bounds differ in length");
-        assert!(low.iter().zip(&high).all(|(l, h)| l <= h), "BoxSpace low > high");
+        assert!(
+            low.iter().zip(&high).all(|(l, h)| l <= h),
+            "BoxSpace low > high"
+        );
         Self { low, high }
     }
 
@@ -49,7 +52,9 @@ impl BoxSpace {
     /// Whether `x` lies in the box (and has the right length).
     pub fn contains(&self, x: &[f32]) -> bool {
         x.len() == self.dim()
-            && x.iter().zip(self.low.iter().zip(&self.high)).all(|(v, (l, h))| *v >= *l && *v <= *h)
+            && x.iter()
+                .zip(self.low.iter().zip(&self.high))
+                .all(|(v, (l, h))| *v >= *l && *v <= *h)
     }
 
     /// `x` clipped coordinate-wise into the box. NaN stays NaN: callers reject it first.
@@ -66,7 +71,11 @@ impl BoxSpace {
             .iter()
             .zip(&self.high)
             .map(|(l, h)| {
-                let (l, h) = if l.is_finite() && h.is_finite() { (*l, *h) } else { (-1.0, 1.0) };
+                let (l, h) = if l.is_finite() && h.is_finite() {
+                    (*l, *h)
+                } else {
+                    (-1.0, 1.0)
+                };
                 if l == h { l } else { rng.random_range(l..=h) }
             })
             .collect()

@@ -36,12 +36,18 @@ pub fn vector(data: &[f32], device: &Device) -> Tensor<1> {
 
 /// The tensor's values as `f64`, row-major.
 pub fn to_vec_f64<const D: usize>(t: Tensor<D>) -> Vec<f64> {
-    t.into_data().convert::<f64>().try_into_vec::<f64>().expect("a float tensor converts to f64")
+    t.into_data()
+        .convert::<f64>()
+        .try_into_vec::<f64>()
+        .expect("a float tensor converts to f64")
 }
 
 /// The tensor's values as `f32`, row-major.
 pub fn to_vec_f32<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().convert::<f32>().try_into_vec::<f32>().expect("a float tensor converts to f32")
+    t.into_data()
+        .convert::<f32>()
+        .try_into_vec::<f32>()
+        .expect("a float tensor converts to f32")
 }
 
 /// The single value of a one-element tensor.

@@ -15,17 +15,25 @@ use rl_core::{DiagGaussian, GaussianMlpPolicy, Policy};
 fn f64_device() -> Device {
     static INIT: std::sync::Once = std::sync::Once::new();
     INIT.call_once(|| {
-        cpu_device().configure(FloatDType::F64).expect("f64 is configured before any tensor");
+        cpu_device()
+            .configure(FloatDType::F64)
+            .expect("f64 is configured before any tensor");
         let _ = autodiff_device().configure(FloatDType::F64);
     });
     cpu_device()
 }
 
 fn mean_log_likelihood(policy: &GaussianMlpPolicy, obs: &Tensor<2>, act: &Tensor<2>) -> Tensor<1> {
-    policy.distribution(obs.clone()).log_likelihood(act.clone()).mean()
+    policy
+        .distribution(obs.clone())
+        .log_likelihood(act.clone())
+        .mean()
 }
 
-fn autodiff_gradient(policy: &GaussianMlpPolicy, loss: impl Fn(&GaussianMlpPolicy) -> Tensor<1>) -> Vec<f64> {
+fn autodiff_gradient(
+    policy: &GaussianMlpPolicy,
+    loss: impl Fn(&GaussianMlpPolicy) -> Tensor<1>,
+) -> Vec<f64> {
     let grads = loss(policy).backward();
     rl_core::flat::flat_gradient(policy, &grads)
 }

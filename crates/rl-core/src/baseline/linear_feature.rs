@@ -25,7 +25,11 @@ pub struct LinearFeatureBaseline {
 impl LinearFeatureBaseline {
     /// An unfitted baseline (predicting zero) for observations of length `observation_dim`.
     pub fn new(observation_dim: usize) -> Self {
-        Self { observation_dim, reg_coeff: 1e-5, coefficients: None }
+        Self {
+            observation_dim,
+            reg_coeff: 1e-5,
+            coefficients: None,
+        }
     }
 
     /// Length of the feature vector.
@@ -55,7 +59,11 @@ impl LinearFeatureBaseline {
         let mut r = 0;
         for path in paths {
             for t in 0..path.len() {
-                for (c, f) in self.features(path.observation(t), t).into_iter().enumerate() {
+                for (c, f) in self
+                    .features(path.observation(t), t)
+                    .into_iter()
+                    .enumerate()
+                {
                     x[(r, c)] = f;
                 }
                 r += 1;
@@ -70,7 +78,13 @@ impl Baseline for LinearFeatureBaseline {
         match &self.coefficients {
             None => vec![0.0; path.len() + 1],
             Some(w) => (0..=path.len())
-                .map(|t| self.features(path.observation(t), t).iter().zip(w.iter()).map(|(f, w)| f * w).sum())
+                .map(|t| {
+                    self.features(path.observation(t), t)
+                        .iter()
+                        .zip(w.iter())
+                        .map(|(f, w)| f * w)
+                        .sum()
+                })
                 .collect(),
         }
     }
@@ -84,12 +98,18 @@ impl Baseline for LinearFeatureBaseline {
         let mut reg = self.reg_coeff;
         for _ in 0..5 {
             let a = &xtx + DMatrix::identity(xtx.nrows(), xtx.ncols()) * reg;
-            if let Some(w) = a.lu().solve(&xty).filter(|w| w.iter().all(|v| v.is_finite())) {
+            if let Some(w) = a
+                .lu()
+                .solve(&xty)
+                .filter(|w| w.iter().all(|v| v.is_finite()))
+            {
                 self.coefficients = Some(w);
                 return Ok(());
             }
             reg *= 10.0;
         }
-        Err(RlError::NonFinite { what: "linear baseline fit (singular even with ridge 1e-1)".into() })
+        Err(RlError::NonFinite {
+            what: "linear baseline fit (singular even with ridge 1e-1)".into(),
+        })
     }
 }

@@ -27,7 +27,12 @@ pub struct MlpBaselineConfig {
 
 impl Default for MlpBaselineConfig {
     fn default() -> Self {
-        Self { hidden_sizes: vec![64, 64], learning_rate: 1e-3, epochs: 20, minibatch_size: 128 }
+        Self {
+            hidden_sizes: vec![64, 64],
+            learning_rate: 1e-3,
+            epochs: 20,
+            minibatch_size: 128,
+        }
     }
 }
 
@@ -55,13 +60,24 @@ impl MlpBaseline {
         sizes.extend(&config.hidden_sizes);
         sizes.push(1);
         let network = Mlp::new(&sizes, 1.0, &mut rng, &device);
-        Self { network, optimizer: FirstOrderOptimizer::adam(config.learning_rate), config, rng, device }
+        Self {
+            network,
+            optimizer: FirstOrderOptimizer::adam(config.learning_rate),
+            config,
+            rng,
+            device,
+        }
     }
 
     /// `V` for a `[N, observation_dim]` row-major batch.
     pub fn values(&self, observations: &[f32], rows: usize) -> Vec<f64> {
         let net = self.network.valid();
-        let obs = matrix(observations, rows, observations.len() / rows.max(1), &crate::tensor::cpu_device());
+        let obs = matrix(
+            observations,
+            rows,
+            observations.len() / rows.max(1),
+            &crate::tensor::cpu_device(),
+        );
         to_vec_f64(net.forward(obs))
     }
 }
@@ -76,14 +92,21 @@ impl Baseline for MlpBaseline {
     fn fit(&mut self, batch: &Batch, targets: &[Vec<f64>]) -> Result<()> {
         ensure_finite(targets.iter().flatten().copied(), "baseline targets")?;
         let od = batch.observation_dim;
-        let obs: Vec<f32> = batch.paths.iter().flat_map(|p| p.observations.iter().copied()).collect();
+        let obs: Vec<f32> = batch
+            .paths
+            .iter()
+            .flat_map(|p| p.observations.iter().copied())
+            .collect();
         let y: Vec<f64> = targets.iter().flatten().copied().collect();
         let mut order: Vec<usize> = (0..y.len()).collect();
         let mb = self.config.minibatch_size.max(1);
         for _ in 0..self.config.epochs {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(mb) {
-                let x: Vec<f32> = chunk.iter().flat_map(|&i| obs[i * od..(i + 1) * od].iter().copied()).collect();
+                let x: Vec<f32> = chunk
+                    .iter()
+                    .flat_map(|&i| obs[i * od..(i + 1) * od].iter().copied())
+                    .collect();
                 let t: Vec<f64> = chunk.iter().map(|&i| y[i]).collect();
                 let x = matrix(&x, chunk.len(), od, &self.device);
                 let t = vector_f64(&t, &self.device).reshape([chunk.len(), 1]);

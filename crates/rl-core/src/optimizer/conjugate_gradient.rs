@@ -16,7 +16,12 @@ use crate::{Result, RlError};
 /// let x = rl_core::optimizer::conjugate_gradient(|v| &a * v, &b, 10, 1e-12);
 /// assert!((&a * &x - &b).norm() < 1e-9);
 /// ```
-pub fn conjugate_gradient<F>(mut a_times: F, b: &DVector<f64>, iterations: usize, residual_tol: f64) -> DVector<f64>
+pub fn conjugate_gradient<F>(
+    mut a_times: F,
+    b: &DVector<f64>,
+    iterations: usize,
+    residual_tol: f64,
+) -> DVector<f64>
 where
     F: FnMut(&DVector<f64>) -> DVector<f64>,
 {
@@ -74,7 +79,12 @@ pub struct ConjugateGradientConfig {
 
 impl Default for ConjugateGradientConfig {
     fn default() -> Self {
-        Self { cg_iterations: 10, damping: 1e-5, backtrack_ratio: 0.8, max_backtracks: 15 }
+        Self {
+            cg_iterations: 10,
+            damping: 1e-5,
+            backtrack_ratio: 0.8,
+            max_backtracks: 15,
+        }
     }
 }
 
@@ -133,13 +143,19 @@ impl ConjugateGradientOptimizer {
     /// # Errors
     /// [`RlError::NonFinite`] when the gradient or the search direction is not finite; the
     /// parameters are then unchanged.
-    pub fn optimize<P: ConstrainedProblem>(&self, problem: &mut P, max_constraint: f64) -> Result<LineSearchReport> {
+    pub fn optimize<P: ConstrainedProblem>(
+        &self,
+        problem: &mut P,
+        max_constraint: f64,
+    ) -> Result<LineSearchReport> {
         let c = &self.config;
         let start = DVector::from_vec(problem.parameters());
         let (loss_before, gradient) = problem.loss_and_gradient();
         let gradient = DVector::from_vec(gradient);
         if !loss_before.is_finite() || gradient.iter().any(|g| !g.is_finite()) {
-            return Err(RlError::NonFinite { what: "loss or gradient of the TRPO surrogate".into() });
+            return Err(RlError::NonFinite {
+                what: "loss or gradient of the TRPO surrogate".into(),
+            });
         }
         let mut damped_hvp = |v: &DVector<f64>| {
             DVector::from_vec(problem.constraint_hessian_product(v.as_slice())) + v * c.damping
@@ -149,7 +165,9 @@ impl ConjugateGradientOptimizer {
         let scale = (2.0 * max_constraint / (curvature + 1e-8)).sqrt();
         let full_step = direction * scale;
         if full_step.iter().any(|x| !x.is_finite()) {
-            return Err(RlError::NonFinite { what: "conjugate-gradient search direction".into() });
+            return Err(RlError::NonFinite {
+                what: "conjugate-gradient search direction".into(),
+            });
         }
         let mut report = LineSearchReport {
             loss_before,
@@ -163,7 +181,11 @@ impl ConjugateGradientOptimizer {
             problem.set_parameters(candidate.as_slice())?;
             let (loss, constraint) = problem.loss_and_constraint();
             report.steps_tried = k + 1;
-            if loss.is_finite() && constraint.is_finite() && loss < loss_before && constraint <= max_constraint {
+            if loss.is_finite()
+                && constraint.is_finite()
+                && loss < loss_before
+                && constraint <= max_constraint
+            {
                 report.loss_after = loss;
                 report.constraint_after = constraint;
                 report.accepted = true;

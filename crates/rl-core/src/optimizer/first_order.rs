@@ -28,7 +28,10 @@ pub struct FirstOrderOptimizer {
 impl FirstOrderOptimizer {
     /// Adam (beta 0.9 / 0.999, epsilon 1e-8) with the given learning rate.
     pub fn adam(learning_rate: f64) -> Self {
-        Self { inner: AdamConfig::new().with_epsilon(1e-8).init(), learning_rate }
+        Self {
+            inner: AdamConfig::new().with_epsilon(1e-8).init(),
+            learning_rate,
+        }
     }
 
     /// The learning rate.

@@ -40,7 +40,10 @@ impl DiagGaussian {
     /// Entropy per sample, `[N]` (equal for all samples: the std is state-independent).
     pub fn entropy(&self) -> Tensor<1> {
         let n = self.mean.dims()[0];
-        let h = self.log_std.clone().add_scalar(0.5 * (2.0 * PI * std::f64::consts::E).ln());
+        let h = self
+            .log_std
+            .clone()
+            .add_scalar(0.5 * (2.0 * PI * std::f64::consts::E).ln());
         h.sum_dim(1).reshape([1]).repeat_dim(0, n)
     }
 
@@ -58,6 +61,9 @@ impl DiagGaussian {
 
     /// The same distribution cut from the autodiff graph: a constant "old policy".
     pub fn detach(self) -> Self {
-        Self { mean: self.mean.detach(), log_std: self.log_std.detach() }
+        Self {
+            mean: self.mean.detach(),
+            log_std: self.log_std.detach(),
+        }
     }
 }

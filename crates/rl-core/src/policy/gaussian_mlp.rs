@@ -33,7 +33,13 @@ pub struct GaussianMlpConfig {
 
 impl Default for GaussianMlpConfig {
     fn default() -> Self {
-        Self { hidden_sizes: vec![32, 32], init_std: 1.0, min_std: 1e-3, max_std: 100.0, output_scale: 0.1 }
+        Self {
+            hidden_sizes: vec![32, 32],
+            init_std: 1.0,
+            min_std: 1e-3,
+            max_std: 100.0,
+            output_scale: 0.1,
+        }
     }
 }
 
@@ -43,10 +49,25 @@ impl GaussianMlpConfig {
     /// # Errors
     /// [`RlError::InvalidConfig`] naming the bad field.
     pub fn validate(&self) -> Result<()> {
-        let ok = |c: bool, msg: &str| if c { Ok(()) } else { Err(RlError::InvalidConfig(msg.into())) };
-        ok(self.hidden_sizes.iter().all(|&h| h > 0), "hidden_sizes must be positive")?;
-        ok(self.min_std > 0.0 && self.min_std.is_finite(), "min_std must be positive and finite")?;
-        ok(self.max_std.is_finite() && self.max_std > self.min_std, "max_std must be finite and above min_std")?;
+        let ok = |c: bool, msg: &str| {
+            if c {
+                Ok(())
+            } else {
+                Err(RlError::InvalidConfig(msg.into()))
+            }
+        };
+        ok(
+            self.hidden_sizes.iter().all(|&h| h > 0),
+            "hidden_sizes must be positive",
+        )?;
+        ok(
+            self.min_std > 0.0 && self.min_std.is_finite(),
+            "min_std must be positive and finite",
+        )?;
+        ok(
+            self.max_std.is_finite() && self.max_std > self.min_std,
+            "max_std must be finite and above min_std",
+        )?;
         ok(
             self.init_std >= self.min_std && self.init_std <= self.max_std,
             "init_std must lie in [min_std, max_std]",
@@ -88,7 +109,9 @@ impl GaussianMlpPolicy {
     ) -> Result<Self> {
         config.validate()?;
         if observation_dim == 0 || action_dim == 0 {
-            return Err(RlError::InvalidConfig("observation and action dims must be positive".into()));
+            return Err(RlError::InvalidConfig(
+                "observation and action dims must be positive".into(),
+            ));
         }
         let mut sizes = vec![observation_dim];
         sizes.extend(&config.hidden_sizes);
@@ -96,7 +119,11 @@ impl GaussianMlpPolicy {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mean_network = Mlp::new(&sizes, config.output_scale, &mut rng, device);
         let log_std = vector_f64(&vec![config.init_std.ln(); action_dim], device);
-        Ok(Self { mean_network, log_std: Param::from_tensor(log_std), config: config.clone() })
+        Ok(Self {
+            mean_network,
+            log_std: Param::from_tensor(log_std),
+            config: config.clone(),
+        })
     }
 
     /// The config this policy was built from.
@@ -106,7 +133,10 @@ impl GaussianMlpPolicy {
 
     /// The current standard deviations.
     pub fn std(&self) -> Vec<f64> {
-        to_vec_f64(self.log_std.val()).into_iter().map(f64::exp).collect()
+        to_vec_f64(self.log_std.val())
+            .into_iter()
+            .map(f64::exp)
+            .collect()
     }
 
     /// The documented log-std range `[ln(min_std), ln(max_std)]`.
@@ -142,7 +172,11 @@ impl Policy for GaussianMlpPolicy {
         //   log-std block: 2 I, no cross terms.
         // J v comes from a forward-mode pass; J^T u from one reverse pass of sum(mean * u).
         let n_mean = self.mean_network.num_parameters();
-        assert_eq!(v.len(), n_mean + self.action_dim(), "Fisher-vector product: wrong vector length");
+        assert_eq!(
+            v.len(),
+            n_mean + self.action_dim(),
+            "Fisher-vector product: wrong vector length"
+        );
         let n = observations.dims()[0];
         let plain_obs = observations.without_autodiff();
         let device = plain_obs.device();

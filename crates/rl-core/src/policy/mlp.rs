@@ -44,10 +44,13 @@ impl Mlp {
                 let (fan_in, fan_out) = (w[0], w[1]);
                 let limit = (6.0 / (fan_in + fan_out) as f32).sqrt();
                 let scale = if i == last { output_scale } else { 1.0 };
-                let weights: Vec<f32> =
-                    (0..fan_in * fan_out).map(|_| scale * rng.random_range(-limit..=limit)).collect();
+                let weights: Vec<f32> = (0..fan_in * fan_out)
+                    .map(|_| scale * rng.random_range(-limit..=limit))
+                    .collect();
                 Linear {
-                    weight: Param::from_tensor(crate::tensor::matrix(&weights, fan_in, fan_out, device)),
+                    weight: Param::from_tensor(crate::tensor::matrix(
+                        &weights, fan_in, fan_out, device,
+                    )),
                     bias: Some(Param::from_tensor(Tensor::zeros([fan_out], device))),
                 }
             })
@@ -85,7 +88,12 @@ impl Mlp {
             let [fan_in, fan_out] = w.dims();
             let dw = take(fan_in * fan_out).reshape([fan_in, fan_out]);
             let db = take(fan_out).reshape([1, fan_out]);
-            let b = layer.bias.as_ref().expect("Mlp layers have biases").val().without_autodiff();
+            let b = layer
+                .bias
+                .as_ref()
+                .expect("Mlp layers have biases")
+                .val()
+                .without_autodiff();
             let z = h.clone().matmul(w.clone()) + b.reshape([1, fan_out]);
             let mut dz = h.matmul(dw) + db;
             if let Some(dh) = dh {
@@ -100,7 +108,11 @@ impl Mlp {
                 dh = Some(dz);
             }
         }
-        debug_assert_eq!(offset, tangent.len(), "tangent length matches the parameters");
+        debug_assert_eq!(
+            offset,
+            tangent.len(),
+            "tangent length matches the parameters"
+        );
         dh.expect("at least one layer")
     }
 
@@ -111,12 +123,16 @@ impl Mlp {
 
     /// The output layer's width.
     pub fn output_size(&self) -> usize {
-        self.layers.last().expect("at least one layer").weight.val().dims()[1]
+        self.layers
+            .last()
+            .expect("at least one layer")
+            .weight
+            .val()
+            .dims()[1]
     }
 
     /// The input width.
     pub fn input_size(&self) -> usize {
         self.layers[0].weight.val().dims()[0]
     }
-
 }

@@ -57,7 +57,8 @@ pub trait Policy: Module + Clone {
     /// Restores the policy's invariants after a raw update (e.g. an Adam step).
     fn project(self) -> Self {
         let params = self.flat_params();
-        self.with_flat_params(&params).expect("own parameters have the right length")
+        self.with_flat_params(&params)
+            .expect("own parameters have the right length")
     }
 
     /// Samples one action for one observation.

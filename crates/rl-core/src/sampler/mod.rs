@@ -45,7 +45,12 @@ pub fn path_seed(seed: u64, k: u64) -> u64 {
 ///
 /// # Errors
 /// If the env rejects an action.
-pub fn rollout<E: Env, P: Policy>(env: &mut E, policy: &P, max_path_length: usize, seed: u64) -> Result<Path> {
+pub fn rollout<E: Env, P: Policy>(
+    env: &mut E,
+    policy: &P,
+    max_path_length: usize,
+    seed: u64,
+) -> Result<Path> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(1); // noise stream distinct from anything the env derives from `seed`
     let (od, ad) = (env.observation_space().dim(), env.action_space().dim());
@@ -83,7 +88,12 @@ pub fn rollout<E: Env, P: Policy>(env: &mut E, policy: &P, max_path_length: usiz
 ///
 /// # Errors
 /// If the env rejects an action.
-pub fn evaluate<E: Env, P: Policy>(env: &mut E, policy: &P, episodes: usize, seed: u64) -> Result<Vec<f64>> {
+pub fn evaluate<E: Env, P: Policy>(
+    env: &mut E,
+    policy: &P,
+    episodes: usize,
+    seed: u64,
+) -> Result<Vec<f64>> {
     (0..episodes as u64)
         .map(|i| {
             let mut obs = env.reset(Some(seed.wrapping_add(i)));

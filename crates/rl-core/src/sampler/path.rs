@@ -42,7 +42,11 @@ impl Path {
     /// Observation `t` (`t == len()` gives the final observation).
     pub fn observation(&self, t: usize) -> &[f32] {
         let d = self.final_observation.len();
-        if t == self.len() { &self.final_observation } else { &self.observations[t * d..(t + 1) * d] }
+        if t == self.len() {
+            &self.final_observation
+        } else {
+            &self.observations[t * d..(t + 1) * d]
+        }
     }
 }
 
@@ -65,13 +69,21 @@ impl Batch {
 
     /// All observations stacked, `[num_steps, observation_dim]`.
     pub fn observations(&self, device: &Device) -> Tensor<2> {
-        let data: Vec<f32> = self.paths.iter().flat_map(|p| p.observations.iter().copied()).collect();
+        let data: Vec<f32> = self
+            .paths
+            .iter()
+            .flat_map(|p| p.observations.iter().copied())
+            .collect();
         matrix(&data, self.num_steps(), self.observation_dim, device)
     }
 
     /// All actions stacked, `[num_steps, action_dim]`.
     pub fn actions(&self, device: &Device) -> Tensor<2> {
-        let data: Vec<f32> = self.paths.iter().flat_map(|p| p.actions.iter().copied()).collect();
+        let data: Vec<f32> = self
+            .paths
+            .iter()
+            .flat_map(|p| p.actions.iter().copied())
+            .collect();
         matrix(&data, self.num_steps(), self.action_dim, device)
     }
 
@@ -88,8 +100,14 @@ impl Batch {
     pub fn ensure_finite(&self) -> Result<()> {
         for (i, p) in self.paths.iter().enumerate() {
             ensure_finite(p.rewards.iter().copied(), &format!("rewards of path {i}"))?;
-            ensure_finite(p.observations.iter().copied(), &format!("observations of path {i}"))?;
-            ensure_finite(p.final_observation.iter().copied(), &format!("final observation of path {i}"))?;
+            ensure_finite(
+                p.observations.iter().copied(),
+                &format!("observations of path {i}"),
+            )?;
+            ensure_finite(
+                p.final_observation.iter().copied(),
+                &format!("final observation of path {i}"),
+            )?;
             ensure_finite(p.actions.iter().copied(), &format!("actions of path {i}"))?;
         }
         Ok(())

@@ -38,11 +38,22 @@ impl<E: Env> SerialSampler<E> {
     ///
     /// # Errors
     /// If `max_path_length` is zero.
-    pub fn new<F: EnvFactory<Env = E>>(factory: &F, max_path_length: usize, seed: u64) -> Result<Self> {
+    pub fn new<F: EnvFactory<Env = E>>(
+        factory: &F,
+        max_path_length: usize,
+        seed: u64,
+    ) -> Result<Self> {
         if max_path_length == 0 {
-            return Err(RlError::InvalidConfig("max_path_length must be positive".into()));
+            return Err(RlError::InvalidConfig(
+                "max_path_length must be positive".into(),
+            ));
         }
-        Ok(Self { env: factory.make(), max_path_length, seed, paths_started: 0 })
+        Ok(Self {
+            env: factory.make(),
+            max_path_length,
+            seed,
+            paths_started: 0,
+        })
     }
 
     /// The env, e.g. to read its spaces.

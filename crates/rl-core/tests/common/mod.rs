@@ -8,9 +8,19 @@ use rl_core::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
 
 /// A random policy (weights from `seed`, log-std uniform in [-1, 0.5]) and a random batch of
 /// `n` observations and actions, on `device`.
-pub fn random_problem(seed: u64, obs_dim: usize, act_dim: usize, hidden: usize, n: usize, device: &Device)
-    -> (GaussianMlpPolicy, Tensor<2>, Tensor<2>) {
-    let config = GaussianMlpConfig { hidden_sizes: vec![hidden, hidden], output_scale: 1.0, ..Default::default() };
+pub fn random_problem(
+    seed: u64,
+    obs_dim: usize,
+    act_dim: usize,
+    hidden: usize,
+    n: usize,
+    device: &Device,
+) -> (GaussianMlpPolicy, Tensor<2>, Tensor<2>) {
+    let config = GaussianMlpConfig {
+        hidden_sizes: vec![hidden, hidden],
+        output_scale: 1.0,
+        ..Default::default()
+    };
     let policy = GaussianMlpPolicy::new(obs_dim, act_dim, &config, seed, device).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xABCD);
     let mut params = policy.flat_params();
@@ -22,8 +32,12 @@ pub fn random_problem(seed: u64, obs_dim: usize, act_dim: usize, hidden: usize, 
         *p = rng.random_range(-1.0..0.5);
     }
     let policy = policy.with_flat_params(&params).unwrap();
-    let obs: Vec<f32> = (0..n * obs_dim).map(|_| rng.random_range(-2.0..2.0)).collect();
-    let act: Vec<f32> = (0..n * act_dim).map(|_| rng.random_range(-2.0..2.0)).collect();
+    let obs: Vec<f32> = (0..n * obs_dim)
+        .map(|_| rng.random_range(-2.0..2.0))
+        .collect();
+    let act: Vec<f32> = (0..n * act_dim)
+        .map(|_| rng.random_range(-2.0..2.0))
+        .collect();
     (
         policy,
         rl_core::tensor::matrix(&obs, n, obs_dim, device),
@@ -48,7 +62,12 @@ pub fn finite_difference(mut f: impl FnMut(&[f64]) -> f64, x: &[f64], eps: f64) 
 
 /// `|a - b| / max(|b|, floor)`, the worst over coordinates, with norms.
 pub fn relative_error(a: &[f64], b: &[f64]) -> f64 {
-    let diff: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+    let diff: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt();
     let norm: f64 = b.iter().map(|y| y * y).sum::<f64>().sqrt();
     diff / norm.max(1e-12)
 }
