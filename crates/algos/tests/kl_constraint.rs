@@ -90,6 +90,7 @@ proptest! {
         let new = problem.into_policy();
         let (before, _) = surrogate_and_kl(&policy, &policy, &batch, &adv);
         let (after, kl) = surrogate_and_kl(&policy, &new, &batch, &adv);
+        eprintln!("measure kl-over-delta {:e} accepted {} surrogate-gain {:e}", kl / delta, report.accepted, after - before);
         if report.accepted {
             prop_assert!(kl <= delta * (1.0 + 1e-4), "KL {kl} above delta {delta}");
             prop_assert!(after >= before - 1e-6 * before.abs().max(1.0), "surrogate fell from {before} to {after}");

@@ -19,6 +19,7 @@ proptest! {
         let b = DVector::from_iterator(n, b.into_iter().take(n));
         let x = conjugate_gradient(|v| &a * v, &b, n, 1e-20);
         let residual = (&a * &x - &b).norm();
+        eprintln!("measure cg-residual {:e}", residual / b.norm().max(1.0));
         prop_assert!(residual <= 1e-8 * b.norm().max(1.0), "residual {residual}");
     }
 
@@ -28,6 +29,7 @@ proptest! {
         let fast = discount_cumsum(&r, gamma);
         for t in 0..r.len() {
             let brute: f64 = (t..r.len()).map(|k| gamma.powi((k - t) as i32) * r[k]).sum();
+            eprintln!("measure discount-error {:e}", (fast[t] - brute).abs() / brute.abs().max(1.0));
             prop_assert!((fast[t] - brute).abs() <= 1e-9 * brute.abs().max(1.0));
         }
     }
@@ -41,6 +43,7 @@ proptest! {
             let brute: f64 = (t..r.len())
                 .map(|l| (gamma * lambda).powi((l - t) as i32) * (r[l] + gamma * values[l + 1] - values[l]))
                 .sum();
+            eprintln!("measure gae-error {:e}", (adv[t] - brute).abs() / brute.abs().max(1.0));
             prop_assert!((adv[t] - brute).abs() <= 1e-9 * brute.abs().max(1.0));
         }
         // lambda = 1: discounted return (bootstrapped with V_T) minus V_t.
@@ -89,6 +92,7 @@ proptest! {
         // Compare predictions (well conditioned even where coefficients are not).
         let (p1, p2) = (&x * &w, &x * &reference);
         let err = (&p1 - &p2).norm() / p2.norm().max(1e-9);
+        eprintln!("measure linear-baseline-error {err:e}");
         prop_assert!(err < 1e-6, "prediction mismatch {err}");
     }
 }
