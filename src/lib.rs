@@ -7,7 +7,7 @@
 //! - [`envs`] (`rl-envs`): `Pendulum` (Gymnasium's Pendulum-v1) and `PointMass` (LQR-solvable).
 //!
 //! ```no_run
-//! use cassie_rl::algos::{Trpo, TrpoConfig};
+//! use cassie_rl::algos::{Agent, Trpo, TrpoConfig};
 //! let mut agent = Trpo::new(cassie_rl::envs::Pendulum::new, TrpoConfig::pendulum()).unwrap();
 //! agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 //! agent.save("pendulum-trpo.json").unwrap();

@@ -22,6 +22,28 @@ pub trait Agent {
     /// # Errors
     /// On I/O errors.
     fn save(&self, path: &std::path::Path) -> Result<()>;
+
+    /// Trains until at least `total_env_steps` env steps have been taken (counting earlier
+    /// calls), calling `on_iteration` after each iteration; returns every iteration's stats.
+    ///
+    /// # Errors
+    /// As [`train_iteration`](Agent::train_iteration); iterations already done are kept.
+    fn learn(
+        &mut self,
+        total_env_steps: usize,
+        mut on_iteration: impl FnMut(&IterationStats),
+    ) -> Result<Vec<IterationStats>>
+    where
+        Self: Sized,
+    {
+        let mut all = Vec::new();
+        while self.total_env_steps() < total_env_steps {
+            let stats = self.train_iteration()?;
+            on_iteration(&stats);
+            all.push(stats);
+        }
+        Ok(all)
+    }
 }
 
 macro_rules! impl_agent {

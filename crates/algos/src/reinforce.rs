@@ -127,7 +127,7 @@ impl ReinforceConfig {
 /// A REINFORCE agent.
 ///
 /// ```no_run
-/// use rl_algos::{Reinforce, ReinforceConfig};
+/// use rl_algos::{Agent, Reinforce, ReinforceConfig};
 /// let mut agent = Reinforce::new(rl_envs::Pendulum::new, ReinforceConfig::pendulum()).unwrap();
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// ```
@@ -254,25 +254,6 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         };
         self.iteration += 1;
         Ok(stats)
-    }
-
-    /// Trains until at least `total_env_steps` env steps, calling `on_iteration` after each
-    /// iteration; returns every iteration's stats.
-    ///
-    /// # Errors
-    /// As [`train_iteration`](Self::train_iteration).
-    pub fn learn(
-        &mut self,
-        total_env_steps: usize,
-        mut on_iteration: impl FnMut(&IterationStats),
-    ) -> Result<Vec<IterationStats>> {
-        let mut all = Vec::new();
-        while self.total_env_steps < total_env_steps {
-            let stats = self.train_iteration()?;
-            on_iteration(&stats);
-            all.push(stats);
-        }
-        Ok(all)
     }
 
     /// Mean-action returns of `episodes` fresh episodes.

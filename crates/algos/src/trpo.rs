@@ -165,7 +165,7 @@ impl TrpoConfig {
 /// A TRPO agent: policy, baseline, sampler and optimizer.
 ///
 /// ```no_run
-/// use rl_algos::{Trpo, TrpoConfig};
+/// use rl_algos::{Agent, Trpo, TrpoConfig};
 /// let mut agent = Trpo::new(rl_envs::Pendulum::new, TrpoConfig::pendulum()).unwrap();
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// agent.save("pendulum-trpo.json").unwrap();
@@ -301,25 +301,6 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
         };
         self.iteration += 1;
         Ok(stats)
-    }
-
-    /// Trains until at least `total_env_steps` env steps have been taken (counting earlier
-    /// calls), calling `on_iteration` after each iteration; returns every iteration's stats.
-    ///
-    /// # Errors
-    /// As [`train_iteration`](Self::train_iteration).
-    pub fn learn(
-        &mut self,
-        total_env_steps: usize,
-        mut on_iteration: impl FnMut(&IterationStats),
-    ) -> Result<Vec<IterationStats>> {
-        let mut all = Vec::new();
-        while self.total_env_steps < total_env_steps {
-            let stats = self.train_iteration()?;
-            on_iteration(&stats);
-            all.push(stats);
-        }
-        Ok(all)
     }
 
     /// Mean-action returns of `episodes` fresh episodes (resets seeded `seed, seed + 1, ...`).

@@ -1,7 +1,7 @@
 //! Training runs: learning smoke tests, bit-for-bit determinism, robustness to bad numbers,
 //! config validation, checkpoints.
 
-use rl_algos::{Reinforce, ReinforceConfig, Trpo, TrpoConfig};
+use rl_algos::{Agent, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
 use rl_core::checkpoint::PolicyCheckpoint;
 use rl_core::{
     BoxSpace, Env, GaussianMlpConfig, MlpBaseline, MlpBaselineConfig, Policy, Result, RlError,
