@@ -18,3 +18,4 @@ pub use rl_core as core;
 pub use rl_envs as envs;
 
 pub mod experiment;
+pub mod plot;

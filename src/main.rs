@@ -225,6 +225,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("  {algorithm:?}: mean {mean:.2} over seeds {seeds:?}: {finals:.2?}");
             }
             println!("curves written to {}", out.display());
+            let svg = out.with_extension("svg");
+            cassie_rl::plot::plot_eval_curves(&points, &format!("{env:?}: {} over seeds {seeds:?}", algos.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(" vs ")), &svg)?;
+            println!("plot written to {}", svg.display());
         }
     }
     Ok(())
