@@ -226,7 +226,18 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
             println!("curves written to {}", out.display());
             let svg = out.with_extension("svg");
-            cassie_rl::plot::plot_eval_curves(&points, &format!("{env:?}: {} over seeds {seeds:?}", algos.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(" vs ")), &svg)?;
+            cassie_rl::plot::plot_eval_curves(
+                &points,
+                &format!(
+                    "{env:?}: {} over seeds {seeds:?}",
+                    algos
+                        .iter()
+                        .map(|a| format!("{a:?}"))
+                        .collect::<Vec<_>>()
+                        .join(" vs ")
+                ),
+                &svg,
+            )?;
             println!("plot written to {}", svg.display());
         }
     }

@@ -9,15 +9,28 @@ use crate::experiment::{Algorithm, CurvePoint};
 ///
 /// # Errors
 /// If the file cannot be written.
-pub fn plot_eval_curves(points: &[CurvePoint], title: &str, path: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
-    let evaluated: Vec<&CurvePoint> = points.iter().filter(|p| p.eval_return.is_finite()).collect();
+pub fn plot_eval_curves(
+    points: &[CurvePoint],
+    title: &str,
+    path: &std::path::Path,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let evaluated: Vec<&CurvePoint> = points
+        .iter()
+        .filter(|p| p.eval_return.is_finite())
+        .collect();
     if evaluated.is_empty() {
         return Err("no evaluated iterations to plot".into());
     }
-    let max_steps = evaluated.iter().map(|p| p.stats.total_env_steps).max().unwrap_or(1) as f64;
+    let max_steps = evaluated
+        .iter()
+        .map(|p| p.stats.total_env_steps)
+        .max()
+        .unwrap_or(1) as f64;
     let (lo, hi) = evaluated
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.eval_return), hi.max(p.eval_return)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.eval_return), hi.max(p.eval_return))
+        });
     let pad = 0.05 * (hi - lo).max(1.0);
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -27,7 +40,11 @@ pub fn plot_eval_curves(points: &[CurvePoint], title: &str, path: &std::path::Pa
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..max_steps, (lo - pad)..(hi + pad))?;
-    chart.configure_mesh().x_desc("env steps").y_desc("mean-action return").draw()?;
+    chart
+        .configure_mesh()
+        .x_desc("env steps")
+        .y_desc("mean-action return")
+        .draw()?;
 
     let mut algorithms: Vec<Algorithm> = Vec::new();
     for p in &evaluated {
@@ -37,26 +54,43 @@ pub fn plot_eval_curves(points: &[CurvePoint], title: &str, path: &std::path::Pa
     }
     for (i, algorithm) in algorithms.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let mine: Vec<&&CurvePoint> = evaluated.iter().filter(|p| p.algorithm == *algorithm).collect();
+        let mine: Vec<&&CurvePoint> = evaluated
+            .iter()
+            .filter(|p| p.algorithm == *algorithm)
+            .collect();
         let mut seeds: Vec<u64> = mine.iter().map(|p| p.seed).collect();
         seeds.dedup();
         for seed in &seeds {
-            let line = mine.iter().filter(|p| p.seed == *seed).map(|p| (p.stats.total_env_steps as f64, p.eval_return));
+            let line = mine
+                .iter()
+                .filter(|p| p.seed == *seed)
+                .map(|p| (p.stats.total_env_steps as f64, p.eval_return));
             chart.draw_series(LineSeries::new(line, color.mix(0.3).stroke_width(1)))?;
         }
         let mut steps: Vec<usize> = mine.iter().map(|p| p.stats.total_env_steps).collect();
         steps.sort_unstable();
         steps.dedup();
         let mean = steps.into_iter().filter_map(|s| {
-            let at: Vec<f64> = mine.iter().filter(|p| p.stats.total_env_steps == s).map(|p| p.eval_return).collect();
+            let at: Vec<f64> = mine
+                .iter()
+                .filter(|p| p.stats.total_env_steps == s)
+                .map(|p| p.eval_return)
+                .collect();
             (at.len() == seeds.len()).then(|| (s as f64, at.iter().sum::<f64>() / at.len() as f64))
         });
         chart
             .draw_series(LineSeries::new(mean, color.stroke_width(3)))?
             .label(format!("{algorithm:?} (mean of {} seeds)", seeds.len()))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+            });
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).position(SeriesLabelPosition::LowerRight).draw()?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()?;
     root.present()?;
     Ok(())
 }

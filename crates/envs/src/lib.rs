@@ -8,3 +8,6 @@ mod point_mass;
 
 pub use pendulum::{Pendulum, angle_normalize};
 pub use point_mass::PointMass;
+
+#[cfg(feature = "mujoco")]
+pub mod mujoco_model;

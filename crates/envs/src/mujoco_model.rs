@@ -1,0 +1,32 @@
+//! Loading MuJoCo models with errors that name the file (feature `mujoco`).
+
+use mujoco_rs::prelude::*;
+use rl_core::{Result, RlError};
+use std::path::Path;
+
+/// Loads an MJCF file. A missing, malformed or semantically invalid file gives
+/// [`RlError::InvalidConfig`] naming the file and carrying MuJoCo's message.
+///
+/// ```no_run
+/// let model = rl_envs::mujoco_model::load_model("cassie.xml").unwrap();
+/// ```
+pub fn load_model(path: impl AsRef<Path>) -> Result<MjModel> {
+    let path = path.as_ref();
+    if !path.is_file() {
+        return Err(RlError::InvalidConfig(format!(
+            "model file {} does not exist",
+            path.display()
+        )));
+    }
+    MjModel::from_xml(path).map_err(|e| {
+        RlError::InvalidConfig(format!(
+            "model file {}: MuJoCo could not load it: {e}",
+            path.display()
+        ))
+    })
+}
+
+/// The version of the MuJoCo library loaded at run time, e.g. "3.17.0".
+pub fn mujoco_version() -> &'static str {
+    mujoco_rs::mujoco_version()
+}
