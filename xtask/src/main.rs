@@ -3,7 +3,8 @@
 //! - `cargo xtask fetch-mujoco`: make MuJoCo 3.17.0 available (see [`mujoco_dir`]).
 //! - `cargo xtask test [ARGS]`: fetch MuJoCo, then `cargo test --release --workspace` with the
 //!   MuJoCo environments enabled.
-//! - `cargo xtask train [ARGS]`: fetch MuJoCo, then run the `cassie-rl` CLI (release).
+//! - `cargo xtask train|compare|evaluate [ARGS]`: fetch MuJoCo, then run that subcommand of
+//!   the `cassie-rl` CLI (release build).
 //!
 //! MuJoCo comes from the PyPI wheel `mujoco==3.17.0` (which ships `libmujoco.so.3.17.0`),
 //! downloaded with `python3 -m pip download` and unpacked into `.mujoco/lib/` of the repository,
