@@ -48,10 +48,10 @@ fn main() -> ExitCode {
                 rest,
             )
         }),
-        "train" => mujoco_dir().and_then(|dir| {
+        "train" | "compare" | "evaluate" => mujoco_dir().and_then(|dir| {
             cargo(
                 &dir,
-                &["run", "--release", "--features", "mujoco", "--"],
+                &["run", "--release", "--features", "mujoco", "--", task],
                 rest,
             )
         }),
@@ -64,7 +64,7 @@ fn main() -> ExitCode {
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <fetch-mujoco | test [ARGS] | train [ARGS] | bench [ARGS]>"
+                "usage: cargo xtask <fetch-mujoco | test [ARGS] | train|compare|evaluate [ARGS] | bench [ARGS]>"
             );
             return if task == "help" {
                 ExitCode::SUCCESS
