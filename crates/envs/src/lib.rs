@@ -11,3 +11,5 @@ pub use point_mass::PointMass;
 
 #[cfg(feature = "mujoco")]
 pub mod mujoco_model;
+#[cfg(feature = "mujoco")]
+pub mod cassie;
