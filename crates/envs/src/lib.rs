@@ -10,6 +10,6 @@ pub use pendulum::{Pendulum, angle_normalize};
 pub use point_mass::PointMass;
 
 #[cfg(feature = "mujoco")]
-pub mod mujoco_model;
-#[cfg(feature = "mujoco")]
 pub mod cassie;
+#[cfg(feature = "mujoco")]
+pub mod mujoco_model;

@@ -80,65 +80,277 @@ pub struct Link {
     pub mirror_axis: usize,
 }
 
-const fn hinge(range: Option<(f64, f64)>, reference: f64, stiffness: f64, damping: f64, armature: f64) -> Option<JointSpec> {
-    Some(JointSpec { kind: JointKind::Hinge, range, reference, stiffness, damping, armature })
+const fn hinge(
+    range: Option<(f64, f64)>,
+    reference: f64,
+    stiffness: f64,
+    damping: f64,
+    armature: f64,
+) -> Option<JointSpec> {
+    Some(JointSpec {
+        kind: JointKind::Hinge,
+        range,
+        reference,
+        stiffness,
+        damping,
+        armature,
+    })
 }
 
 /// The left leg, hip to foot.
 pub fn left_leg() -> Vec<Link> {
     let none = Vec::new;
     vec![
-        Link { name: "hip-roll", parent: None, pos: [0.021, 0.135, 0.0], xyaxes: Some([0.0, 0.0, -1.0, 0.0, 1.0, 0.0]),
-            inertial: Inertial { pos: [-0.01793, 0.0001, -0.04428], mass: 1.82, inertia: [0.003431, 0.003793, 0.002135, -6.65e-07, -0.00084, 3.99e-06] },
-            joint: hinge(Some((-15.0, 22.5)), 0.0, 0.0, 1.0, 0.038125), capsules: none(), sites: vec![], mirror_axis: 1 },
-        Link { name: "hip-yaw", parent: Some(0), pos: [0.0, 0.0, -0.07], xyaxes: Some([0.0, 0.0, 1.0, 0.0, 1.0, 0.0]),
-            inertial: Inertial { pos: [0.0, -1e-05, -0.034277], mass: 1.171, inertia: [0.002443, 0.002803, 0.000842, -4e-08, 2.462e-07, -2.71e-08] },
-            joint: hinge(Some((-22.5, 22.5)), 0.0, 0.0, 1.0, 0.038125), capsules: none(), sites: vec![], mirror_axis: 1 },
-        Link { name: "hip-pitch", parent: Some(1), pos: [0.0, 0.0, -0.09], xyaxes: Some([0.0, 0.0, -1.0, 1.0, 0.0, 0.0]),
-            inertial: Inertial { pos: [0.05946, 5e-05, -0.03581], mass: 5.52, inertia: [0.010898, 0.029714, 0.030257, -0.0002669, -5.721e-05, 9.17e-06] },
+        Link {
+            name: "hip-roll",
+            parent: None,
+            pos: [0.021, 0.135, 0.0],
+            xyaxes: Some([0.0, 0.0, -1.0, 0.0, 1.0, 0.0]),
+            inertial: Inertial {
+                pos: [-0.01793, 0.0001, -0.04428],
+                mass: 1.82,
+                inertia: [0.003431, 0.003793, 0.002135, -6.65e-07, -0.00084, 3.99e-06],
+            },
+            joint: hinge(Some((-15.0, 22.5)), 0.0, 0.0, 1.0, 0.038125),
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 1,
+        },
+        Link {
+            name: "hip-yaw",
+            parent: Some(0),
+            pos: [0.0, 0.0, -0.07],
+            xyaxes: Some([0.0, 0.0, 1.0, 0.0, 1.0, 0.0]),
+            inertial: Inertial {
+                pos: [0.0, -1e-05, -0.034277],
+                mass: 1.171,
+                inertia: [0.002443, 0.002803, 0.000842, -4e-08, 2.462e-07, -2.71e-08],
+            },
+            joint: hinge(Some((-22.5, 22.5)), 0.0, 0.0, 1.0, 0.038125),
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 1,
+        },
+        Link {
+            name: "hip-pitch",
+            parent: Some(1),
+            pos: [0.0, 0.0, -0.09],
+            xyaxes: Some([0.0, 0.0, -1.0, 1.0, 0.0, 0.0]),
+            inertial: Inertial {
+                pos: [0.05946, 5e-05, -0.03581],
+                mass: 5.52,
+                inertia: [
+                    0.010898, 0.029714, 0.030257, -0.0002669, -5.721e-05, 9.17e-06,
+                ],
+            },
             joint: hinge(Some((-50.0, 80.0)), 0.0, 0.0, 1.0, 0.09344),
-            capsules: vec![Capsule { radius: 0.08, fromto: [0.0, 0.0, -0.05, 0.12, 0.0, -0.05] }], sites: vec![], mirror_axis: 2 },
-        Link { name: "achilles-rod", parent: Some(2), pos: [0.0, 0.0, 0.045], xyaxes: Some([0.7922, -0.60599, -0.072096, 0.60349, 0.79547, -0.054922]),
-            inertial: Inertial { pos: [0.24719, 0.0, 0.0], mass: 0.1567, inertia: [3.754e-06, 0.004487, 0.004488, -3.74e-08, -1.61e-08, 0.0] },
-            joint: Some(JointSpec { kind: JointKind::Ball, range: None, reference: 0.0, stiffness: 0.0, damping: 0.01, armature: 0.0 }),
-            capsules: none(), sites: vec![], mirror_axis: 2 },
-        Link { name: "knee", parent: Some(2), pos: [0.12, 0.0, 0.0045], xyaxes: Some([0.70711, -0.70711, 0.0, 0.70711, 0.70711, 0.0]),
-            inertial: Inertial { pos: [0.023, 0.03207, -0.002181], mass: 0.7578, inertia: [0.001376, 0.0010335, 0.0021637, -0.00039744, -4.085e-05, -5.374e-05] },
-            joint: hinge(Some((-164.0, -37.0)), -45.0, 0.0, 1.0, 0.09344), capsules: none(), sites: vec![], mirror_axis: 2 },
-        Link { name: "knee-spring", parent: Some(4), pos: [0.06068, 0.08241, 0.0], xyaxes: None,
-            inertial: Inertial { pos: [0.0836, 0.0034, 0.0], mass: 0.186, inertia: [5.215e-05, 0.00041205, 0.0003669, 6.87e-06, 0.0, 0.0] },
-            joint: None, capsules: none(), sites: vec![], mirror_axis: 2 },
-        Link { name: "shin", parent: Some(4), pos: [0.06068, 0.04741, 0.0], xyaxes: None,
-            inertial: Inertial { pos: [0.18338, 0.001169, 0.0002123], mass: 0.577, inertia: [0.00035939, 0.014728, 0.014707, -0.00020981, 2.266e-05, -1.2e-07] },
+            capsules: vec![Capsule {
+                radius: 0.08,
+                fromto: [0.0, 0.0, -0.05, 0.12, 0.0, -0.05],
+            }],
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "achilles-rod",
+            parent: Some(2),
+            pos: [0.0, 0.0, 0.045],
+            xyaxes: Some([0.7922, -0.60599, -0.072096, 0.60349, 0.79547, -0.054922]),
+            inertial: Inertial {
+                pos: [0.24719, 0.0, 0.0],
+                mass: 0.1567,
+                inertia: [3.754e-06, 0.004487, 0.004488, -3.74e-08, -1.61e-08, 0.0],
+            },
+            joint: Some(JointSpec {
+                kind: JointKind::Ball,
+                range: None,
+                reference: 0.0,
+                stiffness: 0.0,
+                damping: 0.01,
+                armature: 0.0,
+            }),
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "knee",
+            parent: Some(2),
+            pos: [0.12, 0.0, 0.0045],
+            xyaxes: Some([0.70711, -0.70711, 0.0, 0.70711, 0.70711, 0.0]),
+            inertial: Inertial {
+                pos: [0.023, 0.03207, -0.002181],
+                mass: 0.7578,
+                inertia: [
+                    0.001376,
+                    0.0010335,
+                    0.0021637,
+                    -0.00039744,
+                    -4.085e-05,
+                    -5.374e-05,
+                ],
+            },
+            joint: hinge(Some((-164.0, -37.0)), -45.0, 0.0, 1.0, 0.09344),
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "knee-spring",
+            parent: Some(4),
+            pos: [0.06068, 0.08241, 0.0],
+            xyaxes: None,
+            inertial: Inertial {
+                pos: [0.0836, 0.0034, 0.0],
+                mass: 0.186,
+                inertia: [5.215e-05, 0.00041205, 0.0003669, 6.87e-06, 0.0, 0.0],
+            },
+            joint: None,
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "shin",
+            parent: Some(4),
+            pos: [0.06068, 0.04741, 0.0],
+            xyaxes: None,
+            inertial: Inertial {
+                pos: [0.18338, 0.001169, 0.0002123],
+                mass: 0.577,
+                inertia: [
+                    0.00035939,
+                    0.014728,
+                    0.014707,
+                    -0.00020981,
+                    2.266e-05,
+                    -1.2e-07,
+                ],
+            },
             joint: hinge(Some((-20.0, 20.0)), 0.0, 1500.0, 0.1, 0.0),
             capsules: vec![
-                Capsule { radius: 0.04, fromto: [-0.06, 0.0, 0.0, 0.17, -0.01, 0.0] },
-                Capsule { radius: 0.027, fromto: [0.17, -0.023, 0.0, 0.38, 0.0, 0.0] },
-                Capsule { radius: 0.025, fromto: [-0.045, 0.045, 0.0, 0.43476, 0.0, 0.0] },
-            ], sites: vec![], mirror_axis: 2 },
-        Link { name: "tarsus", parent: Some(6), pos: [0.43476, 0.02, 0.0], xyaxes: Some([0.52992, 0.84805, 0.0, -0.84805, 0.52992, 0.0]),
-            inertial: Inertial { pos: [0.11046, -0.03058, -0.00131], mass: 0.782, inertia: [0.00039238, 0.013595, 0.013674, 0.00023651, -4.987e-05, -4.82e-06] },
+                Capsule {
+                    radius: 0.04,
+                    fromto: [-0.06, 0.0, 0.0, 0.17, -0.01, 0.0],
+                },
+                Capsule {
+                    radius: 0.027,
+                    fromto: [0.17, -0.023, 0.0, 0.38, 0.0, 0.0],
+                },
+                Capsule {
+                    radius: 0.025,
+                    fromto: [-0.045, 0.045, 0.0, 0.43476, 0.0, 0.0],
+                },
+            ],
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "tarsus",
+            parent: Some(6),
+            pos: [0.43476, 0.02, 0.0],
+            xyaxes: Some([0.52992, 0.84805, 0.0, -0.84805, 0.52992, 0.0]),
+            inertial: Inertial {
+                pos: [0.11046, -0.03058, -0.00131],
+                mass: 0.782,
+                inertia: [
+                    0.00039238, 0.013595, 0.013674, 0.00023651, -4.987e-05, -4.82e-06,
+                ],
+            },
             joint: hinge(Some((50.0, 170.0)), 58.0, 0.0, 0.1, 0.0),
             capsules: vec![
-                Capsule { radius: 0.028, fromto: [0.01, -0.03059, 0.00092, 0.23, -0.04, 0.0] },
-                Capsule { radius: 0.033, fromto: [0.04, -0.07, 0.00092, 0.208, -0.04, 0.0] },
-                Capsule { radius: 0.02, fromto: [0.208, -0.04, 0.0, 0.43, -0.04, 0.0] },
-            ], sites: vec![], mirror_axis: 2 },
-        Link { name: "heel-spring", parent: Some(7), pos: [-0.01269, -0.03059, 0.00092], xyaxes: Some([-0.91211, 0.40829, 0.036948, -0.40992, -0.90952, -0.068841]),
-            inertial: Inertial { pos: [0.081, 0.0022, 0.0], mass: 0.126, inertia: [2.959e-05, 0.00022231, 0.0002007, 7.15e-06, -6e-07, 1e-07] },
-            joint: hinge(None, 0.0, 1250.0, 0.0, 0.0), capsules: none(), sites: vec![], mirror_axis: 2 },
-        Link { name: "foot-crank", parent: Some(7), pos: [0.058, -0.034, 0.02275], xyaxes: None,
-            inertial: Inertial { pos: [0.00493, 2e-05, -0.00215], mass: 0.1261, inertia: [2.6941e-05, 4.9621e-05, 6.3362e-05, -2.1e-09, -3.9623e-06, -1.09e-08] },
-            joint: hinge(Some((-140.0, -30.0)), 0.0, 0.0, 1.0, 0.0), capsules: none(), sites: vec![], mirror_axis: 2 },
-        Link { name: "plantar-rod", parent: Some(9), pos: [0.055, 0.0, -0.00791], xyaxes: None,
-            inertial: Inertial { pos: [0.17792, 0.0, 0.0], mass: 0.1186, inertia: [2.779e-06, 0.001774, 0.001775, -2.34e-08, -8.1e-09, 0.0] },
-            joint: hinge(None, 0.0, 0.0, 0.0, 0.0), capsules: none(), sites: vec![], mirror_axis: 2 },
-        Link { name: "foot", parent: Some(7), pos: [0.408, -0.04, 0.0], xyaxes: None,
-            inertial: Inertial { pos: [0.00474, 0.02748, -0.00014], mass: 0.1498, inertia: [0.00017388, 0.00016793, 0.00033261, 0.00011814, 1.36e-06, -4e-07] },
+                Capsule {
+                    radius: 0.028,
+                    fromto: [0.01, -0.03059, 0.00092, 0.23, -0.04, 0.0],
+                },
+                Capsule {
+                    radius: 0.033,
+                    fromto: [0.04, -0.07, 0.00092, 0.208, -0.04, 0.0],
+                },
+                Capsule {
+                    radius: 0.02,
+                    fromto: [0.208, -0.04, 0.0, 0.43, -0.04, 0.0],
+                },
+            ],
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "heel-spring",
+            parent: Some(7),
+            pos: [-0.01269, -0.03059, 0.00092],
+            xyaxes: Some([-0.91211, 0.40829, 0.036948, -0.40992, -0.90952, -0.068841]),
+            inertial: Inertial {
+                pos: [0.081, 0.0022, 0.0],
+                mass: 0.126,
+                inertia: [2.959e-05, 0.00022231, 0.0002007, 7.15e-06, -6e-07, 1e-07],
+            },
+            joint: hinge(None, 0.0, 1250.0, 0.0, 0.0),
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "foot-crank",
+            parent: Some(7),
+            pos: [0.058, -0.034, 0.02275],
+            xyaxes: None,
+            inertial: Inertial {
+                pos: [0.00493, 2e-05, -0.00215],
+                mass: 0.1261,
+                inertia: [
+                    2.6941e-05,
+                    4.9621e-05,
+                    6.3362e-05,
+                    -2.1e-09,
+                    -3.9623e-06,
+                    -1.09e-08,
+                ],
+            },
+            joint: hinge(Some((-140.0, -30.0)), 0.0, 0.0, 1.0, 0.0),
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "plantar-rod",
+            parent: Some(9),
+            pos: [0.055, 0.0, -0.00791],
+            xyaxes: None,
+            inertial: Inertial {
+                pos: [0.17792, 0.0, 0.0],
+                mass: 0.1186,
+                inertia: [2.779e-06, 0.001774, 0.001775, -2.34e-08, -8.1e-09, 0.0],
+            },
+            joint: hinge(None, 0.0, 0.0, 0.0, 0.0),
+            capsules: none(),
+            sites: vec![],
+            mirror_axis: 2,
+        },
+        Link {
+            name: "foot",
+            parent: Some(7),
+            pos: [0.408, -0.04, 0.0],
+            xyaxes: None,
+            inertial: Inertial {
+                pos: [0.00474, 0.02748, -0.00014],
+                mass: 0.1498,
+                inertia: [
+                    0.00017388, 0.00016793, 0.00033261, 0.00011814, 1.36e-06, -4e-07,
+                ],
+            },
             joint: hinge(Some((-140.0, -30.0)), 0.0, 0.0, 1.0, 0.01225),
-            capsules: vec![Capsule { radius: 0.02, fromto: [-0.052821, 0.092622, 0.0, 0.069746, -0.010224, 0.0] }],
-            sites: vec![("toe", [-0.052821, 0.092622, 0.0]), ("heel", [0.069746, -0.010224, 0.0]), ("foot-mid", [0.0084625, 0.041199, 0.0])],
-            mirror_axis: 2 },
+            capsules: vec![Capsule {
+                radius: 0.02,
+                fromto: [-0.052821, 0.092622, 0.0, 0.069746, -0.010224, 0.0],
+            }],
+            sites: vec![
+                ("toe", [-0.052821, 0.092622, 0.0]),
+                ("heel", [0.069746, -0.010224, 0.0]),
+                ("foot-mid", [0.0084625, 0.041199, 0.0]),
+            ],
+            mirror_axis: 2,
+        },
     ]
 }
 
@@ -153,7 +365,13 @@ impl Link {
         };
         let mut m = self.clone();
         // The hip roll sits beside the pelvis: its offset mirrors across the pelvis's y.
-        m.pos = if self.parent.is_none() { flip3(self.pos, 1) } else if k == 2 { flip3(self.pos, 2) } else { self.pos };
+        m.pos = if self.parent.is_none() {
+            flip3(self.pos, 1)
+        } else if k == 2 {
+            flip3(self.pos, 2)
+        } else {
+            self.pos
+        };
         if let Some(mut a) = self.xyaxes {
             if k == 2 {
                 a[2] = -a[2];
@@ -164,7 +382,11 @@ impl Link {
         m.inertial.pos = flip3(self.inertial.pos, k);
         // Products of inertia that involve the mirrored axis change sign.
         let [ixx, iyy, izz, ixy, ixz, iyz] = self.inertial.inertia;
-        m.inertial.inertia = if k == 1 { [ixx, iyy, izz, -ixy, ixz, -iyz] } else { [ixx, iyy, izz, ixy, -ixz, -iyz] };
+        m.inertial.inertia = if k == 1 {
+            [ixx, iyy, izz, -ixy, ixz, -iyz]
+        } else {
+            [ixx, iyy, izz, ixy, -ixz, -iyz]
+        };
         if let Some(j) = &mut m.joint {
             // A mirrored roll joint's range is the left one reflected.
             if self.name == "hip-roll" {
@@ -185,31 +407,62 @@ impl Link {
 }
 
 /// Motors: (joint, gear, control limit). Joint torque = gear * ctrl.
-pub const MOTORS: [(&str, f64, f64); 5] =
-    [("hip-roll", 25.0, 4.5), ("hip-yaw", 25.0, 4.5), ("hip-pitch", 16.0, 12.2), ("knee", 16.0, 12.2), ("foot", 50.0, 0.9)];
+pub const MOTORS: [(&str, f64, f64); 5] = [
+    ("hip-roll", 25.0, 4.5),
+    ("hip-yaw", 25.0, 4.5),
+    ("hip-pitch", 16.0, 12.2),
+    ("knee", 16.0, 12.2),
+    ("foot", 50.0, 0.9),
+];
 
 /// The pelvis's mass properties.
 pub const PELVIS: Inertial = Inertial {
     pos: [0.05066, 0.000346, 0.02841],
     mass: 10.33,
-    inertia: [0.085821, 0.049222, 0.08626, 1.276e-05, -0.00016022, -0.000414],
+    inertia: [
+        0.085821,
+        0.049222,
+        0.08626,
+        1.276e-05,
+        -0.00016022,
+        -0.000414,
+    ],
 };
 
 /// The closed kinematic chains: (body 1, body 2, anchor in body 1) per leg.
-pub const CONNECTS: [(&str, &str, f64); 2] = [("plantar-rod", "foot", 0.35012), ("achilles-rod", "heel-spring", 0.5012)];
+pub const CONNECTS: [(&str, &str, f64); 2] = [
+    ("plantar-rod", "foot", 0.35012),
+    ("achilles-rod", "heel-spring", 0.5012),
+];
 
 fn fmt_list(v: &[f64]) -> String {
-    v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(" ")
+    v.iter()
+        .map(|x| format!("{x}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn write_link(out: &mut String, legs: &[Link], index: usize, side: &str, depth: usize) {
     let link = &legs[index];
     let pad = "  ".repeat(depth);
     let name = format!("{side}-{}", link.name);
-    let axes = link.xyaxes.map(|a| format!(" xyaxes=\"{}\"", fmt_list(&a))).unwrap_or_default();
-    let _ = writeln!(out, "{pad}<body name=\"{name}\" pos=\"{}\"{axes}>", fmt_list(&link.pos));
+    let axes = link
+        .xyaxes
+        .map(|a| format!(" xyaxes=\"{}\"", fmt_list(&a)))
+        .unwrap_or_default();
+    let _ = writeln!(
+        out,
+        "{pad}<body name=\"{name}\" pos=\"{}\"{axes}>",
+        fmt_list(&link.pos)
+    );
     let i = &link.inertial;
-    let _ = writeln!(out, "{pad}  <inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>", fmt_list(&i.pos), i.mass, fmt_list(&i.inertia));
+    let _ = writeln!(
+        out,
+        "{pad}  <inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>",
+        fmt_list(&i.pos),
+        i.mass,
+        fmt_list(&i.inertia)
+    );
     if let Some(j) = &link.joint {
         let mut attrs = match j.kind {
             JointKind::Hinge => String::from("type=\"hinge\""),
@@ -218,19 +471,37 @@ fn write_link(out: &mut String, legs: &[Link], index: usize, side: &str, depth: 
         if let Some((lo, hi)) = j.range {
             let _ = write!(attrs, " range=\"{lo} {hi}\"");
         }
-        for (key, value) in [("ref", j.reference), ("stiffness", j.stiffness), ("damping", j.damping), ("armature", j.armature)] {
+        for (key, value) in [
+            ("ref", j.reference),
+            ("stiffness", j.stiffness),
+            ("damping", j.damping),
+            ("armature", j.armature),
+        ] {
             if value != 0.0 {
                 let _ = write!(attrs, " {key}=\"{value}\"");
             }
         }
         let _ = writeln!(out, "{pad}  <joint name=\"{name}\" {attrs}/>");
     }
-    let class = if link.mirror_axis == 2 && link.name != "hip-pitch" { format!("collision-{side}") } else { "collision".into() };
+    let class = if link.mirror_axis == 2 && link.name != "hip-pitch" {
+        format!("collision-{side}")
+    } else {
+        "collision".into()
+    };
     for c in &link.capsules {
-        let _ = writeln!(out, "{pad}  <geom class=\"{class}\" size=\"{}\" fromto=\"{}\"/>", c.radius, fmt_list(&c.fromto));
+        let _ = writeln!(
+            out,
+            "{pad}  <geom class=\"{class}\" size=\"{}\" fromto=\"{}\"/>",
+            c.radius,
+            fmt_list(&c.fromto)
+        );
     }
     for (site, pos) in &link.sites {
-        let _ = writeln!(out, "{pad}  <site name=\"{side}-{site}\" pos=\"{}\" size=\"0.005\"/>", fmt_list(pos));
+        let _ = writeln!(
+            out,
+            "{pad}  <site name=\"{side}-{site}\" pos=\"{}\" size=\"0.005\"/>",
+            fmt_list(pos)
+        );
     }
     for child in (0..legs.len()).filter(|&c| legs[c].parent == Some(index)) {
         write_link(out, legs, child, side, depth + 1);
@@ -269,7 +540,13 @@ pub fn planar_cassie_mjcf() -> String {
          \x20 <body name=\"pelvis\">\n",
     );
     let p = PELVIS;
-    let _ = writeln!(out, "    <inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>", fmt_list(&p.pos), p.mass, fmt_list(&p.inertia));
+    let _ = writeln!(
+        out,
+        "    <inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>",
+        fmt_list(&p.pos),
+        p.mass,
+        fmt_list(&p.inertia)
+    );
     out.push_str(
         "    <joint name=\"rootx\" type=\"slide\" axis=\"1 0 0\" limited=\"false\"/>\n\
          \x20   <joint name=\"rootz\" type=\"slide\" axis=\"0 0 1\" limited=\"false\"/>\n\
@@ -284,13 +561,20 @@ pub fn planar_cassie_mjcf() -> String {
     out.push_str("  </body>\n</worldbody>\n<equality>\n");
     for side in ["left", "right"] {
         for (a, b, anchor) in CONNECTS {
-            let _ = writeln!(out, "  <connect body1=\"{side}-{a}\" body2=\"{side}-{b}\" anchor=\"{anchor} 0 0\"/>");
+            let _ = writeln!(
+                out,
+                "  <connect body1=\"{side}-{a}\" body2=\"{side}-{b}\" anchor=\"{anchor} 0 0\"/>"
+            );
         }
     }
     out.push_str("</equality>\n<actuator>\n");
     for side in ["left", "right"] {
         for (joint, gear, limit) in MOTORS {
-            let _ = writeln!(out, "  <motor name=\"{side}-{joint}\" joint=\"{side}-{joint}\" gear=\"{gear}\" ctrlrange=\"{} {limit}\"/>", -limit);
+            let _ = writeln!(
+                out,
+                "  <motor name=\"{side}-{joint}\" joint=\"{side}-{joint}\" gear=\"{gear}\" ctrlrange=\"{} {limit}\"/>",
+                -limit
+            );
         }
     }
     out.push_str("</actuator>\n</mujoco>\n");
