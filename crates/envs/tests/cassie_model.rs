@@ -91,3 +91,64 @@ fn with_zero_control_it_falls_as_fast_as_the_reference() {
     eprintln!("fall below 0.5 m: reference {tr:.4} s, ours {to:.4} s");
     assert!((to / tr - 1.0).abs() <= 0.25, "ours {to} vs reference {tr}");
 }
+
+/// Every compiled figure of the two models: body frames, centres of mass, principal inertias,
+/// joint ranges, springs, damping, rotor inertias, collision geometry.
+#[test]
+fn every_compiled_figure_matches_the_reference() {
+    let (r, o) = (reference(), ours());
+    let mut mismatches = Vec::new();
+    let mut cmp = |what: &str, a: Vec<f64>, b: Vec<f64>| {
+        assert_eq!(a.len(), b.len(), "{what}: sizes differ");
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            if (x - y).abs() > 1e-9 * (1.0 + x.abs()) {
+                mismatches.push(format!("{what}[{i}]: reference {x}, ours {y}"));
+            }
+        }
+    };
+    let f3 = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
+    let f4 = |v: &[[f64; 4]]| v.iter().flatten().copied().collect::<Vec<_>>();
+    let f2 = |v: &[[f64; 2]]| v.iter().flatten().copied().collect::<Vec<_>>();
+    let fi = |v: &[i32]| v.iter().map(|&x| x as f64).collect::<Vec<_>>();
+    cmp("body_pos", f3(r.body_pos()), f3(o.body_pos()));
+    cmp("body_quat", f4(r.body_quat()), f4(o.body_quat()));
+    cmp("body_ipos", f3(r.body_ipos()), f3(o.body_ipos()));
+    cmp("body_iquat", f4(r.body_iquat()), f4(o.body_iquat()));
+    cmp("body_inertia", f3(r.body_inertia()), f3(o.body_inertia()));
+    cmp(
+        "dof_damping",
+        r.dof_damping().to_vec(),
+        o.dof_damping().to_vec(),
+    );
+    cmp(
+        "dof_armature",
+        r.dof_armature().to_vec(),
+        o.dof_armature().to_vec(),
+    );
+    cmp(
+        "jnt_stiffness",
+        r.jnt_stiffness().to_vec(),
+        o.jnt_stiffness().to_vec(),
+    );
+    cmp("jnt_range", f2(r.jnt_range()), f2(o.jnt_range()));
+    cmp("qpos0", r.qpos0().to_vec(), o.qpos0().to_vec());
+    cmp(
+        "qpos_spring",
+        r.qpos_spring().to_vec(),
+        o.qpos_spring().to_vec(),
+    );
+    cmp("geom_size", f3(r.geom_size()), f3(o.geom_size()));
+    cmp("geom_pos", f3(r.geom_pos()), f3(o.geom_pos()));
+    cmp("geom_contype", fi(r.geom_contype()), fi(o.geom_contype()));
+    cmp(
+        "geom_conaffinity",
+        fi(r.geom_conaffinity()),
+        fi(o.geom_conaffinity()),
+    );
+    assert!(
+        mismatches.is_empty(),
+        "{} mismatches:\n{}",
+        mismatches.len(),
+        mismatches.join("\n")
+    );
+}

@@ -355,32 +355,31 @@ pub fn left_leg() -> Vec<Link> {
 }
 
 impl Link {
-    /// This link of the right leg: reflected across the robot's sagittal plane, which in this
-    /// link's frame is the plane normal to [`mirror_axis`](Link::mirror_axis).
-    pub fn mirrored(&self) -> Link {
+    /// This link of the right leg: reflected across the robot's sagittal plane. Offsets and
+    /// frame axes live in the parent's frame and reflect across the parent's lateral axis;
+    /// the centre of mass, the products of inertia, capsules and sites live in the link's own
+    /// frame and reflect across [`mirror_axis`](Link::mirror_axis).
+    pub fn mirrored(&self, parent_axis: usize) -> Link {
         let k = self.mirror_axis;
         let flip3 = |mut p: [f64; 3], axis: usize| {
             p[axis] = -p[axis];
             p
         };
         let mut m = self.clone();
-        // The hip roll sits beside the pelvis: its offset mirrors across the pelvis's y.
-        m.pos = if self.parent.is_none() {
-            flip3(self.pos, 1)
-        } else if k == 2 {
-            flip3(self.pos, 2)
-        } else {
-            self.pos
-        };
+        m.pos = flip3(self.pos, parent_axis);
         if let Some(mut a) = self.xyaxes {
-            if k == 2 {
+            if parent_axis == 2 {
                 a[2] = -a[2];
                 a[5] = -a[5];
             }
             m.xyaxes = Some(a);
         }
-        m.inertial.pos = flip3(self.inertial.pos, k);
-        // Products of inertia that involve the mirrored axis change sign.
+        // The source model keeps the right hip roll's centre of mass at the left one's
+        // (0.1 mm lateral offset) and the tarsus capsules' 0.9 mm offset unmirrored; we
+        // follow its figures exactly.
+        if self.name != "hip-roll" {
+            m.inertial.pos = flip3(self.inertial.pos, k);
+        }
         let [ixx, iyy, izz, ixy, ixz, iyz] = self.inertial.inertia;
         m.inertial.inertia = if k == 1 {
             [ixx, iyy, izz, -ixy, ixz, -iyz]
@@ -388,15 +387,14 @@ impl Link {
             [ixx, iyy, izz, ixy, -ixz, -iyz]
         };
         if let Some(j) = &mut m.joint {
-            // A mirrored roll joint's range is the left one reflected.
             if self.name == "hip-roll" {
                 j.range = j.range.map(|(lo, hi)| (-hi, -lo));
             }
         }
-        for c in &mut m.capsules {
-            if k == 2 {
-                c.fromto[2] = -c.fromto[2];
-                c.fromto[5] = -c.fromto[5];
+        if self.name != "tarsus" {
+            for c in &mut m.capsules {
+                c.fromto[k] = -c.fromto[k];
+                c.fromto[k + 3] = -c.fromto[k + 3];
             }
         }
         for s in &mut m.sites {
@@ -520,7 +518,10 @@ fn write_link(out: &mut String, legs: &[Link], index: usize, side: &str, depth: 
 /// ```
 pub fn planar_cassie_mjcf() -> String {
     let left = left_leg();
-    let right: Vec<Link> = left.iter().map(Link::mirrored).collect();
+    let right: Vec<Link> = left
+        .iter()
+        .map(|link| link.mirrored(link.parent.map_or(1, |p| left[p].mirror_axis)))
+        .collect();
     let mut out = String::new();
     out.push_str(
         "<mujoco model=\"cassie-planar\">\n\
