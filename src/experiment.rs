@@ -56,11 +56,21 @@ pub struct Overrides {
 }
 
 impl Overrides {
-    /// Reads overrides from a JSON file.
+    /// Reads overrides from a JSON file if one is given, else none.
     ///
     /// # Errors
     /// [`rl_core::RlError::Io`] if unreadable, [`rl_core::RlError::InvalidConfig`] naming the
     /// file and the problem if malformed.
+    pub fn load_optional(path: Option<&std::path::Path>) -> Result<Self> {
+        path.map(Self::load)
+            .transpose()
+            .map(Option::unwrap_or_default)
+    }
+
+    /// Reads overrides from a JSON file.
+    ///
+    /// # Errors
+    /// As [`Overrides::load_optional`].
     pub fn load(path: &std::path::Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|source| rl_core::RlError::Io {
             path: path.display().to_string(),

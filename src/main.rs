@@ -96,11 +96,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             save,
             config,
         } => {
-            let overrides = config
-                .as_deref()
-                .map(Overrides::load)
-                .transpose()?
-                .unwrap_or_default();
+            let overrides = Overrides::load_optional(config.as_deref())?;
             let spec = RunSpec {
                 algorithm: algo,
                 env,
@@ -175,11 +171,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             out,
             config,
         } => {
-            let overrides = config
-                .as_deref()
-                .map(Overrides::load)
-                .transpose()?
-                .unwrap_or_default();
+            let overrides = Overrides::load_optional(config.as_deref())?;
             let mut points: Vec<CurvePoint> = Vec::new();
             for &algorithm in &algos {
                 for &seed in &seeds {

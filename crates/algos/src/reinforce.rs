@@ -19,7 +19,7 @@ use rl_core::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::stats::{IterationStats, return_summary};
+use crate::stats::{IterationStats, UpdateSummary};
 
 /// REINFORCE's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -233,25 +233,20 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         let new = plain.distribution(observations);
         self.total_env_steps += batch.num_steps();
         self.wall_time += start.elapsed().as_secs_f64();
-        let (average_return, std_return, max_return, min_return) = return_summary(&batch);
-        let stats = IterationStats {
-            iteration: self.iteration,
-            average_return,
-            std_return,
-            max_return,
-            min_return,
-            average_discounted_return: samples.average_discounted_return,
-            num_trajs: batch.paths.len(),
-            average_policy_std: self.policy.std().iter().sum::<f64>()
-                / self.policy.action_dim() as f64,
-            entropy: scalar(new.entropy().mean()),
+        let update = UpdateSummary {
             mean_kl: scalar(old.kl(&new).mean()),
-            explained_variance: samples.explained_variance(),
             line_search_steps: 0,
             step_accepted: true,
-            total_env_steps: self.total_env_steps,
-            wall_time: self.wall_time,
         };
+        let stats = IterationStats::new(
+            self.iteration,
+            &batch,
+            &samples,
+            &self.policy,
+            update,
+            self.total_env_steps,
+            self.wall_time,
+        );
         self.iteration += 1;
         Ok(stats)
     }

@@ -1,6 +1,8 @@
 //! Per-iteration statistics under rllab's names.
 
-use rl_core::Batch;
+use burn::module::Module;
+use rl_core::tensor::{cpu_device, scalar};
+use rl_core::{Batch, GaussianMlpPolicy, Policy, ProcessedSamples};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -40,6 +42,55 @@ pub struct IterationStats {
     pub total_env_steps: usize,
     /// Wall-clock seconds since training started.
     pub wall_time: f64,
+}
+
+/// What the policy update itself reports, for [`IterationStats::new`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UpdateSummary {
+    /// Mean KL(old || new).
+    pub mean_kl: f64,
+    /// Step sizes the line search tried (0 for first-order updates).
+    pub line_search_steps: usize,
+    /// Whether the update was applied.
+    pub step_accepted: bool,
+}
+
+impl IterationStats {
+    /// The statistics of one iteration: returns from `batch`, baseline quality from
+    /// `samples`, std and entropy of the updated `policy` on the batch's observations.
+    pub fn new(
+        iteration: usize,
+        batch: &Batch,
+        samples: &ProcessedSamples,
+        policy: &GaussianMlpPolicy,
+        update: UpdateSummary,
+        total_env_steps: usize,
+        wall_time: f64,
+    ) -> Self {
+        let (average_return, std_return, max_return, min_return) = return_summary(batch);
+        let entropy = policy
+            .valid()
+            .distribution(batch.observations(&cpu_device()))
+            .entropy()
+            .mean();
+        Self {
+            iteration,
+            average_return,
+            std_return,
+            max_return,
+            min_return,
+            average_discounted_return: samples.average_discounted_return,
+            num_trajs: batch.paths.len(),
+            average_policy_std: policy.std().iter().sum::<f64>() / policy.action_dim() as f64,
+            entropy: scalar(entropy),
+            mean_kl: update.mean_kl,
+            explained_variance: samples.explained_variance(),
+            line_search_steps: update.line_search_steps,
+            step_accepted: update.step_accepted,
+            total_env_steps,
+            wall_time,
+        }
+    }
 }
 
 /// Summary of a batch's path returns: (mean, std, max, min).

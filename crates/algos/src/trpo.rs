@@ -16,15 +16,15 @@ use rand::SeedableRng;
 use rand::seq::index::sample as sample_indices;
 use rand_chacha::ChaCha8Rng;
 use rl_core::sampler::evaluate;
-use rl_core::tensor::{autodiff_device, scalar};
+use rl_core::tensor::autodiff_device;
 use rl_core::{
     AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env,
-    EnvFactory, GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline, Policy, Result,
-    RlError, Sampler, SerialSampler, process_samples,
+    EnvFactory, GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline, Result, RlError,
+    Sampler, SerialSampler, process_samples,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::stats::{IterationStats, return_summary};
+use crate::stats::{IterationStats, UpdateSummary};
 use crate::surrogate::SurrogateProblem;
 
 /// TRPO's settings. [`TrpoConfig::default`] is the Cassie study's (rllab defaults elsewhere).
@@ -274,31 +274,20 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
         // 4. Statistics.
         self.total_env_steps += n;
         self.wall_time += start.elapsed().as_secs_f64();
-        let (average_return, std_return, max_return, min_return) = return_summary(&batch);
-        let stats = IterationStats {
-            iteration: self.iteration,
-            average_return,
-            std_return,
-            max_return,
-            min_return,
-            average_discounted_return: samples.average_discounted_return,
-            num_trajs: batch.paths.len(),
-            average_policy_std: self.policy.std().iter().sum::<f64>()
-                / self.policy.action_dim() as f64,
-            entropy: scalar(
-                self.policy
-                    .valid()
-                    .distribution(batch.observations(&rl_core::tensor::cpu_device()))
-                    .entropy()
-                    .mean(),
-            ),
+        let update = UpdateSummary {
             mean_kl: report.constraint_after,
-            explained_variance: samples.explained_variance(),
             line_search_steps: report.steps_tried,
             step_accepted: report.accepted,
-            total_env_steps: self.total_env_steps,
-            wall_time: self.wall_time,
         };
+        let stats = IterationStats::new(
+            self.iteration,
+            &batch,
+            &samples,
+            &self.policy,
+            update,
+            self.total_env_steps,
+            self.wall_time,
+        );
         self.iteration += 1;
         Ok(stats)
     }
