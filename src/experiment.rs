@@ -25,6 +25,8 @@ pub enum EnvName {
     Pendulum,
     /// The LQR-solvable point mass.
     PointMass,
+    /// The planar Cassie standing task, torque action space (needs the `mujoco` feature).
+    CassieStand,
 }
 
 /// One point of a learning curve.
@@ -147,6 +149,7 @@ pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
             TrpoConfig::point_mass(),
             ReinforceConfig::point_mass(),
         ),
+        EnvName::CassieStand => cassie_agent(spec),
     }
 }
 
@@ -184,4 +187,77 @@ pub fn run(
         curve.push(point);
     }
     Ok((curve, agent))
+}
+
+/// Cassie with the study's settings (batch 15000, paths of 1000, gamma 0.99, KL 0.005,
+/// initial std 2.0) and rllab's linear baseline, unless overridden.
+#[cfg(feature = "mujoco")]
+fn cassie_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
+    use rl_envs::cassie::{CassieActionSpace, CassieStand};
+    // Build one env first so that a failure is an error here, not a panic in the factory.
+    CassieStand::new(CassieActionSpace::Torque)?;
+    fn torque() -> CassieStand {
+        CassieStand::new(CassieActionSpace::Torque).expect("built once already")
+    }
+    let trpo = spec.overrides.trpo.clone().unwrap_or_default();
+    let reinforce = spec.overrides.reinforce.clone().unwrap_or_default();
+    let baseline = rl_core::LinearFeatureBaseline::new(18);
+    Ok(match spec.algorithm {
+        Algorithm::Trpo => Box::new(Trpo::with_baseline(
+            torque,
+            baseline,
+            TrpoConfig {
+                seed: spec.seed,
+                ..trpo
+            },
+        )?),
+        Algorithm::Reinforce => Box::new(Reinforce::with_baseline(
+            torque,
+            baseline,
+            ReinforceConfig {
+                seed: spec.seed,
+                ..reinforce
+            },
+        )?),
+    })
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn cassie_agent(_spec: &RunSpec) -> Result<Box<dyn Agent>> {
+    Err(rl_core::RlError::InvalidConfig(
+        "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask train does)".into(),
+    ))
+}
+
+/// Mean-action returns of `policy` over `episodes` episodes of `env` (resets seeded
+/// `seed, seed + 1, ...`).
+///
+/// # Errors
+/// If the env cannot be built or rejects an action.
+pub fn evaluate_policy(
+    env: EnvName,
+    policy: &rl_core::GaussianMlpPolicy,
+    episodes: usize,
+    seed: u64,
+) -> Result<Vec<f64>> {
+    use rl_core::sampler::evaluate;
+    match env {
+        EnvName::Pendulum => evaluate(&mut Pendulum::new(), policy, episodes, seed),
+        EnvName::PointMass => evaluate(&mut PointMass::new(), policy, episodes, seed),
+        #[cfg(feature = "mujoco")]
+        EnvName::CassieStand => {
+            use rl_envs::cassie::{CassieActionSpace, CassieStand};
+            evaluate(
+                &mut CassieStand::new(CassieActionSpace::Torque)?,
+                policy,
+                episodes,
+                seed,
+            )
+        }
+        #[cfg(not(feature = "mujoco"))]
+        EnvName::CassieStand => Err(rl_core::RlError::InvalidConfig(
+            "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask evaluate does)"
+                .into(),
+        )),
+    }
 }

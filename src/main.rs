@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use cassie_rl::core::sampler::evaluate;
 use cassie_rl::experiment::{Algorithm, CurvePoint, EnvName, Overrides, RunSpec, run};
 use clap::{Parser, Subcommand};
 
@@ -137,20 +136,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         } => {
             let policy = cassie_rl::core::checkpoint::PolicyCheckpoint::load(&checkpoint)?
                 .policy(&cassie_rl::core::tensor::cpu_device())?;
-            let returns = match env {
-                EnvName::Pendulum => evaluate(
-                    &mut cassie_rl::envs::Pendulum::new(),
-                    &policy,
-                    episodes,
-                    seed,
-                )?,
-                EnvName::PointMass => evaluate(
-                    &mut cassie_rl::envs::PointMass::new(),
-                    &policy,
-                    episodes,
-                    seed,
-                )?,
-            };
+            let returns = cassie_rl::experiment::evaluate_policy(env, &policy, episodes, seed)?;
             let mean = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
             let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>()
                 / returns.len().max(1) as f64)

@@ -1,0 +1,163 @@
+//! The `cassie-stand` task: feasibility (a scripted PD stands for the whole episode), the
+//! settled standing height, the observation, bad input and seeding.
+#![cfg(feature = "mujoco")]
+
+use rand::SeedableRng;
+use rl_core::{Env, RlError};
+use rl_envs::cassie::{CassieActionSpace, CassieStand, MAX_EPISODE_STEPS};
+
+fn env() -> CassieStand {
+    CassieStand::new(CassieActionSpace::Torque).unwrap()
+}
+
+/// The stance search meets its specification: set down with the found joint targets, the
+/// robot rests level at the nominal height. (The height is chosen, so this checks the search,
+/// not the model's fidelity: `cassie_model.rs` does that.)
+#[test]
+fn the_standing_pose_rests_level_at_the_nominal_height() {
+    let env = env();
+    let q = env.standing_pose();
+    eprintln!(
+        "standing pose: pelvis height {:.4} m, pitch {:.5} rad",
+        q[1], q[2]
+    );
+    assert!(
+        (q[1] - rl_envs::cassie::STANDING_HEIGHT).abs() <= 3e-3,
+        "height {}",
+        q[1]
+    );
+    assert!(q[2].abs() <= 3e-3, "pitch {}", q[2]);
+    assert_eq!(env.target_height(), q[1]);
+}
+
+/// Feasibility: from the standing pose at rest, the scripted controller keeps the robot up
+/// for the whole episode, near the target height.
+#[test]
+fn the_scripted_controller_stands_for_all_1000_steps_from_the_standing_pose() {
+    let mut env = env();
+    env.reset_to_standing_pose();
+    let (mut total, mut min_h, mut max_h) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+    for t in 1..=MAX_EPISODE_STEPS {
+        let step = env.step(&env.pd_standing_action()).unwrap();
+        total += step.reward;
+        let h = env.qpos()[1];
+        (min_h, max_h) = (min_h.min(h), max_h.max(h));
+        assert!(!step.terminated, "fell at step {t}");
+        assert_eq!(step.truncated, t == MAX_EPISODE_STEPS);
+    }
+    eprintln!(
+        "scripted controller: return {total:.1} over 1000 steps, pelvis height in [{min_h:.4}, {max_h:.4}]"
+    );
+    assert!(total > 900.0, "return {total}");
+    assert!(min_h > env.target_height() - 0.02, "sagged to {min_h}");
+}
+
+/// How often the scripted controller survives noisy resets (measured, for the record: it is
+/// not yet robust, see `pd_standing_action`). Run with `--ignored --nocapture`.
+#[test]
+#[ignore = "a measurement, not a check"]
+fn scripted_controller_survival_over_noisy_resets() {
+    let mut env = env();
+    let mut stood = 0;
+    for seed in 0..20 {
+        env.reset(Some(seed));
+        let mut ok = true;
+        for _ in 0..MAX_EPISODE_STEPS {
+            if env.step(&env.pd_standing_action()).unwrap().terminated {
+                ok = false;
+                break;
+            }
+        }
+        stood += ok as usize;
+    }
+    eprintln!("scripted controller stood 1000 steps after {stood} of 20 noisy resets");
+}
+
+#[test]
+fn zero_torque_falls_and_terminates() {
+    let mut env = env();
+    env.reset(Some(0));
+    let mut steps = 0;
+    loop {
+        steps += 1;
+        let s = env.step(&[0.0; 6]).unwrap();
+        if s.terminated {
+            break;
+        }
+        assert!(steps < MAX_EPISODE_STEPS, "never fell with zero torque");
+    }
+    eprintln!(
+        "zero torque: terminated after {steps} steps ({:.3} s)",
+        steps as f64 / 200.0
+    );
+    assert!(steps < 200);
+}
+
+#[test]
+fn observation_matches_its_definition_at_the_standing_pose() {
+    let mut env = env();
+    let obs = env.reset(Some(1));
+    assert_eq!(obs.len(), 18);
+    assert!(obs.iter().all(|x| x.is_finite()));
+    // Pelvis height and feet below the pelvis, near the reference's (-0.0115, -0.9456).
+    assert!((obs[1] as f64 - env.target_height()).abs() < 0.05);
+    for foot in [6, 12] {
+        assert!(
+            obs[foot].abs() < 0.1 && (obs[foot + 1] + 0.94).abs() < 0.05,
+            "foot at ({}, {})",
+            obs[foot],
+            obs[foot + 1]
+        );
+    }
+    // At rest, every velocity is zero.
+    for i in [3, 4, 5, 9, 10, 11, 15, 16, 17] {
+        assert!(obs[i].abs() < 1e-6, "velocity {i} = {}", obs[i]);
+    }
+}
+
+#[test]
+fn bad_actions_are_errors_and_the_state_stays_finite() {
+    let mut env = env();
+    env.reset(Some(0));
+    assert!(matches!(
+        env.step(&[0.0; 5]),
+        Err(RlError::ActionLength {
+            expected: 6,
+            got: 5
+        })
+    ));
+    assert!(matches!(
+        env.step(&[f32::NAN; 6]),
+        Err(RlError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        env.step(&[0.0, 0.0, f32::INFINITY, 0.0, 0.0, 0.0]),
+        Err(RlError::NonFinite { .. })
+    ));
+    // Out-of-range values are clipped; random in-bound sequences keep the simulation finite.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    env.step(&[50.0; 6]).unwrap();
+    for _ in 0..300 {
+        let a = env.action_space().sample(&mut rng);
+        let s = env.step(&a).unwrap();
+        assert!(s.observation.iter().all(|x| x.is_finite()) && s.reward.is_finite());
+        if s.terminated {
+            env.reset(None);
+        }
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_reset_and_rollout() {
+    let (mut a, mut b) = (env(), env());
+    assert_eq!(a.reset(Some(42)), b.reset(Some(42)));
+    assert_ne!(a.reset(Some(42)), b.reset(Some(43)));
+    a.reset(Some(5));
+    b.reset(Some(5));
+    for _ in 0..50 {
+        assert_eq!(
+            a.step(&[0.1, -0.2, 0.3, 0.0, 0.5, -0.5]).unwrap(),
+            b.step(&[0.1, -0.2, 0.3, 0.0, 0.5, -0.5]).unwrap()
+        );
+    }
+}
