@@ -1,26 +1,49 @@
-//! The raw physics rate of our planar Cassie model: one 200 Hz control step = 10 `mj_step`s
-//! of 0.5 ms, from the zero-control fall (contacts included). `cargo xtask bench`.
+//! Cassie's step rate: the `cassie-stand` env step (observation, reward, roll/yaw servo,
+//! 10 physics steps) against the raw 10 `mj_step`s of the same model from the same standing
+//! state. `cargo xtask bench --bench mujoco_step`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 #[cfg(feature = "mujoco")]
 fn cassie(c: &mut Criterion) {
     use mujoco_rs::prelude::*;
+    use rl_core::Env;
+    use rl_envs::cassie::{CassieActionSpace, CassieStand};
+
+    let mut env = CassieStand::new(CassieActionSpace::Torque).unwrap();
+    let stand = env.standing_pose().to_vec();
     let model = MjModel::from_xml_string(&rl_envs::cassie::planar_cassie_mjcf()).unwrap();
     let mut data = MjData::new(&model);
     let mut group = c.benchmark_group("cassie");
     group.throughput(Throughput::Elements(1));
+    // Both run 200-step (1 s) episodes from the standing pose with the scripted controller's
+    // first action held, so both simulate the same kind of motion (standing, then sagging).
+    let action = {
+        env.reset_to_standing_pose();
+        env.pd_standing_action()
+    };
     group.bench_function("raw_mj_step_x10_per_control_step", |b| {
-        let mut steps = 0;
+        let mut k = 0;
         b.iter(|| {
-            if steps % 400 == 0 {
-                data.reset(); // 2 s episodes, standing height from the model's default pose
-                data.qpos_mut()[1] = 1.0;
+            if k % 200 == 0 {
+                data.reset();
+                data.qpos_mut().copy_from_slice(&stand);
+                data.forward();
             }
-            steps += 1;
+            k += 1;
             for _ in 0..10 {
                 data.step();
             }
+        })
+    });
+    group.bench_function("cassie_stand_env_step", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            if k % 200 == 0 {
+                env.reset_to_standing_pose();
+            }
+            k += 1;
+            std::hint::black_box(env.step(&action).unwrap())
         })
     });
     group.finish();
