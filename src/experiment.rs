@@ -113,28 +113,9 @@ pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
         trpo: TrpoConfig,
         reinforce: ReinforceConfig,
     ) -> Result<Box<dyn Agent>> {
-        let trpo = spec.overrides.trpo.clone().unwrap_or(trpo);
-        let reinforce = spec.overrides.reinforce.clone().unwrap_or(reinforce);
         let od = factory().observation_space().dim();
         let baseline = MlpBaseline::new(od, MlpBaselineConfig::default(), spec.seed);
-        Ok(match spec.algorithm {
-            Algorithm::Trpo => Box::new(Trpo::with_baseline(
-                factory,
-                baseline,
-                TrpoConfig {
-                    seed: spec.seed,
-                    ..trpo
-                },
-            )?),
-            Algorithm::Reinforce => Box::new(Reinforce::with_baseline(
-                factory,
-                baseline,
-                ReinforceConfig {
-                    seed: spec.seed,
-                    ..reinforce
-                },
-            )?),
-        })
+        agent_with(factory, baseline, spec, trpo, reinforce)
     }
     match spec.env {
         EnvName::Pendulum => build(
@@ -199,27 +180,14 @@ fn cassie_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
     fn torque() -> CassieStand {
         CassieStand::new(CassieActionSpace::Torque).expect("built once already")
     }
-    let trpo = spec.overrides.trpo.clone().unwrap_or_default();
-    let reinforce = spec.overrides.reinforce.clone().unwrap_or_default();
     let baseline = rl_core::LinearFeatureBaseline::new(18);
-    Ok(match spec.algorithm {
-        Algorithm::Trpo => Box::new(Trpo::with_baseline(
-            torque,
-            baseline,
-            TrpoConfig {
-                seed: spec.seed,
-                ..trpo
-            },
-        )?),
-        Algorithm::Reinforce => Box::new(Reinforce::with_baseline(
-            torque,
-            baseline,
-            ReinforceConfig {
-                seed: spec.seed,
-                ..reinforce
-            },
-        )?),
-    })
+    agent_with(
+        torque,
+        baseline,
+        spec,
+        TrpoConfig::default(),
+        ReinforceConfig::default(),
+    )
 }
 
 #[cfg(not(feature = "mujoco"))]
@@ -260,4 +228,32 @@ pub fn evaluate_policy(
                 .into(),
         )),
     }
+}
+
+/// The agent of `spec` on `factory` with `baseline`: the given settings unless the spec
+/// overrides them, with the spec's seed.
+fn agent_with<E: Env + 'static, B: rl_core::Baseline + 'static>(
+    factory: fn() -> E,
+    baseline: B,
+    spec: &RunSpec,
+    trpo: TrpoConfig,
+    reinforce: ReinforceConfig,
+) -> Result<Box<dyn Agent>> {
+    let seed = spec.seed;
+    Ok(match spec.algorithm {
+        Algorithm::Trpo => {
+            let config = TrpoConfig {
+                seed,
+                ..spec.overrides.trpo.clone().unwrap_or(trpo)
+            };
+            Box::new(Trpo::with_baseline(factory, baseline, config)?)
+        }
+        Algorithm::Reinforce => {
+            let config = ReinforceConfig {
+                seed,
+                ..spec.overrides.reinforce.clone().unwrap_or(reinforce)
+            };
+            Box::new(Reinforce::with_baseline(factory, baseline, config)?)
+        }
+    })
 }
