@@ -1,6 +1,7 @@
 //! Per-iteration statistics under rllab's names.
 
 use burn::module::Module;
+use burn::prelude::Tensor;
 use rl_core::tensor::{cpu_device, scalar};
 use rl_core::{Batch, GaussianMlpPolicy, Policy, ProcessedSamples};
 use serde::{Deserialize, Serialize};
@@ -57,7 +58,7 @@ pub struct UpdateSummary {
 
 impl IterationStats {
     /// The statistics of one iteration: returns from `batch`, baseline quality from
-    /// `samples`, std and entropy of the updated `policy` on the batch's observations.
+    /// `samples`, std and entropy of the updated `policy`.
     pub fn new(
         iteration: usize,
         batch: &Batch,
@@ -68,11 +69,9 @@ impl IterationStats {
         wall_time: f64,
     ) -> Self {
         let (average_return, std_return, max_return, min_return) = return_summary(batch);
-        let entropy = policy
-            .valid()
-            .distribution(batch.observations(&cpu_device()))
-            .entropy()
-            .mean();
+        // The std is state-independent, so one (any) observation gives the entropy.
+        let one = Tensor::<2>::zeros([1, policy.observation_dim()], &cpu_device());
+        let entropy = policy.valid().distribution(one).entropy().mean();
         Self {
             iteration,
             average_return,

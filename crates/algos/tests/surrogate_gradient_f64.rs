@@ -1,29 +1,18 @@
 //! The TRPO surrogate's gradient (and so REINFORCE's policy gradient: at the old parameters the
 //! two coincide) against central finite differences, in f64.
 
-use burn::tensor::FloatDType;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rl_algos::SurrogateProblem;
-use rl_core::tensor::{autodiff_device, cpu_device};
+use rl_core::tensor::autodiff_device;
 use rl_core::{Batch, ConstrainedProblem, GaussianMlpConfig, GaussianMlpPolicy, Path, Policy};
-
-fn configure_f64() {
-    static INIT: std::sync::Once = std::sync::Once::new();
-    INIT.call_once(|| {
-        cpu_device()
-            .configure(FloatDType::F64)
-            .expect("f64 is configured before any tensor");
-        let _ = autodiff_device().configure(FloatDType::F64);
-    });
-}
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
     #[test]
     fn surrogate_gradient_matches_finite_differences(seed in 0u64..10_000, od in 1usize..5, ad in 1usize..3, n in 3usize..16) {
-        configure_f64();
+        rl_core::tensor::configure_f64();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let config = GaussianMlpConfig { hidden_sizes: vec![6, 6], output_scale: 1.0, ..Default::default() };
         let policy = GaussianMlpPolicy::new(od, ad, &config, seed, &autodiff_device()).unwrap();

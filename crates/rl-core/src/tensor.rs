@@ -18,6 +18,23 @@ pub fn autodiff_device() -> Device {
     cpu_device().autodiff()
 }
 
+/// Makes the CPU devices (plain and autodiff) compute in `f64`, for checks that must be exact
+/// (gradient tests). Must run before any tensor exists in the process; later calls do nothing.
+///
+/// # Panics
+/// If a tensor was already created on the CPU device with the default `f32`.
+pub fn configure_f64() {
+    static INIT: std::sync::Once = std::sync::Once::new();
+    INIT.call_once(|| {
+        cpu_device()
+            .configure(burn::tensor::FloatDType::F64)
+            .expect("configure_f64 runs before any tensor is created");
+        // The autodiff device shares the settings on some backends; configuring it again then
+        // reports "already initialized", which is fine.
+        let _ = autodiff_device().configure(burn::tensor::FloatDType::F64);
+    });
+}
+
 /// A `[rows, cols]` tensor from row-major `f32` data.
 pub fn matrix(data: &[f32], rows: usize, cols: usize, device: &Device) -> Tensor<2> {
     assert_eq!(data.len(), rows * cols, "matrix data has the wrong length");

@@ -6,20 +6,13 @@
 mod common;
 
 use burn::prelude::*;
-use burn::tensor::FloatDType;
 use common::{finite_difference, random_problem, relative_error};
 use proptest::prelude::*;
-use rl_core::tensor::{autodiff_device, cpu_device, scalar};
+use rl_core::tensor::{cpu_device, scalar};
 use rl_core::{DiagGaussian, GaussianMlpPolicy, Policy};
 
 fn f64_device() -> Device {
-    static INIT: std::sync::Once = std::sync::Once::new();
-    INIT.call_once(|| {
-        cpu_device()
-            .configure(FloatDType::F64)
-            .expect("f64 is configured before any tensor");
-        let _ = autodiff_device().configure(FloatDType::F64);
-    });
+    rl_core::tensor::configure_f64();
     cpu_device()
 }
 

@@ -383,9 +383,8 @@ impl CassieStand {
     }
 
     fn apply_torques(&mut self, torques: &[f64]) {
-        let motors = self.motors.clone();
         let ctrl = self.data.ctrl_mut();
-        for (m, tau) in motors.iter().zip(torques) {
+        for (m, tau) in self.motors.iter().zip(torques) {
             ctrl[m.actuator] = (tau / m.gear).clamp(-m.limit, m.limit);
         }
     }
@@ -522,21 +521,25 @@ impl Env for CassieStand {
     fn step(&mut self, action: &[f32]) -> Result<Step> {
         check_action(&self.action_space, action)?;
         let action = self.action_space.clip(action);
-        let held: Vec<f64> = self.motors.iter().map(|m| self.stand[m.qpos]).collect();
+        let mut ctrl = [0.0; 10];
         for _ in 0..SUBSTEPS {
-            // Hip roll and yaw: a stiff servo to the standing angles, at the physics rate.
-            let servo = self.pd_torques(&held);
-            let motors = self.motors.clone();
-            let ctrl = self.data.ctrl_mut();
+            // Hip roll and yaw: a stiff servo to the standing angles, at the physics rate; the
+            // other motors take the action, held.
+            let (q, v) = (self.data.qpos(), self.data.qvel());
             let mut k = 0;
-            for (m, tau) in motors.iter().zip(&servo) {
-                ctrl[m.actuator] = if m.gain < 2 {
+            for (c, m) in ctrl.iter_mut().zip(&self.motors) {
+                *c = if m.gain < 2 {
+                    let tau =
+                        PD_KP[m.gain] * (self.stand[m.qpos] - q[m.qpos]) - PD_KD[m.gain] * v[m.dof];
                     (tau / m.gear).clamp(-m.limit, m.limit)
                 } else {
-                    let a = action[k] as f64;
                     k += 1;
-                    a * m.limit
+                    action[k - 1] as f64 * m.limit
                 };
+            }
+            let data_ctrl = self.data.ctrl_mut();
+            for (c, m) in ctrl.iter().zip(&self.motors) {
+                data_ctrl[m.actuator] = *c;
             }
             self.data.step();
         }

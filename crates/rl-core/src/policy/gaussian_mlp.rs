@@ -171,7 +171,7 @@ impl Policy for GaussianMlpPolicy {
         //   mean block:    (1/N) sum_i J_i^T diag(exp(-2 log_std)) J_i   (J_i = d mean(s_i) / d theta)
         //   log-std block: 2 I, no cross terms.
         // J v comes from a forward-mode pass; J^T u from one reverse pass of sum(mean * u).
-        let n_mean = self.mean_network.num_parameters();
+        let n_mean = self.mean_network.num_params();
         assert_eq!(
             v.len(),
             n_mean + self.action_dim(),
@@ -195,7 +195,7 @@ impl Policy for GaussianMlpPolicy {
 
     fn with_flat_params(self, params: &[f64]) -> Result<Self> {
         let (lo, hi) = self.log_std_range();
-        let n_mean = self.mean_network.num_parameters();
+        let n_mean = self.mean_network.num_params();
         let mut params = params.to_vec();
         if params.len() == self.num_params() {
             for x in &mut params[n_mean..] {

@@ -116,11 +116,6 @@ impl Mlp {
         dh.expect("at least one layer")
     }
 
-    /// Number of float parameters.
-    pub fn num_parameters(&self) -> usize {
-        self.num_params()
-    }
-
     /// The output layer's width.
     pub fn output_size(&self) -> usize {
         self.layers
