@@ -2,9 +2,13 @@
 //! standing task.
 
 pub mod model;
+pub mod operational_space;
 mod stand;
 
 pub use model::planar_cassie_mjcf;
+pub use operational_space::{
+    OPERATIONAL_SPACE_SCALE, OperationalSpaceController, OperationalSpaceGains,
+};
 pub use stand::{
     CassieActionSpace, CassieStand, FALL_HEIGHT, MAX_EPISODE_STEPS, PD_KD, PD_KP, PITCH_FEEDBACK,
     RESET_NOISE, STANDING_HEIGHT, SUBSTEPS,

@@ -8,6 +8,9 @@ use rand_chacha::ChaCha8Rng;
 use rl_core::{BoxSpace, Env, Result, RlError, Step, env::check_action};
 
 use super::model::{MOTORS, planar_cassie_mjcf};
+use super::operational_space::{
+    ControllerIndices, OPERATIONAL_SPACE_SCALE, OperationalSpaceController, OperationalSpaceGains,
+};
 
 /// Physics steps per control step: 0.5 ms physics, 200 Hz control.
 pub const SUBSTEPS: usize = 10;
@@ -73,6 +76,35 @@ pub enum CassieActionSpace {
     /// scaled to their control ranges (joint torque = gear x ctrl). The out-of-plane hip roll
     /// and yaw are held at their standing angles by a stiff PD servo at 2 kHz.
     Torque,
+    /// 7 values in [-1, 1]: commanded x and z accelerations of the left foot, the right foot
+    /// and the centre of mass, and the pelvis pitch acceleration, scaled by
+    /// [`OPERATIONAL_SPACE_SCALE`] and turned into the six motor torques by the
+    /// [`OperationalSpaceController`] (see its module for the control law). Hip roll and yaw
+    /// as in [`Torque`](Self::Torque).
+    OperationalSpace,
+}
+
+impl CassieActionSpace {
+    /// Number of action values.
+    pub fn dim(self) -> usize {
+        match self {
+            Self::Torque => 6,
+            Self::OperationalSpace => 7,
+        }
+    }
+}
+
+/// Physics steps of the test rig's relaxation to rest, and the factor that bleeds the
+/// velocities after each of them (a 10 ms time constant).
+const RELAX_STEPS: usize = 2000;
+const RELAX_DECAY: f64 = 0.95;
+
+/// The test rig's virtual fixture: PD gains per pelvis joint and the pose it holds.
+#[derive(Clone, Copy, Debug)]
+struct PelvisHold {
+    pose: [f64; 3],
+    kp: [f64; 3],
+    kd: [f64; 3],
 }
 
 /// Indices into the model for one actuated joint.
@@ -113,6 +145,9 @@ pub struct CassieStand {
     target_height: f64,
     sites: [[usize; 3]; 2],
     pelvis: usize,
+    controller_indices: ControllerIndices,
+    controller: Option<OperationalSpaceController>,
+    pelvis_hold: Option<PelvisHold>,
     steps: usize,
     rng: ChaCha8Rng,
     observation_space: BoxSpace,
@@ -153,6 +188,7 @@ impl CassieStand {
         env.target_height = stand[1];
         env.set_state(&stand);
         env.stand = stand;
+        env.install_controller();
         Ok(env)
     }
 
@@ -164,7 +200,21 @@ impl CassieStand {
     pub fn with_model(model: Arc<MjModel>, action_space_kind: CassieActionSpace) -> Result<Self> {
         let mut env = Self::assemble(model, action_space_kind)?;
         env.settle_standing_pose()?;
+        env.install_controller();
         Ok(env)
+    }
+
+    /// The operational-space controller holds the standing pose's joint angles as posture.
+    fn install_controller(&mut self) {
+        if self.action_space_kind == CassieActionSpace::OperationalSpace {
+            let posture = self.controller_indices.motor_qpos.map(|i| self.stand[i]);
+            self.controller = Some(OperationalSpaceController::new(
+                &self.model,
+                self.controller_indices.clone(),
+                posture,
+                OperationalSpaceGains::default(),
+            ));
+        }
     }
 
     fn clone_unsettled(&self) -> Self {
@@ -202,8 +252,26 @@ impl CassieStand {
             .name_to_id(MjtObjBase::mjOBJ_BODY, "pelvis")
             .or_else(|| model.name_to_id(MjtObjBase::mjOBJ_BODY, "cassie-pelvis"))
             .ok_or_else(|| RlError::InvalidConfig("Cassie model has no pelvis body".into()))?;
+        let sagittal: Vec<&Motor> = motors.iter().filter(|m| m.gain >= 2).collect();
+        let out_of_plane: Vec<&Motor> = motors.iter().filter(|m| m.gain < 2).collect();
+        // Every jointed spring of the legs (the pelvis joints have none).
+        let springs = (0..model.ffi().njnt as usize)
+            .filter(|&j| model.jnt_stiffness()[j] > 0.0)
+            .map(|j| model.jnt_dofadr()[j] as usize);
+        let controller_indices = ControllerIndices {
+            motor_dofs: std::array::from_fn(|i| sagittal[i].dof),
+            motor_qpos: std::array::from_fn(|i| sagittal[i].qpos),
+            locked_dofs: out_of_plane.iter().map(|m| m.dof).chain(springs).collect(),
+            foot_sites: [sites[0][0], sites[1][0]],
+            foot_bodies: [
+                find(MjtObjBase::mjOBJ_BODY, "left-foot")?,
+                find(MjtObjBase::mjOBJ_BODY, "right-foot")?,
+            ],
+            pelvis,
+        };
         let data = MjData::new(model.clone());
-        let (low, high): (Vec<f32>, Vec<f32>) = (vec![-1.0; 6], vec![1.0; 6]);
+        let dim = action_space_kind.dim();
+        let (low, high): (Vec<f32>, Vec<f32>) = (vec![-1.0; dim], vec![1.0; dim]);
         Ok(Self {
             model,
             data,
@@ -214,6 +282,9 @@ impl CassieStand {
             target_height: 0.0,
             sites,
             pelvis,
+            controller_indices,
+            controller: None,
+            pelvis_hold: None,
             steps: 0,
             rng: ChaCha8Rng::seed_from_u64(0),
             observation_space: BoxSpace::unbounded(18),
@@ -393,7 +464,93 @@ impl CassieStand {
     pub fn reset_to_standing_pose(&mut self) -> Vec<f32> {
         self.set_state(&self.stand.clone());
         self.steps = 0;
+        if let Some(c) = &mut self.controller {
+            c.reset();
+        }
         self.observation()
+    }
+
+    /// The sagittal motors' controls (left hip pitch, knee, foot, then the right) for a
+    /// clipped action.
+    fn motor_controls(&mut self, action: &[f32]) -> Result<[f64; 6]> {
+        let sagittal = |k: usize| &self.motors[(k / 3) * 5 + 2 + k % 3];
+        match (&mut self.controller, self.action_space_kind) {
+            (Some(controller), CassieActionSpace::OperationalSpace) => {
+                let command =
+                    std::array::from_fn(|i| action[i] as f64 * OPERATIONAL_SPACE_SCALE[i]);
+                let tau =
+                    controller.torques(&mut self.data, &command, self.pelvis_hold.is_some())?;
+                Ok(std::array::from_fn(|k| {
+                    let m = sagittal(k);
+                    (tau[k] / m.gear).clamp(-m.limit, m.limit)
+                }))
+            }
+            _ => Ok(std::array::from_fn(|k| {
+                action[k] as f64 * sagittal(k).limit
+            })),
+        }
+    }
+
+    /// Hangs the robot on a test rig with its pelvis held at `pose` (x, z, pitch): the legs
+    /// in the standing posture, then relaxed to rest under gravity (springs included) with
+    /// the joint PD holding the standing angles, by 1 s of physics with the velocities
+    /// bled by 5% after every step. From then on a stiff virtual fixture holds the pelvis and the
+    /// operational-space controller knows it is held, until
+    /// [`release_from_rig`](Self::release_from_rig). Used to test the controller with the
+    /// feet in the air; returns the observation.
+    ///
+    /// The fixture is a critically damped PD per pelvis joint, as stiff as explicit
+    /// integration at 0.5 ms allows: damping = half the joint's apparent inertia
+    /// (`1 / (M^-1)_ii` in the current state, the legs free) over the time step.
+    pub fn hang_on_rig(&mut self, pose: [f64; 3]) -> Vec<f32> {
+        let mut qpos = self.stand.clone();
+        qpos[..3].copy_from_slice(&pose);
+        self.set_state(&qpos);
+        let nv = self.model.ffi().nv as usize;
+        let mut m = vec![0.0; nv * nv];
+        self.data.full_m(&mut m).expect("buffer is nv x nv");
+        let inverse = nalgebra::DMatrix::from_row_slice(nv, nv, &m)
+            .cholesky()
+            .map(|c| c.inverse());
+        let dt = self.model.opt().timestep;
+        let (mut kp, mut kd) = ([0.0; 3], [0.0; 3]);
+        for i in 0..3 {
+            let apparent = inverse.as_ref().map_or(1e-3, |inv| 1.0 / inv[(i, i)]);
+            kd[i] = 0.5 * apparent / dt;
+            kp[i] = kd[i] * kd[i] / (4.0 * apparent);
+        }
+        let hold = PelvisHold { pose, kp, kd };
+        self.pelvis_hold = Some(hold);
+        let targets: Vec<f64> = self.motors.iter().map(|m| self.stand[m.qpos]).collect();
+        for _ in 0..RELAX_STEPS {
+            let torques = self.pd_torques(&targets);
+            self.apply_torques(&torques);
+            self.apply_pelvis_hold(hold);
+            self.data.step();
+            self.data
+                .qvel_mut()
+                .iter_mut()
+                .for_each(|v| *v *= RELAX_DECAY);
+        }
+        self.data.forward();
+        self.steps = 0;
+        if let Some(c) = &mut self.controller {
+            c.reset();
+        }
+        self.observation()
+    }
+
+    /// Takes the robot off the test rig: the pelvis is free again.
+    pub fn release_from_rig(&mut self) {
+        self.pelvis_hold = None;
+        self.data.qfrc_applied_mut()[..3].fill(0.0);
+    }
+
+    fn apply_pelvis_hold(&mut self, hold: PelvisHold) {
+        let (q, v) = (self.data.qpos(), self.data.qvel());
+        let force: [f64; 3] =
+            std::array::from_fn(|i| hold.kp[i] * (hold.pose[i] - q[i]) - hold.kd[i] * v[i]);
+        self.data.qfrc_applied_mut()[..3].copy_from_slice(&force);
     }
 
     /// The pelvis height the reward aims for: that of the settled standing pose.
@@ -515,16 +672,20 @@ impl Env for CassieStand {
         }
         self.set_state(&qpos);
         self.steps = 0;
+        if let Some(c) = &mut self.controller {
+            c.reset();
+        }
         self.observation()
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step> {
         check_action(&self.action_space, action)?;
         let action = self.action_space.clip(action);
+        let motor_ctrl = self.motor_controls(&action)?;
         let mut ctrl = [0.0; 10];
         for _ in 0..SUBSTEPS {
             // Hip roll and yaw: a stiff servo to the standing angles, at the physics rate; the
-            // other motors take the action, held.
+            // sagittal motors take the policy's controls, held.
             let (q, v) = (self.data.qpos(), self.data.qvel());
             let mut k = 0;
             for (c, m) in ctrl.iter_mut().zip(&self.motors) {
@@ -534,12 +695,15 @@ impl Env for CassieStand {
                     (tau / m.gear).clamp(-m.limit, m.limit)
                 } else {
                     k += 1;
-                    action[k - 1] as f64 * m.limit
+                    motor_ctrl[k - 1]
                 };
             }
             let data_ctrl = self.data.ctrl_mut();
             for (c, m) in ctrl.iter().zip(&self.motors) {
                 data_ctrl[m.actuator] = *c;
+            }
+            if let Some(hold) = self.pelvis_hold {
+                self.apply_pelvis_hold(hold);
             }
             self.data.step();
         }

@@ -1,0 +1,336 @@
+//! The task-space controller behind `cassie-stand`'s operational-space action space.
+//!
+//! The policy asks for seven accelerations: the x and z accelerations of the left foot, the
+//! right foot and the robot's centre of mass, and the pelvis pitch acceleration. This
+//! controller turns them into the six sagittal motor torques with the robot's rigid-body model
+//! (MuJoCo's mass matrix and Jacobians), solved with nalgebra.
+//!
+//! # Control law
+//! With `M` the joint-space mass matrix, `h = qfrc_bias - qfrc_passive` (Coriolis, gravity,
+//! springs and dampers), `S` the selection of the six motor joints and `C` the Jacobian of
+//! every constraint the controller treats as rigid, the constrained dynamics are
+//!
+//! ```text
+//! M qdd + h = S^T tau + C^T lambda,    C qdd = 0
+//! =>  qdd = N (S^T tau - h),   N = M^-1 - M^-1 C^T (C M^-1 C^T)^-1 C M^-1
+//! ```
+//!
+//! `C` stacks the four closed-chain `connect` constraints of the legs, the hip roll and yaw
+//! joints (held by the env's stiff servo), the shin and heel springs (rigid for the
+//! controller, as in Cassie's model-based controllers: their ~30 Hz modes are faster than a
+//! torque held for 5 ms can follow), a point constraint (x and z) at every contact of a
+//! foot with the ground, and, on a test rig that holds the pelvis, the three pelvis joints.
+//! The task accelerations are then affine in the torques, `xdd = G tau + b` with
+//! `G = J N S^T` and `b = -J N h + Jdot qdot` (`J`: the 7 task Jacobian rows; `Jdot qdot` by
+//! differencing `J` over the last control step). The torques minimise
+//!
+//! ```text
+//! sum_i w_i (G tau + b - xdd_cmd)_i^2 + w_p |qdd_m(tau) - qdd_posture|^2 + mu |tau|^2
+//! ```
+//!
+//! a weighted least-squares fit of the commanded accelerations, plus a weak joint-space PD
+//! posture term (`qdd_posture = kp (q_stand - q) - kd qdot` on the motor joints) that settles
+//! the directions no task constrains, such as a planted foot's commands or a swinging foot's
+//! pitch. A planted foot cannot accelerate, so its rows of `G` vanish and its commands cost
+//! nothing; in the air the centre of mass follows gravity whatever the torques. The torques
+//! are divided by the gears and clipped to the control ranges.
+//!
+//! The controller runs at the policy's 200 Hz and its torques are held for the 10 physics
+//! steps; contacts are treated as bilateral (the controller may ask the ground to pull, in
+//! which case the foot lifts and the physics, not the model, decides).
+
+use std::sync::Arc;
+
+use mujoco_rs::mujoco_c::mj_jac;
+use mujoco_rs::prelude::*;
+use nalgebra::{DMatrix, DVector};
+use rl_core::{Result, RlError};
+
+type Data = MjData<Arc<MjModel>>;
+
+/// Scale from a policy action in [-1, 1] to the commanded acceleration, per component:
+/// left foot x, z; right foot x, z (m/s^2); centre of mass x, z (m/s^2); pelvis pitch
+/// (rad/s^2).
+pub const OPERATIONAL_SPACE_SCALE: [f64; 7] = [5.0, 5.0, 5.0, 5.0, 2.0, 2.0, 5.0];
+
+/// Gains and weights of the [`OperationalSpaceController`].
+///
+/// ```
+/// # #[cfg(feature = "mujoco")] {
+/// let gains = rl_envs::cassie::OperationalSpaceGains::default();
+/// assert_eq!(gains.task_weights[0], 1.0);
+/// # }
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct OperationalSpaceGains {
+    /// Weight of each task row (feet x, z, centre of mass x, z, pitch): where tasks conflict
+    /// (a swinging foot against the centre of mass) the feet win.
+    pub task_weights: [f64; 7],
+    /// Posture stiffness (1/s^2) toward the standing joint angles.
+    pub posture_kp: f64,
+    /// Posture damping (1/s).
+    pub posture_kd: f64,
+    /// Weight of the posture rows against the task rows.
+    pub posture_weight: f64,
+    /// Torque regularisation, relative to the mean diagonal of `G^T W G`.
+    pub torque_damping: f64,
+}
+
+impl Default for OperationalSpaceGains {
+    fn default() -> Self {
+        Self {
+            task_weights: [1.0, 1.0, 1.0, 1.0, 0.1, 0.1, 0.1],
+            posture_kp: 100.0,
+            posture_kd: 20.0,
+            posture_weight: 1e-3,
+            torque_damping: 1e-6,
+        }
+    }
+}
+
+/// A `connect` equality constraint: two anchors, one on each body, kept together.
+#[derive(Clone, Copy, Debug)]
+struct Connect {
+    bodies: [usize; 2],
+    anchors: [[f64; 3]; 2],
+}
+
+/// The model indices the controller needs, in the env's motor order.
+#[derive(Clone, Debug)]
+pub(crate) struct ControllerIndices {
+    /// Degrees of freedom of the six sagittal motors (hip pitch, knee, foot; left then right).
+    pub motor_dofs: [usize; 6],
+    /// Joint positions of those motors.
+    pub motor_qpos: [usize; 6],
+    /// Degrees of freedom the controller treats as rigid: the hip roll and yaw joints (held
+    /// by the env's servo) and the leaf springs (shin, heel).
+    pub locked_dofs: Vec<usize>,
+    /// The foot-mid sites (left, right).
+    pub foot_sites: [usize; 2],
+    /// The foot bodies (left, right): their contacts with the ground are point constraints.
+    pub foot_bodies: [usize; 2],
+    /// The pelvis: its subtree is the whole robot.
+    pub pelvis: usize,
+}
+
+/// Turns commanded task-space accelerations into motor torques (see the module docs).
+#[derive(Clone, Debug)]
+pub struct OperationalSpaceController {
+    gains: OperationalSpaceGains,
+    indices: ControllerIndices,
+    connects: Vec<Connect>,
+    posture: [f64; 6],
+    nv: usize,
+    /// The task Jacobian and the time at which it was taken, for `Jdot qdot`.
+    previous: Option<(f64, DMatrix<f64>)>,
+    mass: Vec<f64>,
+    point_jac: Vec<f64>,
+}
+
+impl OperationalSpaceController {
+    pub(crate) fn new(
+        model: &MjModel,
+        indices: ControllerIndices,
+        posture: [f64; 6],
+        gains: OperationalSpaceGains,
+    ) -> Self {
+        let connects = (0..model.ffi().neq as usize)
+            .filter(|&e| model.eq_type()[e] == MjtEq::mjEQ_CONNECT)
+            .map(|e| {
+                let d = model.eq_data()[e];
+                Connect {
+                    bodies: [model.eq_obj1id()[e] as usize, model.eq_obj2id()[e] as usize],
+                    anchors: [[d[0], d[1], d[2]], [d[3], d[4], d[5]]],
+                }
+            })
+            .collect();
+        let nv = model.ffi().nv as usize;
+        Self {
+            gains,
+            indices,
+            connects,
+            posture,
+            nv,
+            previous: None,
+            mass: vec![0.0; nv * nv],
+            point_jac: vec![0.0; 3 * nv],
+        }
+    }
+
+    /// The controller's gains.
+    pub fn gains(&self) -> &OperationalSpaceGains {
+        &self.gains
+    }
+
+    /// Forgets the previous task Jacobian (call at every reset).
+    pub fn reset(&mut self) {
+        self.previous = None;
+    }
+
+    /// Translational Jacobian (3 x nv, row-major) of a world point attached to `body`.
+    fn point_jacobian(&mut self, data: &Data, body: usize, point: [f64; 3]) -> &[f64] {
+        // SAFETY: `point_jac` holds 3 x nv values, `body` indexes a body of this model (the
+        // indices were looked up by name in it) and `jacr` may be null.
+        unsafe {
+            mj_jac(
+                data.model().ffi(),
+                data.ffi(),
+                self.point_jac.as_mut_ptr(),
+                std::ptr::null_mut(),
+                &point,
+                body as i32,
+            );
+        }
+        &self.point_jac
+    }
+
+    /// Motor torques (N m, before gears and clipping; left hip pitch, knee, foot, then the
+    /// right) that realise `command` (see [`OPERATIONAL_SPACE_SCALE`] for its order) in the
+    /// current state. `pelvis_held` adds the three pelvis joints to the rigid constraints.
+    ///
+    /// # Errors
+    /// [`RlError::NonFinite`] if the mass matrix or the constraint inertia is not positive
+    /// definite (a diverged state).
+    pub fn torques(
+        &mut self,
+        data: &mut Data,
+        command: &[f64; 7],
+        pelvis_held: bool,
+    ) -> Result<[f64; 6]> {
+        let singular = |what: &str| RlError::NonFinite {
+            what: format!("operational-space controller: {what} is not positive definite"),
+        };
+        let nv = self.nv;
+        let idx = self.indices.clone();
+
+        // Mass matrix and its Cholesky factor. MuJoCo's M is symmetric positive definite
+        // (armature on every joint), so the factorisation only fails on a corrupted state.
+        data.full_m(&mut self.mass).expect("buffer is nv x nv");
+        let mass = DMatrix::from_row_slice(nv, nv, &self.mass);
+        let chol = mass.cholesky().ok_or_else(|| singular("the mass matrix"))?;
+        let h = DVector::from_iterator(
+            nv,
+            data.qfrc_bias()
+                .iter()
+                .zip(data.qfrc_passive())
+                .map(|(b, p)| b - p),
+        );
+
+        // Rigid constraints C.
+        let mut rows: Vec<f64> = Vec::with_capacity(32 * nv);
+        let unit = |rows: &mut Vec<f64>, dof: usize| {
+            rows.extend((0..nv).map(|k| if k == dof { 1.0 } else { 0.0 }));
+        };
+        for c in self.connects.clone() {
+            let mut p = [[0.0; 3]; 2];
+            for s in 0..2 {
+                let (x, r) = (data.xpos()[c.bodies[s]], data.xmat()[c.bodies[s]]);
+                let a = c.anchors[s];
+                for i in 0..3 {
+                    p[s][i] = x[i] + r[3 * i] * a[0] + r[3 * i + 1] * a[1] + r[3 * i + 2] * a[2];
+                }
+            }
+            let j1 = self.point_jacobian(data, c.bodies[0], p[0]).to_vec();
+            let j2 = self.point_jacobian(data, c.bodies[1], p[1]);
+            rows.extend(j1.iter().zip(j2).map(|(a, b)| a - b));
+        }
+        for &dof in &idx.locked_dofs {
+            unit(&mut rows, dof);
+        }
+        if pelvis_held {
+            for dof in 0..3 {
+                unit(&mut rows, dof);
+            }
+        }
+        let geom_body = data.model().geom_bodyid().to_vec();
+        let contacts: Vec<(usize, [f64; 3])> = data
+            .contact()
+            .iter()
+            .filter_map(|con| {
+                let bodies = con.geom.map(|g| geom_body[g as usize] as usize);
+                idx.foot_bodies
+                    .iter()
+                    .find(|f| bodies.contains(*f))
+                    .map(|&f| (f, con.pos))
+            })
+            .collect();
+        for (body, pos) in contacts {
+            let j = self.point_jacobian(data, body, pos);
+            rows.extend_from_slice(&j[..nv]);
+            rows.extend_from_slice(&j[2 * nv..]);
+        }
+        let m = rows.len() / nv;
+        let constraint = DMatrix::from_row_slice(m, nv, &rows);
+
+        // Task Jacobian J: feet (x, z), centre of mass (x, z), pelvis pitch.
+        let mut task = DMatrix::zeros(7, nv);
+        for (f, &site) in idx.foot_sites.iter().enumerate() {
+            let (jacp, _) = data.jac_site(true, false, site);
+            for k in 0..nv {
+                task[(2 * f, k)] = jacp[k];
+                task[(2 * f + 1, k)] = jacp[2 * nv + k];
+            }
+        }
+        let com = data.jac_subtree_com(idx.pelvis);
+        for k in 0..nv {
+            task[(4, k)] = com[k];
+            task[(5, k)] = com[2 * nv + k];
+        }
+        task[(6, 2)] = 1.0;
+
+        // N = M^-1 - M^-1 C^T (C M^-1 C^T + eps I)^-1 C M^-1 (eps: redundant contact rows).
+        let minv_ct = chol.solve(&constraint.transpose());
+        let mut phi = &constraint * &minv_ct;
+        let eps = 1e-9 * phi.diagonal().mean().max(1e-12);
+        for i in 0..m {
+            phi[(i, i)] += eps;
+        }
+        let phi_chol = phi
+            .cholesky()
+            .ok_or_else(|| singular("the constraint inertia"))?;
+        let minv = chol.inverse();
+        let n = &minv - &minv_ct * phi_chol.solve(&minv_ct.transpose());
+
+        // Task map G = J N S^T, offset b = -J N h + Jdot qdot.
+        let qvel = DVector::from_column_slice(data.qvel());
+        let time = data.time();
+        let jdot_qdot = match &self.previous {
+            Some((t0, j0)) if time > *t0 => (&task - j0) * &qvel / (time - t0),
+            _ => DVector::zeros(7),
+        };
+        self.previous = Some((time, task.clone()));
+        let jn = &task * &n;
+        let g = DMatrix::from_fn(7, 6, |r, c| jn[(r, idx.motor_dofs[c])]);
+        let residual = DVector::from_fn(7, |r, _| command[r] + (&jn * &h)[r] - jdot_qdot[r]);
+
+        // Posture rows: qdd of the motor joints.
+        let nh = &n * &h;
+        let q = data.qpos();
+        let p = DMatrix::from_fn(6, 6, |r, c| n[(idx.motor_dofs[r], idx.motor_dofs[c])]);
+        let posture_residual = DVector::from_fn(6, |r, _| {
+            let (qi, vi) = (q[idx.motor_qpos[r]], qvel[idx.motor_dofs[r]]);
+            self.gains.posture_kp * (self.posture[r] - qi) - self.gains.posture_kd * vi
+                + nh[idx.motor_dofs[r]]
+        });
+
+        // Normal equations of the weighted, damped least-squares problem.
+        let w = DMatrix::from_diagonal(&DVector::from_column_slice(&self.gains.task_weights));
+        let gtw = g.transpose() * &w;
+        let mut lhs = &gtw * &g;
+        let wp = self.gains.posture_weight;
+        lhs += wp * p.transpose() * &p;
+        let mu = self.gains.torque_damping * lhs.diagonal().mean().max(1e-12);
+        for i in 0..6 {
+            lhs[(i, i)] += mu;
+        }
+        let rhs = &gtw * residual + wp * p.transpose() * posture_residual;
+        let tau = lhs
+            .cholesky()
+            .ok_or_else(|| singular("the task-space normal matrix"))?
+            .solve(&rhs);
+        if tau.iter().any(|t| !t.is_finite()) {
+            return Err(singular("the task-space solve"));
+        }
+        Ok(std::array::from_fn(|i| tau[i]))
+    }
+}
