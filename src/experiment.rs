@@ -29,6 +29,29 @@ pub enum EnvName {
     CassieStand,
 }
 
+/// The action space of `cassie-stand` (see `rl_envs::cassie::CassieActionSpace`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActionSpace {
+    /// 6 motor torques.
+    #[default]
+    Torque,
+    /// 7 task-space accelerations through the operational-space controller.
+    OperationalSpace,
+}
+
+/// Which `cassie-stand` a run uses (ignored by the other envs).
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct CassieOptions {
+    /// Action space of cassie-stand.
+    #[arg(long, value_enum, default_value = "torque")]
+    pub action_space: ActionSpace,
+    /// A Cassie MJCF file for cassie-stand (free-floating, like MuJoCo Menagerie's
+    /// cassie.xml, or planar) instead of the built-in model.
+    #[arg(long)]
+    pub model: Option<std::path::PathBuf>,
+}
+
 /// One point of a learning curve.
 #[derive(Clone, Debug, Serialize)]
 pub struct CurvePoint {
@@ -100,6 +123,8 @@ pub struct RunSpec {
     pub eval_episodes: usize,
     /// Hyperparameters replacing the env's defaults.
     pub overrides: Overrides,
+    /// The Cassie variant (for `cassie-stand`).
+    pub cassie: CassieOptions,
 }
 
 /// Builds the agent of `spec` with the env's tuned settings.
@@ -174,20 +199,38 @@ pub fn run(
 /// initial std 2.0) and rllab's linear baseline, unless overridden.
 #[cfg(feature = "mujoco")]
 fn cassie_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
-    use rl_envs::cassie::{CassieActionSpace, CassieStand};
+    let (cassie, kind) = standing_cassie(&spec.cassie)?;
     // Build one env first so that a failure is an error here, not a panic in the factory.
-    CassieStand::new(CassieActionSpace::Torque)?;
-    fn torque() -> CassieStand {
-        CassieStand::new(CassieActionSpace::Torque).expect("built once already")
-    }
+    cassie.env(kind)?;
+    let factory = move || cassie.env(kind).expect("built once already");
     let baseline = rl_core::LinearFeatureBaseline::new(18);
     agent_with(
-        torque,
+        factory,
         baseline,
         spec,
         TrpoConfig::default(),
         ReinforceConfig::default(),
     )
+}
+
+/// The model (with its standing pose) and the action space of `options`.
+#[cfg(feature = "mujoco")]
+fn standing_cassie(
+    options: &CassieOptions,
+) -> Result<(
+    rl_envs::cassie::StandingCassie,
+    rl_envs::cassie::CassieActionSpace,
+)> {
+    use rl_envs::cassie::{CassieActionSpace, StandingCassie};
+    let cassie = match &options.model {
+        Some(path) => StandingCassie::from_file(path)?,
+        None => StandingCassie::builtin()?,
+    };
+    let kind = match options.action_space {
+        ActionSpace::Torque => CassieActionSpace::Torque,
+        ActionSpace::OperationalSpace => CassieActionSpace::OperationalSpace,
+    };
+    Ok((cassie, kind))
 }
 
 #[cfg(not(feature = "mujoco"))]
@@ -204,6 +247,7 @@ fn cassie_agent(_spec: &RunSpec) -> Result<Box<dyn Agent>> {
 /// If the env cannot be built or rejects an action.
 pub fn evaluate_policy(
     env: EnvName,
+    cassie: &CassieOptions,
     policy: &rl_core::GaussianMlpPolicy,
     episodes: usize,
     seed: u64,
@@ -214,26 +258,24 @@ pub fn evaluate_policy(
         EnvName::PointMass => evaluate(&mut PointMass::new(), policy, episodes, seed),
         #[cfg(feature = "mujoco")]
         EnvName::CassieStand => {
-            use rl_envs::cassie::{CassieActionSpace, CassieStand};
-            evaluate(
-                &mut CassieStand::new(CassieActionSpace::Torque)?,
-                policy,
-                episodes,
-                seed,
-            )
+            let (model, kind) = standing_cassie(cassie)?;
+            evaluate(&mut model.env(kind)?, policy, episodes, seed)
         }
         #[cfg(not(feature = "mujoco"))]
-        EnvName::CassieStand => Err(rl_core::RlError::InvalidConfig(
-            "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask evaluate does)"
-                .into(),
-        )),
+        EnvName::CassieStand => {
+            let _ = cassie;
+            Err(rl_core::RlError::InvalidConfig(
+                "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask evaluate does)"
+                    .into(),
+            ))
+        }
     }
 }
 
 /// The agent of `spec` on `factory` with `baseline`: the given settings unless the spec
 /// overrides them, with the spec's seed.
 fn agent_with<E: Env + 'static, B: rl_core::Baseline + 'static>(
-    factory: fn() -> E,
+    factory: impl Fn() -> E + Send + Sync + 'static,
     baseline: B,
     spec: &RunSpec,
     trpo: TrpoConfig,

@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use cassie_rl::experiment::{Algorithm, CurvePoint, EnvName, Overrides, RunSpec, run};
+use cassie_rl::experiment::{
+    Algorithm, CassieOptions, CurvePoint, EnvName, Overrides, RunSpec, run,
+};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
@@ -20,6 +22,8 @@ enum Command {
         algo: Algorithm,
         #[arg(long, value_enum, default_value = "pendulum")]
         env: EnvName,
+        #[command(flatten)]
+        cassie: CassieOptions,
         #[arg(long, default_value_t = 100_000)]
         steps: usize,
         #[arg(long, default_value_t = 0)]
@@ -38,6 +42,8 @@ enum Command {
         checkpoint: PathBuf,
         #[arg(long, value_enum, default_value = "pendulum")]
         env: EnvName,
+        #[command(flatten)]
+        cassie: CassieOptions,
         #[arg(long, default_value_t = 10)]
         episodes: usize,
         /// Seed of the first episode's reset (then seed + 1, ...).
@@ -48,6 +54,8 @@ enum Command {
     Compare {
         #[arg(long, value_enum, default_value = "pendulum")]
         env: EnvName,
+        #[command(flatten)]
+        cassie: CassieOptions,
         #[arg(long, value_delimiter = ',', default_value = "trpo,reinforce")]
         algos: Vec<Algorithm>,
         #[arg(long, value_delimiter = ',', default_values_t = vec![0, 1, 2])]
@@ -78,6 +86,7 @@ fn main() {
         seed: 0,
         save: None,
         config: None,
+        cassie: CassieOptions::default(),
     });
     if let Err(e) = execute(command) {
         eprintln!("error: {e}");
@@ -90,6 +99,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         Command::Train {
             algo,
             env,
+            cassie,
             steps,
             seed,
             save,
@@ -104,6 +114,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 eval_every: 10,
                 eval_episodes: 10,
                 overrides,
+                cassie,
             };
             println!("training {algo:?} on {env:?}, seed {seed}, {steps} env steps");
             let (curve, agent) = run(&spec, |p| {
@@ -131,12 +142,14 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         Command::Evaluate {
             checkpoint,
             env,
+            cassie,
             episodes,
             seed,
         } => {
             let policy = cassie_rl::core::checkpoint::PolicyCheckpoint::load(&checkpoint)?
                 .policy(&cassie_rl::core::tensor::cpu_device())?;
-            let returns = cassie_rl::experiment::evaluate_policy(env, &policy, episodes, seed)?;
+            let returns =
+                cassie_rl::experiment::evaluate_policy(env, &cassie, &policy, episodes, seed)?;
             let mean = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
             let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>()
                 / returns.len().max(1) as f64)
@@ -149,6 +162,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         }
         Command::Compare {
             env,
+            cassie,
             algos,
             seeds,
             steps,
@@ -169,6 +183,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                         eval_every,
                         eval_episodes,
                         overrides: overrides.clone(),
+                        cassie: cassie.clone(),
                     };
                     let (curve, _) = run(&spec, |p| {
                         if p.eval_return.is_finite() {

@@ -48,6 +48,7 @@ fn an_out_of_range_override_is_rejected_before_training() {
         eval_every: 1,
         eval_episodes: 1,
         overrides,
+        cassie: Default::default(),
     };
     let err = run(&spec, |_| {})
         .err()
@@ -66,6 +67,7 @@ fn a_short_run_reports_every_iteration_and_evaluates_at_the_end() {
         eval_every: 0,
         eval_episodes: 3,
         overrides: Overrides::default(),
+        cassie: Default::default(),
     };
     let (curve, agent) = run(&spec, |_| {}).unwrap();
     assert_eq!(curve.len(), 3);

@@ -1,6 +1,7 @@
 //! Cassie's step rate: the `cassie-stand` env step (observation, reward, roll/yaw servo,
 //! 10 physics steps) against the raw 10 `mj_step`s of the same model from the same standing
-//! state. `cargo xtask bench --bench mujoco_step`.
+//! state, and the env step in the operational-space action space (the task-space controller
+//! on top). `cargo xtask bench --bench mujoco_step`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
@@ -44,6 +45,19 @@ fn cassie(c: &mut Criterion) {
             }
             k += 1;
             std::hint::black_box(env.step(&action).unwrap())
+        })
+    });
+    // The operational-space action space adds the task-space controller (mass matrix,
+    // constraint projection, a 6x6 solve) once per control step; zero command stands still.
+    let mut os_env = CassieStand::new(CassieActionSpace::OperationalSpace).unwrap();
+    group.bench_function("cassie_stand_operational_space_env_step", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            if k % 200 == 0 {
+                os_env.reset_to_standing_pose();
+            }
+            k += 1;
+            std::hint::black_box(os_env.step(&[0.0; 7]).unwrap())
         })
     });
     group.finish();

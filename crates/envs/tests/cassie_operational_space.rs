@@ -58,8 +58,14 @@ fn commanded_foot_accelerations_are_tracked_with_the_pelvis_held() {
         let (commanded, measured, excursion) = rig_run(seed, 12, HOLD);
         let similarity = cosine(&commanded, &measured);
         println!("seed {seed}: cosine {similarity:.3}, pelvis excursion {excursion:.1e} m");
-        assert!(similarity >= 0.9, "seed {seed}: cosine similarity {similarity}");
-        assert!(excursion < 1e-3, "the rig let the pelvis move {excursion} m");
+        assert!(
+            similarity >= 0.9,
+            "seed {seed}: cosine similarity {similarity}"
+        );
+        assert!(
+            excursion < 1e-3,
+            "the rig let the pelvis move {excursion} m"
+        );
     }
 }
 
@@ -109,7 +115,10 @@ fn released_from_the_rig_the_robot_falls_to_its_feet() {
         lowest = lowest.min(obs[1]);
     }
     // Free again: the pelvis drops the 5 cm (and lands on the feet without the fixture).
-    assert!(lowest < pose[1] as f32 - 0.03, "lowest pelvis height {lowest}");
+    assert!(
+        lowest < pose[1] as f32 - 0.03,
+        "lowest pelvis height {lowest}"
+    );
 }
 
 #[test]

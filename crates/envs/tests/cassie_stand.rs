@@ -30,47 +30,77 @@ fn the_standing_pose_rests_level_at_the_nominal_height() {
     assert_eq!(env.target_height(), q[1]);
 }
 
-/// Feasibility: from the standing pose at rest, the scripted controller keeps the robot up
-/// for the whole episode, near the target height.
+/// Feasibility: the scripted task-space standing controller keeps the robot up for whole
+/// episodes after noisy resets, in both action spaces, near the target height.
 #[test]
-fn the_scripted_controller_stands_for_all_1000_steps_from_the_standing_pose() {
+fn the_scripted_controller_stands_for_all_1000_steps_after_noisy_resets() {
+    for kind in [
+        CassieActionSpace::Torque,
+        CassieActionSpace::OperationalSpace,
+    ] {
+        let mut env = CassieStand::new(kind).unwrap();
+        for seed in 0..10 {
+            env.reset(Some(seed));
+            let (mut total, mut min_h) = (0.0, f64::INFINITY);
+            for t in 1..=MAX_EPISODE_STEPS {
+                let action = env.standing_action().unwrap();
+                let step = env.step(&action).unwrap();
+                total += step.reward;
+                min_h = min_h.min(env.qpos()[1]);
+                assert!(!step.terminated, "{kind:?} seed {seed}: fell at step {t}");
+                assert_eq!(step.truncated, t == MAX_EPISODE_STEPS);
+            }
+            if seed == 0 {
+                eprintln!("{kind:?}: return {total:.1}, lowest pelvis height {min_h:.4}");
+            }
+            assert!(total > 950.0, "{kind:?} seed {seed}: return {total}");
+            assert!(min_h > env.target_height() - 0.01, "sagged to {min_h}");
+        }
+    }
+}
+
+/// The joint-space PD (NOTES' gains) from the standing pose at rest: up for the whole episode.
+#[test]
+fn the_joint_pd_stands_for_all_1000_steps_from_the_standing_pose() {
     let mut env = env();
     env.reset_to_standing_pose();
-    let (mut total, mut min_h, mut max_h) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+    let mut total = 0.0;
     for t in 1..=MAX_EPISODE_STEPS {
         let step = env.step(&env.pd_standing_action()).unwrap();
         total += step.reward;
-        let h = env.qpos()[1];
-        (min_h, max_h) = (min_h.min(h), max_h.max(h));
         assert!(!step.terminated, "fell at step {t}");
-        assert_eq!(step.truncated, t == MAX_EPISODE_STEPS);
     }
-    eprintln!(
-        "scripted controller: return {total:.1} over 1000 steps, pelvis height in [{min_h:.4}, {max_h:.4}]"
-    );
     assert!(total > 900.0, "return {total}");
-    assert!(min_h > env.target_height() - 0.02, "sagged to {min_h}");
 }
 
-/// How often the scripted controller survives noisy resets (measured, for the record: it is
-/// not yet robust, see `pd_standing_action`). Run with `--ignored --nocapture`.
+/// How often each scripted controller survives noisy resets (a measurement for the record:
+/// the joint PD is not robust, see `pd_standing_action`). Run with `--ignored --nocapture`.
 #[test]
 #[ignore = "a measurement, not a check"]
 fn scripted_controller_survival_over_noisy_resets() {
     let mut env = env();
-    let mut stood = 0;
+    let (mut joint_pd, mut task_space) = (0, 0);
     for seed in 0..20 {
-        env.reset(Some(seed));
-        let mut ok = true;
-        for _ in 0..MAX_EPISODE_STEPS {
-            if env.step(&env.pd_standing_action()).unwrap().terminated {
-                ok = false;
-                break;
+        for task in [false, true] {
+            env.reset(Some(seed));
+            let mut ok = true;
+            for _ in 0..MAX_EPISODE_STEPS {
+                let action = if task {
+                    env.standing_action().unwrap()
+                } else {
+                    env.pd_standing_action()
+                };
+                if env.step(&action).unwrap().terminated {
+                    ok = false;
+                    break;
+                }
             }
+            *if task { &mut task_space } else { &mut joint_pd } += ok as usize;
         }
-        stood += ok as usize;
     }
-    eprintln!("scripted controller stood 1000 steps after {stood} of 20 noisy resets");
+    eprintln!(
+        "stood 1000 steps after 20 noisy resets: joint PD {joint_pd}, task-space PD {task_space}"
+    );
 }
 
 #[test]

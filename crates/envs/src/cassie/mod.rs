@@ -3,13 +3,15 @@
 
 pub mod model;
 pub mod operational_space;
+mod planarize;
 mod stand;
 
 pub use model::planar_cassie_mjcf;
 pub use operational_space::{
     OPERATIONAL_SPACE_SCALE, OperationalSpaceController, OperationalSpaceGains,
 };
+pub use planarize::load_planar_cassie;
 pub use stand::{
     CassieActionSpace, CassieStand, FALL_HEIGHT, MAX_EPISODE_STEPS, PD_KD, PD_KP, PITCH_FEEDBACK,
-    RESET_NOISE, STANDING_HEIGHT, SUBSTEPS,
+    RESET_NOISE, STANDING_HEIGHT, STANDING_PD, SUBSTEPS, StandingCassie,
 };

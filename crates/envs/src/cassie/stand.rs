@@ -11,6 +11,7 @@ use super::model::{MOTORS, planar_cassie_mjcf};
 use super::operational_space::{
     ControllerIndices, OPERATIONAL_SPACE_SCALE, OperationalSpaceController, OperationalSpaceGains,
 };
+use super::planarize::PELVIS_NAMES;
 
 /// Physics steps per control step: 0.5 ms physics, 200 Hz control.
 pub const SUBSTEPS: usize = 10;
@@ -29,7 +30,11 @@ pub const RESET_NOISE: f64 = 0.001;
 pub const PD_KP: [f64; 5] = [400.0, 400.0, 2500.0, 2500.0, 800.0];
 /// Damping (N m s/rad), same order.
 pub const PD_KD: [f64; 5] = [20.0, 20.0, 25.0, 25.0, 20.0];
-/// Pelvis-pitch feedback of the scripted standing controller onto both hip-pitch targets:
+/// Gains of the scripted [`CassieStand::standing_action`]: centre-of-mass stiffness (1/s^2)
+/// and damping (1/s), pelvis-pitch stiffness and damping (critically damped, 4 and 7 rad/s).
+pub const STANDING_PD: (f64, f64, f64, f64) = (16.0, 8.0, 49.0, 14.0);
+
+/// Pelvis-pitch feedback of the joint-space standing controller onto both hip-pitch targets:
 /// rad per rad of pitch, and rad per rad/s of pitch rate.
 pub const PITCH_FEEDBACK: (f64, f64) = (-0.1, -0.01);
 
@@ -148,6 +153,7 @@ pub struct CassieStand {
     controller_indices: ControllerIndices,
     controller: Option<OperationalSpaceController>,
     pelvis_hold: Option<PelvisHold>,
+    standing_com_height: f64,
     steps: usize,
     rng: ChaCha8Rng,
     observation_space: BoxSpace,
@@ -166,59 +172,118 @@ fn our_model() -> Result<Arc<MjModel>> {
         .map_err(|e| RlError::InvalidConfig(format!("built-in Cassie model: {e}")))
 }
 
+/// A planar Cassie model with its standing pose found: what every [`CassieStand`] on that
+/// model shares. Finding the pose takes about a second; making envs from it is cheap.
+///
+/// ```no_run
+/// use rl_envs::cassie::{CassieActionSpace, StandingCassie};
+/// let menagerie = StandingCassie::from_file("mujoco_menagerie/agility_cassie/scene.xml")?;
+/// let env = menagerie.env(CassieActionSpace::OperationalSpace)?;
+/// # Ok::<(), rl_core::RlError>(())
+/// ```
+#[derive(Clone)]
+pub struct StandingCassie {
+    model: Arc<MjModel>,
+    stand: Vec<f64>,
+    targets: Vec<f64>,
+}
+
+impl StandingCassie {
+    /// Our planar model ([`planar_cassie_mjcf`]); computed once per process.
+    ///
+    /// # Errors
+    /// If the model does not compile or no standing pose is found (bugs).
+    pub fn builtin() -> Result<Self> {
+        static BUILTIN: OnceLock<std::result::Result<StandingCassie, String>> = OnceLock::new();
+        BUILTIN
+            .get_or_init(|| our_model().and_then(Self::new).map_err(|e| e.to_string()))
+            .clone()
+            .map_err(RlError::InvalidConfig)
+    }
+
+    /// Any planar Cassie model with Menagerie's joint, actuator, body and site names: its
+    /// standing pose is searched (see `docs/cassie.md`).
+    ///
+    /// # Errors
+    /// If a name is missing or the robot cannot be set down standing.
+    pub fn new(model: Arc<MjModel>) -> Result<Self> {
+        let mut probe = CassieStand::assemble(model.clone(), CassieActionSpace::Torque)?;
+        probe.settle_standing_pose()?;
+        Ok(Self {
+            model,
+            stand: probe.stand,
+            targets: probe.stand_targets,
+        })
+    }
+
+    /// A Cassie MJCF file, free-floating (Menagerie's `cassie.xml` or `scene.xml`) or planar,
+    /// made planar by [`load_planar_cassie`](super::load_planar_cassie).
+    ///
+    /// # Errors
+    /// Naming the file, as [`load_planar_cassie`](super::load_planar_cassie); then as
+    /// [`StandingCassie::new`].
+    pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let model = super::load_planar_cassie(path)?;
+        Self::new(Arc::new(model))
+            .map_err(|e| RlError::InvalidConfig(format!("model file {}: {e}", path.display())))
+    }
+
+    /// A `cassie-stand` env on this model.
+    ///
+    /// # Errors
+    /// Only if the model lost a name since (it cannot).
+    pub fn env(&self, action_space: CassieActionSpace) -> Result<CassieStand> {
+        let mut env = CassieStand::assemble(self.model.clone(), action_space)?;
+        env.stand_targets = self.targets.clone();
+        env.target_height = self.stand[1];
+        env.stand = self.stand.clone();
+        env.set_state(&self.stand);
+        env.install_controller();
+        Ok(env)
+    }
+
+    /// The compiled model.
+    pub fn model(&self) -> &Arc<MjModel> {
+        &self.model
+    }
+
+    /// The settled standing configuration (`qpos`).
+    pub fn standing_pose(&self) -> &[f64] {
+        &self.stand
+    }
+}
+
 impl CassieStand {
     /// The task on our planar Cassie model.
     ///
     /// # Errors
     /// If the model does not compile (a bug) or the standing pose cannot be settled.
     pub fn new(action_space: CassieActionSpace) -> Result<Self> {
-        // The stance search takes about a second; our model's result is shared by every env.
-        static STANCE: OnceLock<std::result::Result<(Vec<f64>, Vec<f64>), String>> =
-            OnceLock::new();
-        let mut env = Self::assemble(our_model()?, action_space)?;
-        let stance = STANCE.get_or_init(|| {
-            let mut probe = env.clone_unsettled();
-            probe
-                .settle_standing_pose()
-                .map(|()| (probe.stand, probe.stand_targets))
-                .map_err(|e| e.to_string())
-        });
-        let (stand, targets) = stance.clone().map_err(RlError::InvalidConfig)?;
-        env.stand_targets = targets;
-        env.target_height = stand[1];
-        env.set_state(&stand);
-        env.stand = stand;
-        env.install_controller();
-        Ok(env)
+        StandingCassie::builtin()?.env(action_space)
     }
 
-    /// The task on any planar Cassie model with our joint, site and motor names (its
-    /// standing pose is searched anew).
+    /// The task on any planar Cassie model with Menagerie's names (its standing pose is
+    /// searched anew; build a [`StandingCassie`] once to make many envs).
     ///
     /// # Errors
     /// If a name is missing or no standing pose is found.
     pub fn with_model(model: Arc<MjModel>, action_space_kind: CassieActionSpace) -> Result<Self> {
-        let mut env = Self::assemble(model, action_space_kind)?;
-        env.settle_standing_pose()?;
-        env.install_controller();
-        Ok(env)
+        StandingCassie::new(model)?.env(action_space_kind)
     }
 
     /// The operational-space controller holds the standing pose's joint angles as posture.
+    /// Every env has one: the operational-space action space runs on it, and the scripted
+    /// [`standing_action`](Self::standing_action) uses it in both action spaces.
     fn install_controller(&mut self) {
-        if self.action_space_kind == CassieActionSpace::OperationalSpace {
-            let posture = self.controller_indices.motor_qpos.map(|i| self.stand[i]);
-            self.controller = Some(OperationalSpaceController::new(
-                &self.model,
-                self.controller_indices.clone(),
-                posture,
-                OperationalSpaceGains::default(),
-            ));
-        }
-    }
-
-    fn clone_unsettled(&self) -> Self {
-        Self::assemble(self.model.clone(), self.action_space_kind).expect("assembled once already")
+        let posture = self.controller_indices.motor_qpos.map(|i| self.stand[i]);
+        self.controller = Some(OperationalSpaceController::new(
+            &self.model,
+            self.controller_indices.clone(),
+            posture,
+            OperationalSpaceGains::default(),
+        ));
+        self.standing_com_height = self.data.subtree_com()[self.pelvis][2];
     }
 
     fn assemble(model: Arc<MjModel>, action_space_kind: CassieActionSpace) -> Result<Self> {
@@ -248,9 +313,9 @@ impl CassieStand {
                 sites[s][k] = find(MjtObjBase::mjOBJ_SITE, &format!("{side}-{site}"))?;
             }
         }
-        let pelvis = model
-            .name_to_id(MjtObjBase::mjOBJ_BODY, "pelvis")
-            .or_else(|| model.name_to_id(MjtObjBase::mjOBJ_BODY, "cassie-pelvis"))
+        let pelvis = PELVIS_NAMES
+            .iter()
+            .find_map(|name| model.name_to_id(MjtObjBase::mjOBJ_BODY, name))
             .ok_or_else(|| RlError::InvalidConfig("Cassie model has no pelvis body".into()))?;
         let sagittal: Vec<&Motor> = motors.iter().filter(|m| m.gain >= 2).collect();
         let out_of_plane: Vec<&Motor> = motors.iter().filter(|m| m.gain < 2).collect();
@@ -285,6 +350,7 @@ impl CassieStand {
             controller_indices,
             controller: None,
             pelvis_hold: None,
+            standing_com_height: 0.0,
             steps: 0,
             rng: ChaCha8Rng::seed_from_u64(0),
             observation_space: BoxSpace::unbounded(18),
@@ -578,7 +644,54 @@ impl CassieStand {
         self.data.qpos()
     }
 
-    /// The scripted standing controller: the torque-space action (in [-1, 1]) of the joint PD
+    /// The scripted standing controller, as an action of this env's action space: a
+    /// task-space PD through the [`OperationalSpaceController`] that keeps the centre of mass
+    /// above the middle of the feet at its standing height and the pelvis level
+    /// ([`STANDING_PD`]), the feet commanded still. In the operational space this is the
+    /// action itself (scaled and clipped); in torque space, the controller's torques scaled
+    /// to the control ranges.
+    ///
+    /// # Errors
+    /// As [`OperationalSpaceController::torques`], on a diverged state.
+    pub fn standing_action(&mut self) -> Result<Vec<f32>> {
+        let (kp, kd, kp_pitch, kd_pitch) = STANDING_PD;
+        let com = self.data.subtree_com()[self.pelvis];
+        let jac = self.data.jac_subtree_com(self.pelvis);
+        let nv = self.model.ffi().nv as usize;
+        let v = self.data.qvel();
+        let com_vel = |row: usize| (0..nv).map(|k| jac[row * nv + k] * v[k]).sum::<f64>();
+        let site_xpos = self.data.site_xpos();
+        let feet_x = 0.5 * (site_xpos[self.sites[0][0]][0] + site_xpos[self.sites[1][0]][0]);
+        let (pitch, rate) = (self.data.qpos()[2], v[2]);
+        let command = [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            kp * (feet_x - com[0]) - kd * com_vel(0),
+            kp * (self.standing_com_height - com[2]) - kd * com_vel(2),
+            -kp_pitch * pitch - kd_pitch * rate,
+        ];
+        match self.action_space_kind {
+            CassieActionSpace::OperationalSpace => Ok(command
+                .iter()
+                .zip(OPERATIONAL_SPACE_SCALE)
+                .map(|(c, s)| (c / s).clamp(-1.0, 1.0) as f32)
+                .collect()),
+            CassieActionSpace::Torque => {
+                let held = self.pelvis_hold.is_some();
+                let controller = self.controller.as_mut().expect("installed at construction");
+                let tau = controller.torques(&mut self.data, &command, held)?;
+                let sagittal = self.motors.iter().filter(|m| m.gain >= 2);
+                Ok(sagittal
+                    .zip(tau)
+                    .map(|(m, t)| (t / m.gear / m.limit).clamp(-1.0, 1.0) as f32)
+                    .collect())
+            }
+        }
+    }
+
+    /// The joint-space standing controller: the torque-space action (in [-1, 1]) of the joint PD
     /// ([`PD_KP`], [`PD_KD`]) holding the standing pose's joint targets, with a small
     /// pelvis-pitch feedback ([`PITCH_FEEDBACK`]) on the hip-pitch targets.
     ///
