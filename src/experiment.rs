@@ -25,7 +25,7 @@ pub enum EnvName {
     Pendulum,
     /// The LQR-solvable point mass.
     PointMass,
-    /// The planar Cassie standing task, torque action space (needs the `mujoco` feature).
+    /// The planar Cassie standing task (needs the `mujoco` feature; see `--action-space`, `--model`).
     CassieStand,
 }
 

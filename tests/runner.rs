@@ -75,3 +75,50 @@ fn a_short_run_reports_every_iteration_and_evaluates_at_the_end() {
     assert!(curve[2].eval_return.is_finite());
     assert_eq!(agent.total_env_steps(), 3000);
 }
+
+/// Smoke test of TRPO on `cassie-stand` through the runner, in both action spaces and on
+/// Menagerie's free-floating model (`--model`, read from `../shared`): small batches, two
+/// iterations, finite statistics and the KL bound kept. The learning runs are in
+/// `docs/cassie.md`.
+#[cfg(feature = "mujoco")]
+#[test]
+fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
+    use cassie_rl::experiment::{ActionSpace, CassieOptions};
+    let menagerie = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/reference/agility_cassie/cassie.xml");
+    let cases = [
+        (ActionSpace::Torque, None),
+        (ActionSpace::OperationalSpace, None),
+        (ActionSpace::OperationalSpace, Some(menagerie)),
+    ];
+    for (action_space, model) in cases {
+        let trpo = cassie_rl::algos::TrpoConfig {
+            batch_size: 1000,
+            max_path_length: 200,
+            ..Default::default()
+        };
+        let spec = RunSpec {
+            algorithm: Algorithm::Trpo,
+            env: EnvName::CassieStand,
+            seed: 0,
+            total_env_steps: 2000,
+            eval_every: 0,
+            eval_episodes: 1,
+            overrides: Overrides {
+                trpo: Some(trpo),
+                reinforce: None,
+            },
+            cassie: CassieOptions {
+                action_space,
+                model: model.clone(),
+            },
+        };
+        let (curve, _) = run(&spec, |_| {}).unwrap();
+        assert_eq!(curve.len(), 2, "{action_space:?} {model:?}");
+        for p in &curve {
+            assert!(p.stats.average_return.is_finite());
+            assert!(p.stats.mean_kl <= 0.005, "KL {}", p.stats.mean_kl);
+        }
+        assert!(curve.last().unwrap().eval_return.is_finite());
+    }
+}

@@ -98,6 +98,8 @@ const fn hinge(
 }
 
 /// The left leg, hip to foot.
+// The source's frame axes are rounded to five digits (0.70711, not 1/sqrt 2): kept as given.
+#[allow(clippy::approx_constant)]
 pub fn left_leg() -> Vec<Link> {
     let none = Vec::new;
     vec![
@@ -386,10 +388,10 @@ impl Link {
         } else {
             [ixx, iyy, izz, ixy, -ixz, -iyz]
         };
-        if let Some(j) = &mut m.joint {
-            if self.name == "hip-roll" {
-                j.range = j.range.map(|(lo, hi)| (-hi, -lo));
-            }
+        if let Some(j) = &mut m.joint
+            && self.name == "hip-roll"
+        {
+            j.range = j.range.map(|(lo, hi)| (-hi, -lo));
         }
         if self.name != "tarsus" {
             for c in &mut m.capsules {

@@ -41,7 +41,7 @@
 
 use std::sync::Arc;
 
-use mujoco_rs::mujoco_c::mj_jac;
+use mujoco_rs::mujoco_c::{mj_jac, mj_solveM};
 use mujoco_rs::prelude::*;
 use nalgebra::{DMatrix, DVector};
 use rl_core::{Result, RlError};
@@ -123,7 +123,6 @@ pub struct OperationalSpaceController {
     nv: usize,
     /// The task Jacobian and the time at which it was taken, for `Jdot qdot`.
     previous: Option<(f64, DMatrix<f64>)>,
-    mass: Vec<f64>,
     point_jac: Vec<f64>,
 }
 
@@ -152,7 +151,6 @@ impl OperationalSpaceController {
             posture,
             nv,
             previous: None,
-            mass: vec![0.0; nv * nv],
             point_jac: vec![0.0; 3 * nv],
         }
     }
@@ -203,11 +201,6 @@ impl OperationalSpaceController {
         let nv = self.nv;
         let idx = self.indices.clone();
 
-        // Mass matrix and its Cholesky factor. MuJoCo's M is symmetric positive definite
-        // (armature on every joint), so the factorisation only fails on a corrupted state.
-        data.full_m(&mut self.mass).expect("buffer is nv x nv");
-        let mass = DMatrix::from_row_slice(nv, nv, &self.mass);
-        let chol = mass.cholesky().ok_or_else(|| singular("the mass matrix"))?;
         let h = DVector::from_iterator(
             nv,
             data.qfrc_bias()
@@ -222,14 +215,14 @@ impl OperationalSpaceController {
             rows.extend((0..nv).map(|k| if k == dof { 1.0 } else { 0.0 }));
         };
         for c in self.connects.clone() {
-            let mut p = [[0.0; 3]; 2];
-            for s in 0..2 {
+            // World positions of the anchors: body position + rotation x local anchor.
+            let p: [[f64; 3]; 2] = std::array::from_fn(|s| {
                 let (x, r) = (data.xpos()[c.bodies[s]], data.xmat()[c.bodies[s]]);
                 let a = c.anchors[s];
-                for i in 0..3 {
-                    p[s][i] = x[i] + r[3 * i] * a[0] + r[3 * i + 1] * a[1] + r[3 * i + 2] * a[2];
-                }
-            }
+                std::array::from_fn(|i| {
+                    x[i] + r[3 * i] * a[0] + r[3 * i + 1] * a[1] + r[3 * i + 2] * a[2]
+                })
+            });
             let j1 = self.point_jacobian(data, c.bodies[0], p[0]).to_vec();
             let j2 = self.point_jacobian(data, c.bodies[1], p[1]);
             rows.extend(j1.iter().zip(j2).map(|(a, b)| a - b));
@@ -279,17 +272,28 @@ impl OperationalSpaceController {
         task[(6, 2)] = 1.0;
 
         // N = M^-1 - M^-1 C^T (C M^-1 C^T + eps I)^-1 C M^-1 (eps: redundant contact rows).
-        let minv_ct = chol.solve(&constraint.transpose());
+        // Only N R^T is needed, for R = the 7 task rows and the 6 motor joints' unit rows: N
+        // is symmetric, so its columns give the rows R N.
+        let minv_ct = solve_mass(data, constraint.transpose());
         let mut phi = &constraint * &minv_ct;
         let eps = 1e-9 * phi.diagonal().mean().max(1e-12);
         for i in 0..m {
             phi[(i, i)] += eps;
         }
+        let mut rows_t = DMatrix::zeros(nv, 13);
+        rows_t.columns_mut(0, 7).copy_from(&task.transpose());
+        for (r, &dof) in idx.motor_dofs.iter().enumerate() {
+            rows_t[(dof, 7 + r)] = 1.0;
+        }
+        let y = solve_mass(data, rows_t);
+        if minv_ct.iter().chain(y.iter()).any(|x| !x.is_finite()) {
+            return Err(singular("the mass matrix"));
+        }
         let phi_chol = phi
             .cholesky()
             .ok_or_else(|| singular("the constraint inertia"))?;
-        let minv = chol.inverse();
-        let n = &minv - &minv_ct * phi_chol.solve(&minv_ct.transpose());
+        let n_rt = &y - &minv_ct * phi_chol.solve(&(&constraint * &y));
+        let rnh = n_rt.tr_mul(&h);
 
         // Task map G = J N S^T, offset b = -J N h + Jdot qdot.
         let qvel = DVector::from_column_slice(data.qvel());
@@ -298,19 +302,16 @@ impl OperationalSpaceController {
             Some((t0, j0)) if time > *t0 => (&task - j0) * &qvel / (time - t0),
             _ => DVector::zeros(7),
         };
-        self.previous = Some((time, task.clone()));
-        let jn = &task * &n;
-        let g = DMatrix::from_fn(7, 6, |r, c| jn[(r, idx.motor_dofs[c])]);
-        let residual = DVector::from_fn(7, |r, _| command[r] + (&jn * &h)[r] - jdot_qdot[r]);
+        self.previous = Some((time, task));
+        let g = DMatrix::from_fn(7, 6, |r, c| n_rt[(idx.motor_dofs[c], r)]);
+        let residual = DVector::from_fn(7, |r, _| command[r] + rnh[r] - jdot_qdot[r]);
 
         // Posture rows: qdd of the motor joints.
-        let nh = &n * &h;
         let q = data.qpos();
-        let p = DMatrix::from_fn(6, 6, |r, c| n[(idx.motor_dofs[r], idx.motor_dofs[c])]);
+        let p = DMatrix::from_fn(6, 6, |r, c| n_rt[(idx.motor_dofs[c], 7 + r)]);
         let posture_residual = DVector::from_fn(6, |r, _| {
             let (qi, vi) = (q[idx.motor_qpos[r]], qvel[idx.motor_dofs[r]]);
-            self.gains.posture_kp * (self.posture[r] - qi) - self.gains.posture_kd * vi
-                + nh[idx.motor_dofs[r]]
+            self.gains.posture_kp * (self.posture[r] - qi) - self.gains.posture_kd * vi + rnh[7 + r]
         });
 
         // Normal equations of the weighted, damped least-squares problem.
@@ -333,4 +334,24 @@ impl OperationalSpaceController {
         }
         Ok(std::array::from_fn(|i| tau[i]))
     }
+}
+
+/// `M^-1 X` for the columns of `X` (nv x k), with the sparse factorisation of the mass matrix
+/// MuJoCo computed in the last step or forward pass (`mj_solveM`).
+fn solve_mass(data: &mut Data, rhs: DMatrix<f64>) -> DMatrix<f64> {
+    let (nv, k) = rhs.shape();
+    let mut x = DMatrix::zeros(nv, k);
+    // SAFETY: both buffers hold k contiguous vectors of nv values (column-major), the layout
+    // mj_solveM reads and writes; the model is the data's own.
+    unsafe {
+        let model = data.model().ffi() as *const _;
+        mj_solveM(
+            model,
+            data.ffi_mut(),
+            x.as_mut_ptr(),
+            rhs.as_ptr(),
+            k as i32,
+        );
+    }
+    x
 }

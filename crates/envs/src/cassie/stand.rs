@@ -473,11 +473,11 @@ impl CassieStand {
             let mut scale = 1.0;
             loop {
                 let candidate = [delta[0] - scale * step[0], delta[1] - scale * step[1]];
-                if let Some(r) = self.stance_residual(candidate) {
-                    if r[0].hypot(r[1]) < residual[0].hypot(residual[1]) {
-                        (delta, residual) = (candidate, r);
-                        break;
-                    }
+                if let Some(r) = self.stance_residual(candidate)
+                    && r[0].hypot(r[1]) < residual[0].hypot(residual[1])
+                {
+                    (delta, residual) = (candidate, r);
+                    break;
                 }
                 scale /= 2.0;
                 if scale < 1e-2 {
