@@ -251,7 +251,7 @@ fn log_std_stays_in_its_documented_range_under_adversarial_advantages() {
         agent.learn(3000, |_| {}).unwrap();
         let std = agent.policy().std()[0];
         assert!(
-            std >= 0.05 * (1.0 - 1e-6) && std <= 3.0 * (1.0 + 1e-6),
+            (0.05 * (1.0 - 1e-6)..=3.0 * (1.0 + 1e-6)).contains(&std),
             "std {std} left [0.05, 3]"
         );
         assert!(agent.policy().flat_params().iter().all(|p| p.is_finite()));
@@ -272,7 +272,7 @@ fn log_std_stays_in_its_documented_range_under_adversarial_advantages() {
         trpo.learn(3000, |_| {}).unwrap();
         let std = trpo.policy().std()[0];
         assert!(
-            std >= 0.05 * (1.0 - 1e-6) && std <= 3.0 * (1.0 + 1e-6),
+            (0.05 * (1.0 - 1e-6)..=3.0 * (1.0 + 1e-6)).contains(&std),
             "TRPO std {std} left [0.05, 3]"
         );
     }

@@ -20,7 +20,7 @@ fn assert_same_robot(planar: &MjModel, reference: &MjModel) {
     for b in 1..r.nbody as usize {
         let name = reference.id_to_name(MjtObjBase::mjOBJ_BODY, b).unwrap();
         let ours = planar
-            .name_to_id(MjtObjBase::mjOBJ_BODY, &name)
+            .name_to_id(MjtObjBase::mjOBJ_BODY, name)
             .unwrap_or_else(|| panic!("body {name} missing"));
         assert_eq!(planar.body_mass()[ours], reference.body_mass()[b], "{name}");
     }

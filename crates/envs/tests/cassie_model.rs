@@ -54,7 +54,7 @@ fn sizes_masses_gears_and_control_ranges_match_the_reference() {
     for a in 0..r.ffi().nu as usize {
         let name = r.id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a).unwrap();
         let b = o
-            .name_to_id(MjtObjBase::mjOBJ_ACTUATOR, &name)
+            .name_to_id(MjtObjBase::mjOBJ_ACTUATOR, name)
             .unwrap_or_else(|| panic!("motor {name} missing"));
         assert_eq!(
             o.actuator_gear()[b][0],

@@ -1,5 +1,6 @@
 //! Properties of the numerical building blocks: conjugate gradient, returns, GAE, the linear
 //! feature baseline.
+#![allow(clippy::needless_range_loop)] // the brute-force definitions read best with indices
 
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
