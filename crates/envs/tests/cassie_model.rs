@@ -92,6 +92,58 @@ fn with_zero_control_it_falls_as_fast_as_the_reference() {
     assert!((to / tr - 1.0).abs() <= 0.25, "ours {to} vs reference {tr}");
 }
 
+/// Pelvis height after 2 s of the joint PD of NOTES (at 200 Hz, torques held for 10 physics
+/// steps) holding every motor at its angle in `qpos`, started at rest from `qpos`.
+fn settled_height(m: &MjModel, qpos: &[f64]) -> f64 {
+    let gains = |name: &str| match name.split_once('-').map(|(_, j)| j) {
+        Some("hip-roll") | Some("hip-yaw") => (400.0, 20.0),
+        Some("hip-pitch") | Some("knee") => (2500.0, 25.0),
+        _ => (800.0, 20.0),
+    };
+    let motors: Vec<(usize, usize, usize, f64, f64, f64)> = (0..m.ffi().nu as usize)
+        .map(|a| {
+            let joint = m.actuator_trnid()[a][0] as usize;
+            let (kp, kd) = gains(&m.id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a).unwrap());
+            let q = m.jnt_qposadr()[joint] as usize;
+            (a, q, m.jnt_dofadr()[joint] as usize, kp, kd, qpos[q])
+        })
+        .collect();
+    let mut d = MjData::new(m);
+    d.qpos_mut().copy_from_slice(qpos);
+    d.forward();
+    for _ in 0..400 {
+        let torques: Vec<(usize, f64)> = motors
+            .iter()
+            .map(|&(a, q, v, kp, kd, target)| {
+                let tau = kp * (target - d.qpos()[q]) - kd * d.qvel()[v];
+                let (lo, hi) = (m.actuator_ctrlrange()[a][0], m.actuator_ctrlrange()[a][1]);
+                (a, (tau / m.actuator_gear()[a][0]).clamp(lo, hi))
+            })
+            .collect();
+        for (a, c) in torques {
+            d.ctrl_mut()[a] = c;
+        }
+        for _ in 0..10 {
+            d.step();
+        }
+    }
+    d.qpos()[1]
+}
+
+/// Settled standing height, measured the same way on both models: from the reference's
+/// spring-settled `stand` keyframe, the joint PD holds its joint angles for 2 s.
+#[test]
+fn held_standing_it_settles_at_the_reference_height() {
+    let (r, o) = (reference(), ours());
+    let key = r.name_to_id(MjtObjBase::mjOBJ_KEY, "stand").unwrap();
+    let nq = r.ffi().nq as usize;
+    let qpos = r.key_qpos()[key * nq..(key + 1) * nq].to_vec();
+    let (hr, ho) = (settled_height(&r, &qpos), settled_height(&o, &qpos));
+    eprintln!("settled pelvis height: reference {hr:.4} m, ours {ho:.4} m");
+    assert!((ho - hr).abs() <= 0.01, "ours {ho} vs reference {hr}");
+    assert!((ho - 0.965).abs() <= 0.01, "ours {ho} vs the nominal 0.965");
+}
+
 /// Every compiled figure of the two models: body frames, centres of mass, principal inertias,
 /// joint ranges, springs, damping, rotor inertias, collision geometry.
 #[test]
