@@ -17,11 +17,14 @@ pub trait Agent {
     fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>>;
     /// Env steps so far.
     fn total_env_steps(&self) -> usize;
-    /// Saves the policy atomically.
+    /// Saves the policy to a JSON checkpoint, atomically (see [`rl_core::checkpoint`]): an
+    /// existing file is left as it was on an I/O error.
     ///
     /// # Errors
     /// On I/O errors.
     fn save(&self, path: &std::path::Path) -> Result<()>;
+    /// The current policy.
+    fn policy(&self) -> &rl_core::GaussianMlpPolicy;
 
     /// Trains until at least `total_env_steps` env steps have been taken (counting earlier
     /// calls), calling `on_iteration` after each iteration; returns every iteration's stats.
@@ -46,9 +49,45 @@ pub trait Agent {
     }
 }
 
+/// The methods every algorithm has through its [`AgentCore`](crate::core::AgentCore), once
+/// for all: inherent (so `agent.save("policy.json")` needs no import) and as [`Agent`].
 macro_rules! impl_agent {
-    ($ty:ident) => {
-        impl<F: rl_core::EnvFactory, B: rl_core::Baseline> Agent for crate::$ty<F, B> {
+    ($ty:ident, $name:literal) => {
+        impl<F: rl_core::EnvFactory, B: rl_core::Baseline, S: rl_core::Sampler>
+            crate::$ty<F, B, S>
+        {
+            /// Mean-action returns of `episodes` fresh episodes (resets seeded
+            /// `seed, seed + 1, ...`).
+            ///
+            /// # Errors
+            /// If the env rejects an action.
+            pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
+                self.core.evaluate(episodes, seed)
+            }
+
+            /// The current policy.
+            pub fn policy(&self) -> &rl_core::GaussianMlpPolicy {
+                &self.core.policy
+            }
+
+            /// Env steps taken so far.
+            pub fn total_env_steps(&self) -> usize {
+                self.core.total_env_steps
+            }
+
+            /// Saves the policy to a JSON checkpoint, atomically (see
+            /// [`rl_core::checkpoint`]).
+            ///
+            /// # Errors
+            /// On I/O errors; an existing file is then left as it was.
+            pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
+                self.core.save($name, path.as_ref())
+            }
+        }
+
+        impl<F: rl_core::EnvFactory, B: rl_core::Baseline, S: rl_core::Sampler> Agent
+            for crate::$ty<F, B, S>
+        {
             fn train_iteration(&mut self) -> Result<IterationStats> {
                 crate::$ty::train_iteration(self)
             }
@@ -61,8 +100,11 @@ macro_rules! impl_agent {
             fn save(&self, path: &std::path::Path) -> Result<()> {
                 crate::$ty::save(self, path)
             }
+            fn policy(&self) -> &rl_core::GaussianMlpPolicy {
+                crate::$ty::policy(self)
+            }
         }
     };
 }
-impl_agent!(Trpo);
-impl_agent!(Reinforce);
+impl_agent!(Trpo, "trpo");
+impl_agent!(Reinforce, "reinforce");

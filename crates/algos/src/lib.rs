@@ -4,6 +4,7 @@
 //! pieces it composes (policy, baseline, sampler, optimizer) live in `rl-core`.
 
 pub mod agent;
+mod core;
 pub mod reinforce;
 pub mod stats;
 pub mod surrogate;

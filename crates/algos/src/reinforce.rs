@@ -10,15 +10,14 @@ use std::time::Instant;
 
 use burn::module::Module;
 
-use rl_core::sampler::evaluate;
 use rl_core::tensor::{autodiff_device, scalar, vector_f64};
 use rl_core::{
     AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig,
-    GaussianMlpPolicy, LinearFeatureBaseline, Policy, Result, RlError, Sampler, SerialSampler,
-    process_samples,
+    LinearFeatureBaseline, Policy, Result, RlError, Sampler, SerialSampler, process_samples,
 };
 use serde::{Deserialize, Serialize};
 
+use crate::core::AgentCore;
 use crate::stats::{IterationStats, UpdateSummary};
 
 /// REINFORCE's settings.
@@ -136,15 +135,11 @@ pub struct Reinforce<
     B: Baseline = LinearFeatureBaseline,
     S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
 > {
-    factory: F,
-    policy: GaussianMlpPolicy,
+    pub(crate) core: AgentCore<F>,
     baseline: B,
     sampler: S,
     optimizer: FirstOrderOptimizer,
     config: ReinforceConfig,
-    iteration: usize,
-    total_env_steps: usize,
-    wall_time: f64,
 }
 
 impl<F: EnvFactory> Reinforce<F> {
@@ -165,25 +160,13 @@ impl<F: EnvFactory, B: Baseline> Reinforce<F, B> {
     /// If the config is invalid.
     pub fn with_baseline(factory: F, baseline: B, config: ReinforceConfig) -> Result<Self> {
         config.validate()?;
-        let env = factory.make();
-        let policy = GaussianMlpPolicy::new(
-            env.observation_space().dim(),
-            env.action_space().dim(),
-            &config.policy,
-            config.seed,
-            &autodiff_device(),
-        )?;
         let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
         Ok(Self {
-            factory,
-            policy,
+            core: AgentCore::new(factory, &config.policy, config.seed)?,
             baseline,
             sampler,
             optimizer: FirstOrderOptimizer::adam(config.learning_rate),
             config,
-            iteration: 0,
-            total_env_steps: 0,
-            wall_time: 0.0,
         })
     }
 }
@@ -200,7 +183,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         // 1. Sample.
         let batch = self
             .sampler
-            .obtain_samples(&self.policy.valid(), self.config.batch_size)?;
+            .obtain_samples(&self.core.policy.valid(), self.config.batch_size)?;
         batch.ensure_finite()?;
 
         // 2. Advantages; refit the baseline.
@@ -212,79 +195,35 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         let device = autodiff_device();
         let observations = batch.observations(&device);
         let old = self
+            .core
             .policy
             .valid()
             .distribution(observations.clone().without_autodiff());
         let log_likelihood = self
+            .core
             .policy
             .distribution(observations.clone())
             .log_likelihood(batch.actions(&device));
         let loss = (log_likelihood * vector_f64(&samples.advantages, &device))
             .mean()
             .neg();
-        let updated = self.optimizer.step(self.policy.clone(), loss).project();
+        let updated = self
+            .optimizer
+            .step(self.core.policy.clone(), loss)
+            .project();
         let new_params = updated.flat_params();
         rl_core::error::ensure_finite(new_params.iter().copied(), "REINFORCE update")?;
-        self.policy = updated;
+        self.core.policy = updated;
 
         // 4. Statistics.
-        let plain = self.policy.valid();
+        let plain = self.core.policy.valid();
         let observations = observations.without_autodiff();
         let new = plain.distribution(observations);
-        self.total_env_steps += batch.num_steps();
-        self.wall_time += start.elapsed().as_secs_f64();
         let update = UpdateSummary {
             mean_kl: scalar(old.kl(&new).mean()),
             line_search_steps: 0,
             step_accepted: true,
         };
-        let stats = IterationStats::new(
-            self.iteration,
-            &batch,
-            &samples,
-            &self.policy,
-            update,
-            self.total_env_steps,
-            self.wall_time,
-        );
-        self.iteration += 1;
-        Ok(stats)
-    }
-
-    /// Mean-action returns of `episodes` fresh episodes.
-    ///
-    /// # Errors
-    /// If the env rejects an action.
-    pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
-        evaluate(
-            &mut self.factory.make(),
-            &self.policy.valid(),
-            episodes,
-            seed,
-        )
-    }
-
-    /// The current policy.
-    pub fn policy(&self) -> &GaussianMlpPolicy {
-        &self.policy
-    }
-
-    /// Env steps taken so far.
-    pub fn total_env_steps(&self) -> usize {
-        self.total_env_steps
-    }
-
-    /// Saves the policy to a JSON checkpoint, atomically.
-    ///
-    /// # Errors
-    /// On I/O errors; an existing file is then left as it was.
-    pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
-        rl_core::checkpoint::PolicyCheckpoint::new(
-            "reinforce",
-            &self.policy,
-            self.iteration,
-            self.total_env_steps,
-        )
-        .save(path)
+        Ok(self.core.finish_iteration(start, &batch, &samples, update))
     }
 }

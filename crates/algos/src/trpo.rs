@@ -15,15 +15,14 @@ use burn::module::Module;
 use rand::SeedableRng;
 use rand::seq::index::sample as sample_indices;
 use rand_chacha::ChaCha8Rng;
-use rl_core::sampler::evaluate;
-use rl_core::tensor::autodiff_device;
 use rl_core::{
     AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env,
-    EnvFactory, GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline, Result, RlError,
-    Sampler, SerialSampler, process_samples,
+    EnvFactory, GaussianMlpConfig, LinearFeatureBaseline, Result, RlError, Sampler, SerialSampler,
+    process_samples,
 };
 use serde::{Deserialize, Serialize};
 
+use crate::core::AgentCore;
 use crate::stats::{IterationStats, UpdateSummary};
 use crate::surrogate::SurrogateProblem;
 
@@ -175,16 +174,12 @@ pub struct Trpo<
     B: Baseline = LinearFeatureBaseline,
     S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
 > {
-    factory: F,
-    policy: GaussianMlpPolicy,
+    pub(crate) core: AgentCore<F>,
     baseline: B,
     sampler: S,
     optimizer: ConjugateGradientOptimizer,
     config: TrpoConfig,
     rng: ChaCha8Rng,
-    iteration: usize,
-    total_env_steps: usize,
-    wall_time: f64,
 }
 
 impl<F: EnvFactory> Trpo<F> {
@@ -207,26 +202,14 @@ impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
     /// If the config is invalid.
     pub fn with_baseline(factory: F, baseline: B, config: TrpoConfig) -> Result<Self> {
         config.validate()?;
-        let env = factory.make();
-        let policy = GaussianMlpPolicy::new(
-            env.observation_space().dim(),
-            env.action_space().dim(),
-            &config.policy,
-            config.seed,
-            &autodiff_device(),
-        )?;
         let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
         Ok(Self {
-            factory,
-            policy,
+            core: AgentCore::new(factory, &config.policy, config.seed)?,
             baseline,
             sampler,
             optimizer: ConjugateGradientOptimizer::new(config.optimizer.clone()),
             rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7472_706f),
             config,
-            iteration: 0,
-            total_env_steps: 0,
-            wall_time: 0.0,
         })
     }
 }
@@ -243,7 +226,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
         // 1. Sample with the current policy (a plain-device copy rolls out faster).
         let batch = self
             .sampler
-            .obtain_samples(&self.policy.valid(), self.config.batch_size)?;
+            .obtain_samples(&self.core.policy.valid(), self.config.batch_size)?;
         batch.ensure_finite()?;
 
         // 2. Advantages under the current baseline; then refit it to this batch's targets.
@@ -261,7 +244,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
         };
         fisher_rows.sort_unstable();
         let mut problem = SurrogateProblem::new(
-            self.policy.clone(),
+            self.core.policy.clone(),
             &batch,
             &samples.advantages,
             &fisher_rows,
@@ -269,63 +252,14 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
         let report = self
             .optimizer
             .optimize(&mut problem, self.config.step_size)?;
-        self.policy = problem.into_policy();
+        self.core.policy = problem.into_policy();
 
         // 4. Statistics.
-        self.total_env_steps += n;
-        self.wall_time += start.elapsed().as_secs_f64();
         let update = UpdateSummary {
             mean_kl: report.constraint_after,
             line_search_steps: report.steps_tried,
             step_accepted: report.accepted,
         };
-        let stats = IterationStats::new(
-            self.iteration,
-            &batch,
-            &samples,
-            &self.policy,
-            update,
-            self.total_env_steps,
-            self.wall_time,
-        );
-        self.iteration += 1;
-        Ok(stats)
-    }
-
-    /// Mean-action returns of `episodes` fresh episodes (resets seeded `seed, seed + 1, ...`).
-    ///
-    /// # Errors
-    /// If the env rejects an action.
-    pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
-        evaluate(
-            &mut self.factory.make(),
-            &self.policy.valid(),
-            episodes,
-            seed,
-        )
-    }
-
-    /// The current policy.
-    pub fn policy(&self) -> &GaussianMlpPolicy {
-        &self.policy
-    }
-
-    /// Env steps taken so far.
-    pub fn total_env_steps(&self) -> usize {
-        self.total_env_steps
-    }
-
-    /// Saves the policy to a JSON checkpoint, atomically (see [`rl_core::checkpoint`]).
-    ///
-    /// # Errors
-    /// On I/O errors; an existing file is then left as it was.
-    pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
-        rl_core::checkpoint::PolicyCheckpoint::new(
-            "trpo",
-            &self.policy,
-            self.iteration,
-            self.total_env_steps,
-        )
-        .save(path)
+        Ok(self.core.finish_iteration(start, &batch, &samples, update))
     }
 }

@@ -1,0 +1,87 @@
+//! What every policy-gradient agent here keeps besides its algorithm's own parts: the env
+//! factory, the policy, and the progress counters; and what it does with them alone
+//! (evaluate, save, close an iteration's statistics).
+
+use std::time::Instant;
+
+use burn::module::Module;
+
+use rl_core::sampler::{Batch, evaluate};
+use rl_core::tensor::autodiff_device;
+use rl_core::{Env, EnvFactory, GaussianMlpConfig, GaussianMlpPolicy, ProcessedSamples, Result};
+
+use crate::stats::{IterationStats, UpdateSummary};
+
+/// The shared state of [`Trpo`](crate::Trpo) and [`Reinforce`](crate::Reinforce).
+pub(crate) struct AgentCore<F> {
+    pub factory: F,
+    pub policy: GaussianMlpPolicy,
+    pub iteration: usize,
+    pub total_env_steps: usize,
+    pub wall_time: f64,
+}
+
+impl<F: EnvFactory> AgentCore<F> {
+    /// A fresh policy sized for the factory's env, on the autodiff device.
+    pub fn new(factory: F, policy: &GaussianMlpConfig, seed: u64) -> Result<Self> {
+        let env = factory.make();
+        let policy = GaussianMlpPolicy::new(
+            env.observation_space().dim(),
+            env.action_space().dim(),
+            policy,
+            seed,
+            &autodiff_device(),
+        )?;
+        Ok(Self {
+            factory,
+            policy,
+            iteration: 0,
+            total_env_steps: 0,
+            wall_time: 0.0,
+        })
+    }
+
+    /// Mean-action returns of `episodes` fresh episodes (resets seeded `seed, seed + 1, ...`).
+    pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<Vec<f64>> {
+        evaluate(
+            &mut self.factory.make(),
+            &self.policy.valid(),
+            episodes,
+            seed,
+        )
+    }
+
+    /// Saves the policy to a JSON checkpoint, atomically (see [`rl_core::checkpoint`]).
+    pub fn save(&self, algorithm: &str, path: &std::path::Path) -> Result<()> {
+        rl_core::checkpoint::PolicyCheckpoint::new(
+            algorithm,
+            &self.policy,
+            self.iteration,
+            self.total_env_steps,
+        )
+        .save(path)
+    }
+
+    /// Counts the iteration begun at `start` and returns its statistics.
+    pub fn finish_iteration(
+        &mut self,
+        start: Instant,
+        batch: &Batch,
+        samples: &ProcessedSamples,
+        update: UpdateSummary,
+    ) -> IterationStats {
+        self.total_env_steps += batch.num_steps();
+        self.wall_time += start.elapsed().as_secs_f64();
+        let stats = IterationStats::new(
+            self.iteration,
+            batch,
+            samples,
+            &self.policy,
+            update,
+            self.total_env_steps,
+            self.wall_time,
+        );
+        self.iteration += 1;
+        stats
+    }
+}
