@@ -13,12 +13,13 @@ use burn::module::Module;
 use rl_core::tensor::{autodiff_device, scalar, vector_f64};
 use rl_core::{
     AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig,
-    LinearFeatureBaseline, Policy, Result, RlError, Sampler, SerialSampler, process_samples,
+    LinearFeatureBaseline, Policy, Result, Sampler, SerialSampler, process_samples,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::core::AgentCore;
 use crate::stats::{IterationStats, UpdateSummary};
+use rl_core::error::{require, require_sampling};
 
 /// REINFORCE's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -96,28 +97,13 @@ impl ReinforceConfig {
     /// Checks the values.
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] naming the bad field.
+    /// [`rl_core::RlError::InvalidConfig`] naming the bad field.
     pub fn validate(&self) -> Result<()> {
-        let check = |ok: bool, msg: &str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(RlError::InvalidConfig(msg.into()))
-            }
-        };
-        check(self.batch_size > 0, "batch_size must be positive")?;
-        check(self.max_path_length > 0, "max_path_length must be positive")?;
-        check(
+        require_sampling(self.batch_size, self.max_path_length)?;
+        self.advantage.validate()?;
+        require(
             self.learning_rate > 0.0 && self.learning_rate.is_finite(),
             "learning_rate must be positive",
-        )?;
-        check(
-            (0.0..=1.0).contains(&self.advantage.discount),
-            "discount must lie in [0, 1]",
-        )?;
-        check(
-            (0.0..=1.0).contains(&self.advantage.gae_lambda),
-            "gae_lambda must lie in [0, 1]",
         )?;
         self.policy.validate()
     }

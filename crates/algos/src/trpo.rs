@@ -17,7 +17,7 @@ use rand::seq::index::sample as sample_indices;
 use rand_chacha::ChaCha8Rng;
 use rl_core::{
     AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env,
-    EnvFactory, GaussianMlpConfig, LinearFeatureBaseline, Result, RlError, Sampler, SerialSampler,
+    EnvFactory, GaussianMlpConfig, LinearFeatureBaseline, Result, Sampler, SerialSampler,
     process_samples,
 };
 use serde::{Deserialize, Serialize};
@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::core::AgentCore;
 use crate::stats::{IterationStats, UpdateSummary};
 use crate::surrogate::SurrogateProblem;
+use rl_core::error::{require, require_sampling};
 
 /// TRPO's settings. [`TrpoConfig::default`] is the Cassie study's (rllab defaults elsewhere).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -114,46 +115,31 @@ impl TrpoConfig {
     /// Checks the values.
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] naming the bad field.
+    /// [`rl_core::RlError::InvalidConfig`] naming the bad field.
     pub fn validate(&self) -> Result<()> {
-        let check = |ok: bool, msg: &str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(RlError::InvalidConfig(msg.into()))
-            }
-        };
-        check(self.batch_size > 0, "batch_size must be positive")?;
-        check(self.max_path_length > 0, "max_path_length must be positive")?;
-        check(
+        require_sampling(self.batch_size, self.max_path_length)?;
+        self.advantage.validate()?;
+        require(
             self.step_size > 0.0 && self.step_size.is_finite(),
             "step_size (KL radius) must be positive",
         )?;
-        check(
-            (0.0..=1.0).contains(&self.advantage.discount),
-            "discount must lie in [0, 1]",
-        )?;
-        check(
-            (0.0..=1.0).contains(&self.advantage.gae_lambda),
-            "gae_lambda must lie in [0, 1]",
-        )?;
-        check(
+        require(
             self.fisher_subsample > 0.0 && self.fisher_subsample <= 1.0,
             "fisher_subsample must lie in (0, 1]",
         )?;
-        check(
+        require(
             self.optimizer.cg_iterations > 0,
             "cg_iterations must be positive",
         )?;
-        check(
+        require(
             self.optimizer.damping >= 0.0,
             "damping must be non-negative",
         )?;
-        check(
+        require(
             self.optimizer.backtrack_ratio > 0.0 && self.optimizer.backtrack_ratio < 1.0,
             "backtrack_ratio must lie in (0, 1)",
         )?;
-        check(
+        require(
             self.optimizer.max_backtracks > 0,
             "max_backtracks must be positive",
         )?;

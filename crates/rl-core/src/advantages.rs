@@ -49,6 +49,24 @@ pub struct AdvantageConfig {
     pub normalize: bool,
 }
 
+impl AdvantageConfig {
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`crate::RlError::InvalidConfig`] naming the bad field.
+    pub fn validate(&self) -> crate::Result<()> {
+        use crate::error::require;
+        require(
+            (0.0..=1.0).contains(&self.discount),
+            "discount must lie in [0, 1]",
+        )?;
+        require(
+            (0.0..=1.0).contains(&self.gae_lambda),
+            "gae_lambda must lie in [0, 1]",
+        )
+    }
+}
+
 impl Default for AdvantageConfig {
     fn default() -> Self {
         Self {

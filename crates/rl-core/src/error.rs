@@ -53,6 +53,30 @@ pub enum RlError {
 /// Shorthand for results in this framework.
 pub type Result<T, E = RlError> = std::result::Result<T, E>;
 
+/// `Ok` if `ok`, else [`RlError::InvalidConfig`] with `message` (which names the field):
+/// the building block of the configs' `validate`.
+///
+/// ```
+/// assert!(rl_core::error::require(1 > 0, "batch_size must be positive").is_ok());
+/// assert!(rl_core::error::require(false, "batch_size must be positive").is_err());
+/// ```
+pub fn require(ok: bool, message: &str) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(RlError::InvalidConfig(message.into()))
+    }
+}
+
+/// Checks the sampling settings every algorithm has.
+///
+/// # Errors
+/// [`RlError::InvalidConfig`] naming the field that is zero.
+pub fn require_sampling(batch_size: usize, max_path_length: usize) -> Result<()> {
+    require(batch_size > 0, "batch_size must be positive")?;
+    require(max_path_length > 0, "max_path_length must be positive")
+}
+
 /// Returns an error naming `what` if any value is NaN or infinite.
 ///
 /// ```
