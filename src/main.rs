@@ -116,7 +116,17 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 overrides,
                 cassie,
             };
-            println!("training {algo:?} on {env:?}, seed {seed}, {steps} env steps");
+            let variant = match (&spec.env, &spec.cassie.model) {
+                (EnvName::CassieStand, model) => format!(
+                    " ({:?} actions, {})",
+                    spec.cassie.action_space,
+                    model
+                        .as_ref()
+                        .map_or("built-in model".into(), |p| p.display().to_string())
+                ),
+                _ => String::new(),
+            };
+            println!("training {algo:?} on {env:?}{variant}, seed {seed}, {steps} env steps");
             let (curve, agent) = run(&spec, |p| {
                 println!("{}", p.stats);
                 if p.eval_return.is_finite() {
