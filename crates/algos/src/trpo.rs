@@ -169,7 +169,7 @@ pub struct Trpo<
 }
 
 impl<F: EnvFactory> Trpo<F> {
-    /// An agent with a fresh [`GaussianMlpPolicy`], rllab's linear feature baseline and a
+    /// An agent with a fresh [`GaussianMlpPolicy`](rl_core::GaussianMlpPolicy), rllab's linear feature baseline and a
     /// serial sampler.
     ///
     /// # Errors

@@ -1,0 +1,423 @@
+//! `cassie-stand`: the study's standing task on the planar Cassie.
+//!
+//! This file holds the env itself (state, step, observation, reward); its parts live beside
+//! it: `standing_cassie` (a model plus its standing pose), `stance` (how that pose is found),
+//! `rig` (the test rig that holds the pelvis), `scripted` (the scripted standing controllers).
+
+mod rig;
+mod scripted;
+mod stance;
+mod standing_cassie;
+
+use rig::PelvisHold;
+pub use scripted::{PITCH_FEEDBACK, STANDING_PD};
+use stance::HOME_QPOS;
+pub use standing_cassie::StandingCassie;
+
+use std::sync::Arc;
+
+use mujoco_rs::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rl_core::{BoxSpace, Env, Result, RlError, Step, env::check_action};
+
+use super::model::MOTORS;
+use super::operational_space::{
+    ControllerIndices, OPERATIONAL_SPACE_SCALE, OperationalSpaceController, OperationalSpaceGains,
+};
+use super::planarize::PELVIS_NAMES;
+
+/// Physics steps per control step: 0.5 ms physics, 200 Hz control.
+pub const SUBSTEPS: usize = 10;
+/// Control steps per episode (5 s), then truncated.
+pub const MAX_EPISODE_STEPS: usize = 1000;
+/// Below this pelvis height the robot has fallen: terminated.
+pub const FALL_HEIGHT: f64 = 0.5;
+/// Pelvis height of Cassie's nominal standing posture (Agility Robotics' figure, as in the
+/// reference model's standing keyframe): the standing pose is chosen at this height.
+pub const STANDING_HEIGHT: f64 = 0.965;
+/// Joint-angle noise of a reset (uniform, radians, on every actuated joint).
+pub const RESET_NOISE: f64 = 0.001;
+
+/// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
+/// in the order of [`MOTORS`] (hip roll, hip yaw, hip pitch, knee, foot): stiffness (N m/rad).
+pub const PD_KP: [f64; 5] = [400.0, 400.0, 2500.0, 2500.0, 800.0];
+/// Damping (N m s/rad), same order.
+pub const PD_KD: [f64; 5] = [20.0, 20.0, 25.0, 25.0, 20.0];
+
+/// Which actions the policy emits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CassieActionSpace {
+    /// 6 values in [-1, 1]: hip-pitch, knee and foot motor of the left leg, then the right,
+    /// scaled to their control ranges (joint torque = gear x ctrl). The out-of-plane hip roll
+    /// and yaw are held at their standing angles by a stiff PD servo at 2 kHz.
+    Torque,
+    /// 7 values in [-1, 1]: commanded x and z accelerations of the left foot, the right foot
+    /// and the centre of mass, and the pelvis pitch acceleration, scaled by
+    /// [`OPERATIONAL_SPACE_SCALE`] and turned into the six motor torques by the
+    /// [`OperationalSpaceController`] (see its module for the control law). Hip roll and yaw
+    /// as in [`Torque`](Self::Torque).
+    OperationalSpace,
+}
+
+impl CassieActionSpace {
+    /// Number of action values.
+    pub fn dim(self) -> usize {
+        match self {
+            Self::Torque => 6,
+            Self::OperationalSpace => 7,
+        }
+    }
+}
+
+/// Indices into the model for one actuated joint.
+#[derive(Clone, Copy, Debug)]
+struct Motor {
+    actuator: usize,
+    qpos: usize,
+    dof: usize,
+    gear: f64,
+    limit: f64,
+    gain: usize,
+}
+
+/// The planar Cassie standing task of the study (section 3).
+///
+/// - **Control**: 200 Hz; each step holds the action for 10 physics steps of 0.5 ms.
+/// - **Observation** (18): pelvis x, z, pitch (`qpos[0..3]`) and their velocities; for the
+///   left then the right foot: the foot-mid site's x and z minus the pelvis position (world
+///   frame), the foot pitch (angle of the heel-to-toe vector in the x-z plane, minus the
+///   pelvis pitch), and the time derivatives of those three (site velocity minus pelvis
+///   velocity; foot angular velocity about y minus the pelvis pitch rate).
+/// - **Reward**: `1 - 5 (h_target - h)^2 - 2 x_left^2 - 2 x_right^2 - 0.01 sum(a^2)`, with
+///   `h` the pelvis height, `h_target` the standing pose's pelvis height
+///   ([`CassieStand::target_height`]) and `x_left`, `x_right` the feet's horizontal offsets
+///   from the pelvis's centre of mass.
+/// - **Termination** when the pelvis is below 0.5 m; **truncation** after 1000 steps (5 s).
+/// - **Reset**: the standing pose, every actuated joint perturbed by uniform noise of
+///   +-[`RESET_NOISE`] (1 mrad) from the env's seeded generator.
+/// - **Actions**: see [`CassieActionSpace`] (6 torques or 7 task-space accelerations).
+/// - **Bad input**: a wrong action length or a NaN/infinite value is an error; in-range
+///   clipping to [-1, 1] otherwise.
+pub struct CassieStand {
+    model: Arc<MjModel>,
+    data: MjData<Arc<MjModel>>,
+    action_space_kind: CassieActionSpace,
+    motors: Vec<Motor>,
+    stand: Vec<f64>,
+    stand_targets: Vec<f64>,
+    target_height: f64,
+    sites: [[usize; 3]; 2],
+    pelvis: usize,
+    controller_indices: ControllerIndices,
+    controller: Option<OperationalSpaceController>,
+    pelvis_hold: Option<PelvisHold>,
+    standing_com_height: f64,
+    steps: usize,
+    rng: ChaCha8Rng,
+    observation_space: BoxSpace,
+    action_space: BoxSpace,
+}
+
+impl CassieStand {
+    /// The task on our planar Cassie model.
+    ///
+    /// # Errors
+    /// If the model does not compile (a bug) or the standing pose cannot be settled.
+    pub fn new(action_space: CassieActionSpace) -> Result<Self> {
+        StandingCassie::builtin()?.env(action_space)
+    }
+
+    /// The task on any planar Cassie model with Menagerie's names (its standing pose is
+    /// searched anew; build a [`StandingCassie`] once to make many envs).
+    ///
+    /// # Errors
+    /// If a name is missing or no standing pose is found.
+    pub fn with_model(model: Arc<MjModel>, action_space_kind: CassieActionSpace) -> Result<Self> {
+        StandingCassie::new(model)?.env(action_space_kind)
+    }
+
+    /// The operational-space controller holds the standing pose's joint angles as posture.
+    /// Every env has one: the operational-space action space runs on it, and the scripted
+    /// [`standing_action`](Self::standing_action) uses it in both action spaces.
+    fn install_controller(&mut self) {
+        let posture = self.controller_indices.motor_qpos.map(|i| self.stand[i]);
+        self.controller = Some(OperationalSpaceController::new(
+            &self.model,
+            self.controller_indices.clone(),
+            posture,
+            OperationalSpaceGains::default(),
+        ));
+        self.standing_com_height = self.data.subtree_com()[self.pelvis][2];
+    }
+
+    fn assemble(model: Arc<MjModel>, action_space_kind: CassieActionSpace) -> Result<Self> {
+        let find = |kind: MjtObjBase, name: &str| {
+            model.name_to_id(kind, name).ok_or_else(|| {
+                RlError::InvalidConfig(format!("Cassie model has no {kind:?} named {name}"))
+            })
+        };
+        let mut motors = Vec::new();
+        for side in ["left", "right"] {
+            for (gain, (joint, gear, limit)) in MOTORS.iter().enumerate() {
+                let j = find(MjtObjBase::mjOBJ_JOINT, &format!("{side}-{joint}"))?;
+                let actuator = find(MjtObjBase::mjOBJ_ACTUATOR, &format!("{side}-{joint}"))?;
+                motors.push(Motor {
+                    actuator,
+                    qpos: model.jnt_qposadr()[j] as usize,
+                    dof: model.jnt_dofadr()[j] as usize,
+                    gear: *gear,
+                    limit: *limit,
+                    gain,
+                });
+            }
+        }
+        let mut sites = [[0; 3]; 2];
+        for (s, side) in ["left", "right"].iter().enumerate() {
+            for (k, site) in ["foot-mid", "heel", "toe"].iter().enumerate() {
+                sites[s][k] = find(MjtObjBase::mjOBJ_SITE, &format!("{side}-{site}"))?;
+            }
+        }
+        let pelvis = PELVIS_NAMES
+            .iter()
+            .find_map(|name| model.name_to_id(MjtObjBase::mjOBJ_BODY, name))
+            .ok_or_else(|| RlError::InvalidConfig("Cassie model has no pelvis body".into()))?;
+        let sagittal: Vec<&Motor> = motors.iter().filter(|m| m.gain >= 2).collect();
+        let out_of_plane: Vec<&Motor> = motors.iter().filter(|m| m.gain < 2).collect();
+        // Every jointed spring of the legs (the pelvis joints have none).
+        let springs = (0..model.ffi().njnt as usize)
+            .filter(|&j| model.jnt_stiffness()[j] > 0.0)
+            .map(|j| model.jnt_dofadr()[j] as usize);
+        let controller_indices = ControllerIndices {
+            motor_dofs: std::array::from_fn(|i| sagittal[i].dof),
+            motor_qpos: std::array::from_fn(|i| sagittal[i].qpos),
+            locked_dofs: out_of_plane.iter().map(|m| m.dof).chain(springs).collect(),
+            foot_sites: [sites[0][0], sites[1][0]],
+            foot_bodies: [
+                find(MjtObjBase::mjOBJ_BODY, "left-foot")?,
+                find(MjtObjBase::mjOBJ_BODY, "right-foot")?,
+            ],
+            pelvis,
+        };
+        let data = MjData::new(model.clone());
+        let dim = action_space_kind.dim();
+        let (low, high): (Vec<f32>, Vec<f32>) = (vec![-1.0; dim], vec![1.0; dim]);
+        Ok(Self {
+            model,
+            data,
+            action_space_kind,
+            motors,
+            stand: HOME_QPOS.to_vec(),
+            stand_targets: Vec::new(),
+            target_height: 0.0,
+            sites,
+            pelvis,
+            controller_indices,
+            controller: None,
+            pelvis_hold: None,
+            standing_com_height: 0.0,
+            steps: 0,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            observation_space: BoxSpace::unbounded(18),
+            action_space: BoxSpace::new(low, high),
+        })
+    }
+
+    fn set_state(&mut self, qpos: &[f64]) {
+        self.data.reset();
+        self.data.qpos_mut().copy_from_slice(qpos);
+        self.data.forward();
+    }
+
+    /// Joint PD torques (N m) toward `targets` (one per motor).
+    fn pd_torques(&self, targets: &[f64]) -> Vec<f64> {
+        let (q, v) = (self.data.qpos(), self.data.qvel());
+        self.motors
+            .iter()
+            .zip(targets)
+            .map(|(m, t)| PD_KP[m.gain] * (t - q[m.qpos]) - PD_KD[m.gain] * v[m.dof])
+            .collect()
+    }
+
+    fn apply_torques(&mut self, torques: &[f64]) {
+        let ctrl = self.data.ctrl_mut();
+        for (m, tau) in self.motors.iter().zip(torques) {
+            ctrl[m.actuator] = (tau / m.gear).clamp(-m.limit, m.limit);
+        }
+    }
+
+    /// Starts an episode exactly at the standing pose, at rest, without reset noise.
+    pub fn reset_to_standing_pose(&mut self) -> Vec<f32> {
+        self.set_state(&self.stand.clone());
+        self.steps = 0;
+        if let Some(c) = &mut self.controller {
+            c.reset();
+        }
+        self.observation()
+    }
+
+    /// The sagittal motors' controls (left hip pitch, knee, foot, then the right) for a
+    /// clipped action.
+    fn motor_controls(&mut self, action: &[f32]) -> Result<[f64; 6]> {
+        let sagittal = |k: usize| &self.motors[(k / 3) * 5 + 2 + k % 3];
+        match (&mut self.controller, self.action_space_kind) {
+            (Some(controller), CassieActionSpace::OperationalSpace) => {
+                let command =
+                    std::array::from_fn(|i| action[i] as f64 * OPERATIONAL_SPACE_SCALE[i]);
+                let tau =
+                    controller.torques(&mut self.data, &command, self.pelvis_hold.is_some())?;
+                Ok(std::array::from_fn(|k| {
+                    let m = sagittal(k);
+                    (tau[k] / m.gear).clamp(-m.limit, m.limit)
+                }))
+            }
+            _ => Ok(std::array::from_fn(|k| {
+                action[k] as f64 * sagittal(k).limit
+            })),
+        }
+    }
+
+    /// The pelvis height the reward aims for: that of the settled standing pose.
+    pub fn target_height(&self) -> f64 {
+        self.target_height
+    }
+
+    /// The settled standing configuration (`qpos`).
+    pub fn standing_pose(&self) -> &[f64] {
+        &self.stand
+    }
+
+    /// The action space this env was built with.
+    pub fn action_space_kind(&self) -> CassieActionSpace {
+        self.action_space_kind
+    }
+
+    /// The MuJoCo model.
+    pub fn model(&self) -> &MjModel {
+        &self.model
+    }
+
+    /// Current generalised positions.
+    pub fn qpos(&self) -> &[f64] {
+        self.data.qpos()
+    }
+
+    /// The 18-value observation of the current state (see the type's documentation).
+    pub fn observation(&self) -> Vec<f32> {
+        let (q, v) = (self.data.qpos(), self.data.qvel());
+        let mut obs = Vec::with_capacity(18);
+        obs.extend(q[..3].iter().map(|&x| x as f32));
+        obs.extend(v[..3].iter().map(|&x| x as f32));
+        let site_xpos = self.data.site_xpos();
+        for side in self.sites {
+            let [mid, heel, toe] = side;
+            let p = site_xpos[mid];
+            let (h, t) = (site_xpos[heel], site_xpos[toe]);
+            let pitch = (-(t[2] - h[2])).atan2(t[0] - h[0]) - q[2];
+            let vel = self
+                .data
+                .object_velocity(MjtObjBase::mjOBJ_SITE, mid, false);
+            obs.extend([(p[0] - q[0]) as f32, (p[2] - q[1]) as f32, pitch as f32]);
+            obs.extend([
+                (vel[3] - v[0]) as f32,
+                (vel[5] - v[1]) as f32,
+                (vel[1] - v[2]) as f32,
+            ]);
+        }
+        obs
+    }
+
+    fn reward(&self, action: &[f32]) -> f64 {
+        let q = self.data.qpos();
+        let com_x = self.data.xipos()[self.pelvis][0];
+        let site_xpos = self.data.site_xpos();
+        let x_left = site_xpos[self.sites[0][0]][0] - com_x;
+        let x_right = site_xpos[self.sites[1][0]][0] - com_x;
+        let effort: f64 = action.iter().map(|&a| (a as f64).powi(2)).sum();
+        1.0 - 5.0 * (self.target_height - q[1]).powi(2)
+            - 2.0 * x_left.powi(2)
+            - 2.0 * x_right.powi(2)
+            - 0.01 * effort
+    }
+}
+
+impl Env for CassieStand {
+    fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+
+    fn max_episode_steps(&self) -> usize {
+        MAX_EPISODE_STEPS
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        if let Some(seed) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(seed);
+        }
+        let mut qpos = self.stand.clone();
+        for m in &self.motors {
+            let noise = RESET_NOISE;
+            qpos[m.qpos] += self.rng.random_range(-noise..=noise);
+        }
+        self.set_state(&qpos);
+        self.steps = 0;
+        if let Some(c) = &mut self.controller {
+            c.reset();
+        }
+        self.observation()
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<Step> {
+        check_action(&self.action_space, action)?;
+        let action = self.action_space.clip(action);
+        let motor_ctrl = self.motor_controls(&action)?;
+        let mut ctrl = [0.0; 10];
+        for _ in 0..SUBSTEPS {
+            // Hip roll and yaw: a stiff servo to the standing angles, at the physics rate; the
+            // sagittal motors take the policy's controls, held.
+            let (q, v) = (self.data.qpos(), self.data.qvel());
+            let mut k = 0;
+            for (c, m) in ctrl.iter_mut().zip(&self.motors) {
+                *c = if m.gain < 2 {
+                    let tau =
+                        PD_KP[m.gain] * (self.stand[m.qpos] - q[m.qpos]) - PD_KD[m.gain] * v[m.dof];
+                    (tau / m.gear).clamp(-m.limit, m.limit)
+                } else {
+                    k += 1;
+                    motor_ctrl[k - 1]
+                };
+            }
+            let data_ctrl = self.data.ctrl_mut();
+            for (c, m) in ctrl.iter().zip(&self.motors) {
+                data_ctrl[m.actuator] = *c;
+            }
+            if let Some(hold) = self.pelvis_hold {
+                self.apply_pelvis_hold(hold);
+            }
+            self.data.step();
+        }
+        if self
+            .data
+            .qpos()
+            .iter()
+            .chain(self.data.qvel())
+            .any(|x| !x.is_finite())
+        {
+            return Err(RlError::NonFinite {
+                what: "Cassie simulation state (the physics diverged)".into(),
+            });
+        }
+        self.steps += 1;
+        let terminated = self.data.qpos()[1] < FALL_HEIGHT;
+        Ok(Step {
+            observation: self.observation(),
+            reward: self.reward(&action),
+            terminated,
+            truncated: !terminated && self.steps >= MAX_EPISODE_STEPS,
+        })
+    }
+}
