@@ -55,6 +55,24 @@ fn main() -> ExitCode {
                 rest,
             )
         }),
+        "example" => match rest.split_first() {
+            Some((name, args)) => mujoco_dir().and_then(|dir| {
+                cargo(
+                    &dir,
+                    &[
+                        "run",
+                        "--release",
+                        "--features",
+                        "mujoco",
+                        "--example",
+                        name.as_str(),
+                        "--",
+                    ],
+                    args,
+                )
+            }),
+            None => Err("usage: cargo xtask example NAME [ARGS]".into()),
+        },
         "bench" => mujoco_dir().and_then(|dir| {
             cargo(
                 &dir,
@@ -64,7 +82,7 @@ fn main() -> ExitCode {
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <fetch-mujoco | test [ARGS] | train|compare|evaluate [ARGS] | bench [ARGS]>"
+                "usage: cargo xtask <fetch-mujoco | test [ARGS] | train|compare|evaluate [ARGS] | example NAME [ARGS] | bench [ARGS]>"
             );
             return if task == "help" {
                 ExitCode::SUCCESS
