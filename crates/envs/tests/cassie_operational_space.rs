@@ -131,3 +131,54 @@ fn operational_space_actions_have_seven_values() {
     let step = env.step(&[1.0; 7]).unwrap();
     assert!(step.observation.iter().all(|x| x.is_finite()));
 }
+
+/// Standing on both feet, random centre-of-mass and pitch commands (half the action box),
+/// held for `hold` control steps: the cosine of commanded and measured (centre-of-mass x and
+/// z, pelvis pitch) accelerations. A measurement for the record (docs/cassie.md): the body
+/// rides on the leaf springs, whose compliance the rigid-leg controller does not model.
+/// Run with `--ignored --nocapture`.
+#[test]
+#[ignore = "a measurement, not a check"]
+fn stance_tracking_of_centre_of_mass_and_pitch_commands() {
+    for hold in [1, 4, 8] {
+        for seed in 0..3 {
+            let mut env = CassieStand::new(CassieActionSpace::OperationalSpace).unwrap();
+            let dt = SUBSTEPS as f64 * env.model().opt().timestep;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            env.reset(Some(seed));
+            // Velocities by differencing the centre of mass over one control step.
+            let mut com = [env.centre_of_mass(), env.centre_of_mass()];
+            let velocity = |c: &[[f64; 3]; 2]| [(c[1][0] - c[0][0]) / dt, (c[1][2] - c[0][2]) / dt];
+            let mut pitch_rate = 0.0;
+            let (mut commanded, mut measured) = (Vec::new(), Vec::new());
+            for _ in 0..12 {
+                let mut action = [0.0f32; 7];
+                for a in &mut action[4..] {
+                    *a = rng.random_range(-0.5..=0.5);
+                }
+                let (v0, w0) = (velocity(&com), pitch_rate);
+                for _ in 0..hold {
+                    let obs = env.step(&action).unwrap().observation;
+                    com = [com[1], env.centre_of_mass()];
+                    pitch_rate = obs[5] as f64;
+                }
+                let (v1, span) = (velocity(&com), dt * hold as f64);
+                commanded.extend((4..7).map(|k| action[k] as f64 * OPERATIONAL_SPACE_SCALE[k]));
+                measured.extend([
+                    (v1[0] - v0[0]) / span,
+                    (v1[1] - v0[1]) / span,
+                    (pitch_rate - w0) / span,
+                ]);
+            }
+            let part =
+                |v: &[f64], k: usize| v.iter().skip(k).step_by(3).copied().collect::<Vec<_>>();
+            println!(
+                "hold {hold} seed {seed}: cosine {:.3} (COM x {:.3}, COM z {:.3}, pitch {:.3})",
+                cosine(&commanded, &measured),
+                cosine(&part(&commanded, 0), &part(&measured, 0)),
+                cosine(&part(&commanded, 1), &part(&measured, 1)),
+                cosine(&part(&commanded, 2), &part(&measured, 2)),
+            );
+        }
+    }
+}

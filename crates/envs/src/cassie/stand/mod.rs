@@ -302,6 +302,11 @@ impl CassieStand {
         self.data.qpos()
     }
 
+    /// The whole robot's centre of mass (world frame; as of the last physics step).
+    pub fn centre_of_mass(&self) -> [f64; 3] {
+        self.data.subtree_com()[self.pelvis]
+    }
+
     /// The 18-value observation of the current state (see the type's documentation).
     pub fn observation(&self) -> Vec<f32> {
         let (q, v) = (self.data.qpos(), self.data.qvel());
