@@ -50,7 +50,7 @@ pub const PD_KD: [f64; 5] = [20.0, 20.0, 25.0, 25.0, 20.0];
 pub enum CassieActionSpace {
     /// 6 values in [-1, 1]: hip-pitch, knee and foot motor of the left leg, then the right,
     /// scaled to their control ranges (joint torque = gear x ctrl). The out-of-plane hip roll
-    /// and yaw are held at their standing angles by a stiff PD servo at 2 kHz.
+    /// and yaw are held at zero by a stiff PD servo at 2 kHz.
     Torque,
     /// 7 values in [-1, 1]: commanded x and z accelerations of the left foot, the right foot
     /// and the centre of mass, and the pelvis pitch acceleration, scaled by
@@ -382,14 +382,13 @@ impl Env for CassieStand {
         let motor_ctrl = self.motor_controls(&action)?;
         let mut ctrl = [0.0; 10];
         for _ in 0..SUBSTEPS {
-            // Hip roll and yaw: a stiff servo to the standing angles, at the physics rate; the
+            // Hip roll and yaw: a stiff servo to zero, at the physics rate; the
             // sagittal motors take the policy's controls, held.
             let (q, v) = (self.data.qpos(), self.data.qvel());
             let mut k = 0;
             for (c, m) in ctrl.iter_mut().zip(&self.motors) {
                 *c = if m.gain < 2 {
-                    let tau =
-                        PD_KP[m.gain] * (self.stand[m.qpos] - q[m.qpos]) - PD_KD[m.gain] * v[m.dof];
+                    let tau = PD_KP[m.gain] * (0.0 - q[m.qpos]) - PD_KD[m.gain] * v[m.dof];
                     (tau / m.gear).clamp(-m.limit, m.limit)
                 } else {
                     k += 1;

@@ -47,7 +47,12 @@ impl CassieStand {
         }
         let hold = PelvisHold { pose, kp, kd };
         self.pelvis_hold = Some(hold);
-        let targets: Vec<f64> = self.motors.iter().map(|m| self.stand[m.qpos]).collect();
+        // Roll and yaw at zero, as the env's servo holds them; the rest at the standing angles.
+        let targets: Vec<f64> = self
+            .motors
+            .iter()
+            .map(|m| if m.gain < 2 { 0.0 } else { self.stand[m.qpos] })
+            .collect();
         for _ in 0..RELAX_STEPS {
             let torques = self.pd_torques(&targets);
             self.apply_torques(&torques);

@@ -92,19 +92,16 @@ impl CassieStand {
         true
     }
 
-    /// Joint targets: `home`'s, with the knee and foot targets of both legs offset by `delta`.
+    /// Joint targets: hip roll and yaw at zero (out of the plane), hip pitch at `home`'s,
+    /// the knee and foot `home`'s offset by `delta` (both legs alike).
     fn standing_targets(&self, delta: [f64; 2]) -> Vec<f64> {
         self.motors
             .iter()
-            .map(|m| {
-                HOME_QPOS[m.qpos]
-                    + if m.gain == 3 {
-                        delta[0]
-                    } else if m.gain == 4 {
-                        delta[1]
-                    } else {
-                        0.0
-                    }
+            .map(|m| match m.gain {
+                0 | 1 => 0.0,
+                3 => HOME_QPOS[m.qpos] + delta[0],
+                4 => HOME_QPOS[m.qpos] + delta[1],
+                _ => HOME_QPOS[m.qpos],
             })
             .collect()
     }
@@ -133,7 +130,7 @@ impl CassieStand {
             if residual[0].abs() < 3e-3 && residual[1].abs() < 3e-3 {
                 break;
             }
-            let h = 2e-3;
+            let h = 1e-2;
             let mut jac = [[0.0; 2]; 2];
             for k in 0..2 {
                 let mut d = delta;
