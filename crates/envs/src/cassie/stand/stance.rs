@@ -114,8 +114,8 @@ impl CassieStand {
             .then(|| [self.data.qpos()[1] - STANDING_HEIGHT, self.data.qpos()[2]])
     }
 
-    /// Defines the standing pose: the knee and foot targets (both legs alike; hips, roll and
-    /// yaw at `home`) are found by Newton's method so that the robot, set down by
+    /// Defines the standing pose: the knee and foot targets (both legs alike; hip pitch at
+    /// `home`, roll and yaw at zero) are found by a secant-Newton search so that the robot, set down by
     /// [`set_down`](Self::set_down), stands alone with its pelvis level at
     /// [`STANDING_HEIGHT`]. The settled state is the standing pose, those targets the
     /// scripted controller's. Computed once per process.
