@@ -18,8 +18,10 @@
 //! `C` stacks the four closed-chain `connect` constraints of the legs, the hip roll and yaw
 //! joints (held by the env's stiff servo), the shin and heel springs (rigid for the
 //! controller, as in Cassie's model-based controllers: their ~30 Hz modes are faster than a
-//! torque held for 5 ms can follow), a point constraint (x and z) at every contact of a
-//! foot with the ground, and, on a test rig that holds the pelvis, the three pelvis joints.
+//! torque held for 5 ms can follow), a planted foot for every foot that touches the ground
+//! (x, z and pitch of its foot-mid site held: flat on the ground; with only point contacts the
+//! foot could roll about one point and its commands would fight the centre of mass), and, on
+//! a test rig that holds the pelvis, the three pelvis joints.
 //! The task accelerations are then affine in the torques, `xdd = G tau + b` with
 //! `G = J N S^T` and `b = -J N h + Jdot qdot` (`J`: the 7 task Jacobian rows; `Jdot qdot` by
 //! differencing `J` over the last control step). The torques minimise
@@ -107,7 +109,7 @@ pub(crate) struct ControllerIndices {
     pub locked_dofs: Vec<usize>,
     /// The foot-mid sites (left, right).
     pub foot_sites: [usize; 2],
-    /// The foot bodies (left, right): their contacts with the ground are point constraints.
+    /// The foot bodies (left, right): one that touches the ground is planted.
     pub foot_bodies: [usize; 2],
     /// The pelvis: its subtree is the whole robot.
     pub pelvis: usize,
@@ -235,22 +237,22 @@ impl OperationalSpaceController {
                 unit(&mut rows, dof);
             }
         }
-        let geom_body = data.model().geom_bodyid().to_vec();
-        let contacts: Vec<(usize, [f64; 3])> = data
-            .contact()
-            .iter()
-            .filter_map(|con| {
-                let bodies = con.geom.map(|g| geom_body[g as usize] as usize);
-                idx.foot_bodies
-                    .iter()
-                    .find(|f| bodies.contains(*f))
-                    .map(|&f| (f, con.pos))
+        // A foot touching the ground is planted flat: its x, z and pitch are held.
+        let geom_body = data.model().geom_bodyid();
+        let touching: Vec<usize> = (0..2)
+            .filter(|&f| {
+                data.contact().iter().any(|con| {
+                    con.geom
+                        .iter()
+                        .any(|&g| geom_body[g as usize] as usize == idx.foot_bodies[f])
+                })
             })
             .collect();
-        for (body, pos) in contacts {
-            let j = self.point_jacobian(data, body, pos);
-            rows.extend_from_slice(&j[..nv]);
-            rows.extend_from_slice(&j[2 * nv..]);
+        for f in touching {
+            let (jacp, jacr) = data.jac_site(true, true, idx.foot_sites[f]);
+            rows.extend_from_slice(&jacp[..nv]);
+            rows.extend_from_slice(&jacp[2 * nv..]);
+            rows.extend_from_slice(&jacr[nv..2 * nv]);
         }
         let m = rows.len() / nv;
         let constraint = DMatrix::from_row_slice(m, nv, &rows);
@@ -271,7 +273,7 @@ impl OperationalSpaceController {
         }
         task[(6, 2)] = 1.0;
 
-        // N = M^-1 - M^-1 C^T (C M^-1 C^T + eps I)^-1 C M^-1 (eps: redundant contact rows).
+        // N = M^-1 - M^-1 C^T (C M^-1 C^T + eps I)^-1 C M^-1 (eps: in case rows are redundant).
         // Only N R^T is needed, for R = the 7 task rows and the 6 motor joints' unit rows: N
         // is symmetric, so its columns give the rows R N.
         let minv_ct = solve_mass(data, constraint.transpose());
@@ -324,7 +326,7 @@ impl OperationalSpaceController {
         for i in 0..6 {
             lhs[(i, i)] += mu;
         }
-        let rhs = &gtw * residual + wp * p.transpose() * posture_residual;
+        let rhs = &gtw * &residual + wp * p.transpose() * posture_residual;
         let tau = lhs
             .cholesky()
             .ok_or_else(|| singular("the task-space normal matrix"))?
