@@ -252,7 +252,26 @@ pub fn evaluate_policy(
     episodes: usize,
     seed: u64,
 ) -> Result<Vec<f64>> {
-    use rl_core::sampler::evaluate;
+    // A policy trained on another env (or Cassie action space) is an error, not a
+    // mid-episode failure.
+    fn evaluate<E: Env>(
+        env: &mut E,
+        policy: &rl_core::GaussianMlpPolicy,
+        episodes: usize,
+        seed: u64,
+    ) -> Result<Vec<f64>> {
+        use rl_core::Policy;
+        let (obs, act) = (env.observation_space().dim(), env.action_space().dim());
+        if (policy.observation_dim(), policy.action_dim()) != (obs, act) {
+            return Err(rl_core::RlError::InvalidConfig(format!(
+                "the policy maps {} observations to {} actions, the env has {obs} and {act} \
+                 (a cassie-stand policy needs the --action-space it was trained with)",
+                policy.observation_dim(),
+                policy.action_dim()
+            )));
+        }
+        rl_core::sampler::evaluate(env, policy, episodes, seed)
+    }
     match env {
         EnvName::Pendulum => evaluate(&mut Pendulum::new(), policy, episodes, seed),
         EnvName::PointMass => evaluate(&mut PointMass::new(), policy, episodes, seed),

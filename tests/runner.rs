@@ -122,3 +122,28 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
         assert!(curve.last().unwrap().eval_return.is_finite());
     }
 }
+
+#[test]
+fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {
+    let policy = cassie_rl::core::GaussianMlpPolicy::new(
+        18,
+        7,
+        &cassie_rl::core::GaussianMlpConfig::default(),
+        0,
+        &cassie_rl::core::tensor::cpu_device(),
+    )
+    .unwrap();
+    let err = cassie_rl::experiment::evaluate_policy(
+        EnvName::Pendulum,
+        &Default::default(),
+        &policy,
+        1,
+        0,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("18 observations to 7 actions") && err.contains("3 and 1"),
+        "{err}"
+    );
+}
