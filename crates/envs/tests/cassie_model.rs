@@ -103,7 +103,7 @@ fn settled_height(m: &MjModel, qpos: &[f64]) -> f64 {
     let motors: Vec<(usize, usize, usize, f64, f64, f64)> = (0..m.ffi().nu as usize)
         .map(|a| {
             let joint = m.actuator_trnid()[a][0] as usize;
-            let (kp, kd) = gains(&m.id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a).unwrap());
+            let (kp, kd) = gains(m.id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a).unwrap());
             let q = m.jnt_qposadr()[joint] as usize;
             (a, q, m.jnt_dofadr()[joint] as usize, kp, kd, qpos[q])
         })
