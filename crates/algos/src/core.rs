@@ -8,7 +8,10 @@ use burn::module::Module;
 
 use rl_core::sampler::{Batch, evaluate};
 use rl_core::tensor::autodiff_device;
-use rl_core::{Env, EnvFactory, GaussianMlpConfig, GaussianMlpPolicy, ProcessedSamples, Result};
+use rl_core::{
+    AdvantageConfig, Baseline, Env, EnvFactory, GaussianMlpConfig, GaussianMlpPolicy,
+    ProcessedSamples, Result, Sampler, process_samples,
+};
 
 use crate::stats::{IterationStats, UpdateSummary};
 
@@ -39,6 +42,26 @@ impl<F: EnvFactory> AgentCore<F> {
             total_env_steps: 0,
             wall_time: 0.0,
         })
+    }
+
+    /// The first half of every iteration: a batch of at least `batch_size` steps from the
+    /// current policy (rolled out on a plain-device copy, which is faster), its advantages
+    /// under the current baseline, then the baseline refit to this batch's targets.
+    ///
+    /// Non-finite rewards, observations or advantages are errors, before anything changes.
+    pub fn sample_and_estimate<S: Sampler, B: Baseline>(
+        &self,
+        sampler: &mut S,
+        baseline: &mut B,
+        batch_size: usize,
+        advantage: &AdvantageConfig,
+    ) -> Result<(Batch, ProcessedSamples)> {
+        let batch = sampler.obtain_samples(&self.policy.valid(), batch_size)?;
+        batch.ensure_finite()?;
+        let samples = process_samples(&batch, baseline, advantage);
+        rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
+        baseline.fit(&batch, &samples.value_targets)?;
+        Ok((batch, samples))
     }
 
     /// Mean-action returns of `episodes` fresh episodes (resets seeded `seed, seed + 1, ...`).

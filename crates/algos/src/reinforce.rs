@@ -13,7 +13,7 @@ use burn::module::Module;
 use rl_core::tensor::{autodiff_device, scalar, vector_f64};
 use rl_core::{
     AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig,
-    LinearFeatureBaseline, Policy, Result, Sampler, SerialSampler, process_samples,
+    LinearFeatureBaseline, Policy, Result, Sampler, SerialSampler,
 };
 use serde::{Deserialize, Serialize};
 
@@ -166,16 +166,13 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
     pub fn train_iteration(&mut self) -> Result<IterationStats> {
         let start = Instant::now();
 
-        // 1. Sample.
-        let batch = self
-            .sampler
-            .obtain_samples(&self.core.policy.valid(), self.config.batch_size)?;
-        batch.ensure_finite()?;
-
-        // 2. Advantages; refit the baseline.
-        let samples = process_samples(&batch, &self.baseline, &self.config.advantage);
-        rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
-        self.baseline.fit(&batch, &samples.value_targets)?;
+        // 1-2. Sample; advantages; refit the baseline.
+        let (batch, samples) = self.core.sample_and_estimate(
+            &mut self.sampler,
+            &mut self.baseline,
+            self.config.batch_size,
+            &self.config.advantage,
+        )?;
 
         // 3. Policy gradient step: minimise -mean(log pi(a|s) A).
         let device = autodiff_device();

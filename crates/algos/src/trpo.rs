@@ -10,15 +10,12 @@
 
 use std::time::Instant;
 
-use burn::module::Module;
-
 use rand::SeedableRng;
 use rand::seq::index::sample as sample_indices;
 use rand_chacha::ChaCha8Rng;
 use rl_core::{
     AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env,
     EnvFactory, GaussianMlpConfig, LinearFeatureBaseline, Result, Sampler, SerialSampler,
-    process_samples,
 };
 use serde::{Deserialize, Serialize};
 
@@ -209,16 +206,14 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     pub fn train_iteration(&mut self) -> Result<IterationStats> {
         let start = Instant::now();
 
-        // 1. Sample with the current policy (a plain-device copy rolls out faster).
-        let batch = self
-            .sampler
-            .obtain_samples(&self.core.policy.valid(), self.config.batch_size)?;
-        batch.ensure_finite()?;
-
-        // 2. Advantages under the current baseline; then refit it to this batch's targets.
-        let samples = process_samples(&batch, &self.baseline, &self.config.advantage);
-        rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
-        self.baseline.fit(&batch, &samples.value_targets)?;
+        // 1-2. Sample with the current policy; advantages under the current baseline, which
+        // is then refit to this batch.
+        let (batch, samples) = self.core.sample_and_estimate(
+            &mut self.sampler,
+            &mut self.baseline,
+            self.config.batch_size,
+            &self.config.advantage,
+        )?;
 
         // 3. The trust-region step on the surrogate.
         let n = batch.num_steps();

@@ -43,7 +43,7 @@
 
 use std::sync::Arc;
 
-use mujoco_rs::mujoco_c::{mj_jac, mj_solveM};
+use mujoco_rs::mujoco_c::mj_solveM;
 use mujoco_rs::prelude::*;
 use nalgebra::{DMatrix, DVector};
 use rl_core::{Result, RlError};
@@ -125,14 +125,13 @@ pub struct OperationalSpaceController {
     nv: usize,
     /// The task Jacobian and the time at which it was taken, for `Jdot qdot`.
     previous: Option<(f64, DMatrix<f64>)>,
-    point_jac: Vec<f64>,
 }
 
 impl OperationalSpaceController {
+    /// A controller for `model`; its posture is zero until [`set_posture`](Self::set_posture).
     pub(crate) fn new(
         model: &MjModel,
         indices: ControllerIndices,
-        posture: [f64; 6],
         gains: OperationalSpaceGains,
     ) -> Self {
         let connects = (0..model.ffi().neq as usize)
@@ -150,10 +149,9 @@ impl OperationalSpaceController {
             gains,
             indices,
             connects,
-            posture,
+            posture: [0.0; 6],
             nv,
             previous: None,
-            point_jac: vec![0.0; 3 * nv],
         }
     }
 
@@ -162,26 +160,14 @@ impl OperationalSpaceController {
         &self.gains
     }
 
+    /// The posture term's targets: the motor joints' angles in `qpos`.
+    pub(crate) fn set_posture(&mut self, qpos: &[f64]) {
+        self.posture = self.indices.motor_qpos.map(|i| qpos[i]);
+    }
+
     /// Forgets the previous task Jacobian (call at every reset).
     pub fn reset(&mut self) {
         self.previous = None;
-    }
-
-    /// Translational Jacobian (3 x nv, row-major) of a world point attached to `body`.
-    fn point_jacobian(&mut self, data: &Data, body: usize, point: [f64; 3]) -> &[f64] {
-        // SAFETY: `point_jac` holds 3 x nv values, `body` indexes a body of this model (the
-        // indices were looked up by name in it) and `jacr` may be null.
-        unsafe {
-            mj_jac(
-                data.model().ffi(),
-                data.ffi(),
-                self.point_jac.as_mut_ptr(),
-                std::ptr::null_mut(),
-                &point,
-                body as i32,
-            );
-        }
-        &self.point_jac
     }
 
     /// Motor torques (N m, before gears and clipping; left hip pitch, knee, foot, then the
@@ -200,8 +186,7 @@ impl OperationalSpaceController {
         let singular = |what: &str| RlError::NonFinite {
             what: format!("operational-space controller: {what} is not positive definite"),
         };
-        let nv = self.nv;
-        let idx = self.indices.clone();
+        let (nv, idx) = (self.nv, &self.indices);
 
         let h = DVector::from_iterator(
             nv,
@@ -216,7 +201,7 @@ impl OperationalSpaceController {
         let unit = |rows: &mut Vec<f64>, dof: usize| {
             rows.extend((0..nv).map(|k| if k == dof { 1.0 } else { 0.0 }));
         };
-        for c in self.connects.clone() {
+        for c in &self.connects {
             // World positions of the anchors: body position + rotation x local anchor.
             let p: [[f64; 3]; 2] = std::array::from_fn(|s| {
                 let (x, r) = (data.xpos()[c.bodies[s]], data.xmat()[c.bodies[s]]);
@@ -225,9 +210,9 @@ impl OperationalSpaceController {
                     x[i] + r[3 * i] * a[0] + r[3 * i + 1] * a[1] + r[3 * i + 2] * a[2]
                 })
             });
-            let j1 = self.point_jacobian(data, c.bodies[0], p[0]).to_vec();
-            let j2 = self.point_jacobian(data, c.bodies[1], p[1]);
-            rows.extend(j1.iter().zip(j2).map(|(a, b)| a - b));
+            let (j1, _) = data.jac(true, false, &p[0], c.bodies[0]);
+            let (j2, _) = data.jac(true, false, &p[1], c.bodies[1]);
+            rows.extend(j1.iter().zip(&j2).map(|(a, b)| a - b));
         }
         for &dof in &idx.locked_dofs {
             unit(&mut rows, dof);
@@ -237,7 +222,9 @@ impl OperationalSpaceController {
                 unit(&mut rows, dof);
             }
         }
-        // A foot touching the ground is planted flat: its x, z and pitch are held.
+        // The feet's site Jacobians (translation, rotation): task rows, and constraint rows
+        // for a foot that touches the ground, which is planted flat (x, z and pitch held).
+        let feet = idx.foot_sites.map(|site| data.jac_site(true, true, site));
         let geom_body = data.model().geom_bodyid();
         let touching: Vec<usize> = (0..2)
             .filter(|&f| {
@@ -249,7 +236,7 @@ impl OperationalSpaceController {
             })
             .collect();
         for f in touching {
-            let (jacp, jacr) = data.jac_site(true, true, idx.foot_sites[f]);
+            let (jacp, jacr) = &feet[f];
             rows.extend_from_slice(&jacp[..nv]);
             rows.extend_from_slice(&jacp[2 * nv..]);
             rows.extend_from_slice(&jacr[nv..2 * nv]);
@@ -259,8 +246,7 @@ impl OperationalSpaceController {
 
         // Task Jacobian J: feet (x, z), centre of mass (x, z), pelvis pitch.
         let mut task = DMatrix::zeros(7, nv);
-        for (f, &site) in idx.foot_sites.iter().enumerate() {
-            let (jacp, _) = data.jac_site(true, false, site);
+        for (f, (jacp, _)) in feet.iter().enumerate() {
             for k in 0..nv {
                 task[(2 * f, k)] = jacp[k];
                 task[(2 * f + 1, k)] = jacp[2 * nv + k];

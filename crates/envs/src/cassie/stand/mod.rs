@@ -109,8 +109,7 @@ pub struct CassieStand {
     target_height: f64,
     sites: [[usize; 3]; 2],
     pelvis: usize,
-    controller_indices: ControllerIndices,
-    controller: Option<OperationalSpaceController>,
+    controller: OperationalSpaceController,
     pelvis_hold: Option<PelvisHold>,
     standing_com_height: f64,
     steps: usize,
@@ -137,17 +136,15 @@ impl CassieStand {
         StandingCassie::new(model)?.env(action_space_kind)
     }
 
-    /// The operational-space controller holds the standing pose's joint angles as posture.
-    /// Every env has one: the operational-space action space runs on it, and the scripted
-    /// [`standing_action`](Self::standing_action) uses it in both action spaces.
-    fn install_controller(&mut self) {
-        let posture = self.controller_indices.motor_qpos.map(|i| self.stand[i]);
-        self.controller = Some(OperationalSpaceController::new(
-            &self.model,
-            self.controller_indices.clone(),
-            posture,
-            OperationalSpaceGains::default(),
-        ));
+    /// Makes `stand` (with the joint PD's `targets`) this env's standing pose and puts the
+    /// robot there: the reward's target height, the controller's posture and the scripted
+    /// controller's centre-of-mass height all come from it.
+    fn adopt_stance(&mut self, stand: &[f64], targets: &[f64]) {
+        self.stand = stand.to_vec();
+        self.stand_targets = targets.to_vec();
+        self.target_height = stand[1];
+        self.controller.set_posture(stand);
+        self.set_state(stand);
         self.standing_com_height = self.data.subtree_com()[self.pelvis][2];
     }
 
@@ -188,7 +185,9 @@ impl CassieStand {
         let springs = (0..model.ffi().njnt as usize)
             .filter(|&j| model.jnt_stiffness()[j] > 0.0)
             .map(|j| model.jnt_dofadr()[j] as usize);
-        let controller_indices = ControllerIndices {
+        // Every env has the controller: the operational-space action space runs on it, and the
+        // scripted `standing_action` uses it in both action spaces.
+        let indices = ControllerIndices {
             motor_dofs: std::array::from_fn(|i| sagittal[i].dof),
             motor_qpos: std::array::from_fn(|i| sagittal[i].qpos),
             locked_dofs: out_of_plane.iter().map(|m| m.dof).chain(springs).collect(),
@@ -199,6 +198,8 @@ impl CassieStand {
             ],
             pelvis,
         };
+        let controller =
+            OperationalSpaceController::new(&model, indices, OperationalSpaceGains::default());
         let data = MjData::new(model.clone());
         let dim = action_space_kind.dim();
         let (low, high): (Vec<f32>, Vec<f32>) = (vec![-1.0; dim], vec![1.0; dim]);
@@ -212,8 +213,7 @@ impl CassieStand {
             target_height: 0.0,
             sites,
             pelvis,
-            controller_indices,
-            controller: None,
+            controller,
             pelvis_hold: None,
             standing_com_height: 0.0,
             steps: 0,
@@ -249,10 +249,13 @@ impl CassieStand {
     /// Starts an episode exactly at the standing pose, at rest, without reset noise.
     pub fn reset_to_standing_pose(&mut self) -> Vec<f32> {
         self.set_state(&self.stand.clone());
+        self.start_episode()
+    }
+
+    /// Starts an episode from the state in `data`: returns its observation.
+    fn start_episode(&mut self) -> Vec<f32> {
         self.steps = 0;
-        if let Some(c) = &mut self.controller {
-            c.reset();
-        }
+        self.controller.reset();
         self.observation()
     }
 
@@ -260,18 +263,18 @@ impl CassieStand {
     /// clipped action.
     fn motor_controls(&mut self, action: &[f32]) -> Result<[f64; 6]> {
         let sagittal = |k: usize| &self.motors[(k / 3) * 5 + 2 + k % 3];
-        match (&mut self.controller, self.action_space_kind) {
-            (Some(controller), CassieActionSpace::OperationalSpace) => {
+        match self.action_space_kind {
+            CassieActionSpace::OperationalSpace => {
                 let command =
                     std::array::from_fn(|i| action[i] as f64 * OPERATIONAL_SPACE_SCALE[i]);
-                let tau =
-                    controller.torques(&mut self.data, &command, self.pelvis_hold.is_some())?;
+                let held = self.pelvis_hold.is_some();
+                let tau = self.controller.torques(&mut self.data, &command, held)?;
                 Ok(std::array::from_fn(|k| {
                     let m = sagittal(k);
                     (tau[k] / m.gear).clamp(-m.limit, m.limit)
                 }))
             }
-            _ => Ok(std::array::from_fn(|k| {
+            CassieActionSpace::Torque => Ok(std::array::from_fn(|k| {
                 action[k] as f64 * sagittal(k).limit
             })),
         }
@@ -369,11 +372,7 @@ impl Env for CassieStand {
             qpos[m.qpos] += self.rng.random_range(-noise..=noise);
         }
         self.set_state(&qpos);
-        self.steps = 0;
-        if let Some(c) = &mut self.controller {
-            c.reset();
-        }
-        self.observation()
+        self.start_episode()
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step> {
@@ -388,7 +387,7 @@ impl Env for CassieStand {
             let mut k = 0;
             for (c, m) in ctrl.iter_mut().zip(&self.motors) {
                 *c = if m.gain < 2 {
-                    let tau = PD_KP[m.gain] * (0.0 - q[m.qpos]) - PD_KD[m.gain] * v[m.dof];
+                    let tau = -PD_KP[m.gain] * q[m.qpos] - PD_KD[m.gain] * v[m.dof];
                     (tau / m.gear).clamp(-m.limit, m.limit)
                 } else {
                     k += 1;

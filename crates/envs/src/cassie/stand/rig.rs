@@ -64,11 +64,7 @@ impl CassieStand {
                 .for_each(|v| *v *= RELAX_DECAY);
         }
         self.data.forward();
-        self.steps = 0;
-        if let Some(c) = &mut self.controller {
-            c.reset();
-        }
-        self.observation()
+        self.start_episode()
     }
 
     /// Takes the robot off the test rig: the pelvis is free again.

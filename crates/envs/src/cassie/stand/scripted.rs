@@ -49,8 +49,7 @@ impl CassieStand {
                 .collect()),
             CassieActionSpace::Torque => {
                 let held = self.pelvis_hold.is_some();
-                let controller = self.controller.as_mut().expect("installed at construction");
-                let tau = controller.torques(&mut self.data, &command, held)?;
+                let tau = self.controller.torques(&mut self.data, &command, held)?;
                 let sagittal = self.motors.iter().filter(|m| m.gain >= 2);
                 Ok(sagittal
                     .zip(tau)

@@ -175,12 +175,9 @@ impl CassieStand {
                 "Cassie fell while being set down".into(),
             ));
         }
-        self.stand_targets = targets;
         let mut qpos = self.data.qpos().to_vec();
         qpos[0] = 0.0; // stand at the origin
-        self.target_height = qpos[1];
-        self.stand = qpos;
-        self.set_state(&self.stand.clone());
+        self.adopt_stance(&qpos, &targets);
         Ok(())
     }
 }

@@ -83,11 +83,7 @@ impl StandingCassie {
     /// Only if the model lost a name since (it cannot).
     pub fn env(&self, action_space: CassieActionSpace) -> Result<CassieStand> {
         let mut env = CassieStand::assemble(self.model.clone(), action_space)?;
-        env.stand_targets = self.targets.clone();
-        env.target_height = self.stand[1];
-        env.stand = self.stand.clone();
-        env.set_state(&self.stand);
-        env.install_controller();
+        env.adopt_stance(&self.stand, &self.targets);
         Ok(env)
     }
 
