@@ -3,9 +3,12 @@
 use std::time::Instant;
 
 use rl_algos::{Agent, IterationStats, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
-use rl_core::{Env, MlpBaseline, MlpBaselineConfig, Result};
+use rl_core::{Env, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, Result, ZeroBaseline};
 use rl_envs::{Pendulum, PointMass};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{BaselineConfig, RunConfig};
+use crate::evaluation::{EvalSummary, Evaluator, Perturbation};
 
 /// The algorithms the runner knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -18,7 +21,7 @@ pub enum Algorithm {
 }
 
 /// The envs the runner knows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum EnvName {
     /// Gymnasium's Pendulum-v1.
@@ -30,7 +33,7 @@ pub enum EnvName {
 }
 
 /// The action space of `cassie-stand` (see `rl_envs::cassie::CassieActionSpace`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ActionSpace {
     /// 6 motor torques.
@@ -41,14 +44,12 @@ pub enum ActionSpace {
 }
 
 /// Which `cassie-stand` a run uses (ignored by the other envs).
-#[derive(Clone, Debug, Default, clap::Args)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct CassieOptions {
     /// Action space of cassie-stand.
-    #[arg(long, value_enum, default_value = "torque")]
     pub action_space: ActionSpace,
     /// A Cassie MJCF file for cassie-stand (free-floating, like MuJoCo Menagerie's
     /// cassie.xml, or planar) instead of the built-in model.
-    #[arg(long)]
     pub model: Option<std::path::PathBuf>,
 }
 
@@ -66,44 +67,13 @@ pub struct CurvePoint {
     pub stats: IterationStats,
     /// Mean deterministic return over the evaluation episodes (NaN when not evaluated).
     pub eval_return: f64,
-}
-
-/// Hyperparameters that replace an env's tuned defaults, read from a JSON file such as
-/// `{"trpo": {...TrpoConfig...}, "reinforce": {...ReinforceConfig...}}` (each part optional;
-/// each given part must be complete).
-#[derive(Clone, Debug, Default, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Overrides {
-    /// TRPO's settings.
-    pub trpo: Option<TrpoConfig>,
-    /// REINFORCE's settings.
-    pub reinforce: Option<ReinforceConfig>,
-}
-
-impl Overrides {
-    /// Reads overrides from a JSON file if one is given, else none.
-    ///
-    /// # Errors
-    /// [`rl_core::RlError::Io`] if unreadable, [`rl_core::RlError::InvalidConfig`] naming the
-    /// file and the problem if malformed.
-    pub fn load_optional(path: Option<&std::path::Path>) -> Result<Self> {
-        path.map(Self::load)
-            .transpose()
-            .map(Option::unwrap_or_default)
-    }
-
-    /// Reads overrides from a JSON file.
-    ///
-    /// # Errors
-    /// As [`Overrides::load_optional`].
-    pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| rl_core::RlError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-        serde_json::from_str(&text)
-            .map_err(|e| rl_core::RlError::InvalidConfig(format!("{}: {e}", path.display())))
-    }
+    /// Fraction of evaluation episodes that ran the full length (NaN when not evaluated).
+    pub eval_full_length_fraction: f64,
+    /// Mean pelvis height error of the evaluation episodes, m (NaN when not evaluated or not
+    /// Cassie).
+    pub eval_height_error: f64,
+    /// Whether the evaluated policy stands ([`crate::evaluation::EvalSummary::stands`]).
+    pub eval_stands: bool,
 }
 
 /// How a run is set up.
@@ -121,8 +91,8 @@ pub struct RunSpec {
     pub eval_every: usize,
     /// Evaluation episodes.
     pub eval_episodes: usize,
-    /// Hyperparameters replacing the env's defaults.
-    pub overrides: Overrides,
+    /// The config file's settings over the env's defaults.
+    pub config: RunConfig,
     /// The Cassie variant (for `cassie-stand`).
     pub cassie: CassieOptions,
 }
@@ -132,30 +102,43 @@ pub struct RunSpec {
 /// # Errors
 /// On an invalid configuration.
 pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
-    fn build<E: Env + 'static>(
-        factory: fn() -> E,
-        spec: &RunSpec,
-        trpo: TrpoConfig,
-        reinforce: ReinforceConfig,
-    ) -> Result<Box<dyn Agent>> {
-        let od = factory().observation_space().dim();
-        let baseline = MlpBaseline::new(od, MlpBaselineConfig::default(), spec.seed);
-        agent_with(factory, baseline, spec, trpo, reinforce)
-    }
     match spec.env {
-        EnvName::Pendulum => build(
-            Pendulum::new,
-            spec,
-            TrpoConfig::pendulum(),
-            ReinforceConfig::pendulum(),
-        ),
-        EnvName::PointMass => build(
-            PointMass::new,
-            spec,
-            TrpoConfig::point_mass(),
-            ReinforceConfig::point_mass(),
-        ),
+        EnvName::Pendulum => agent_with(Pendulum::new, spec, &env_defaults(EnvName::Pendulum)),
+        EnvName::PointMass => agent_with(PointMass::new, spec, &env_defaults(EnvName::PointMass)),
         EnvName::CassieStand => cassie_agent(spec),
+    }
+}
+
+/// An env's own settings, before any config file: its TRPO and REINFORCE presets and baseline.
+#[derive(Clone, Debug)]
+pub struct EnvDefaults {
+    /// TRPO's.
+    pub trpo: TrpoConfig,
+    /// REINFORCE's.
+    pub reinforce: ReinforceConfig,
+    /// The baseline.
+    pub baseline: BaselineConfig,
+}
+
+/// The defaults of `env`: tuned presets for the sanity envs, the study's settings (and rllab's
+/// linear baseline) for Cassie.
+pub fn env_defaults(env: EnvName) -> EnvDefaults {
+    match env {
+        EnvName::Pendulum => EnvDefaults {
+            trpo: TrpoConfig::pendulum(),
+            reinforce: ReinforceConfig::pendulum(),
+            baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
+        },
+        EnvName::PointMass => EnvDefaults {
+            trpo: TrpoConfig::point_mass(),
+            reinforce: ReinforceConfig::point_mass(),
+            baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
+        },
+        EnvName::CassieStand => EnvDefaults {
+            trpo: TrpoConfig::default(),
+            reinforce: ReinforceConfig::default(),
+            baseline: BaselineConfig::Linear,
+        },
     }
 }
 
@@ -167,7 +150,13 @@ pub fn run(
     spec: &RunSpec,
     mut on_point: impl FnMut(&CurvePoint),
 ) -> Result<(Vec<CurvePoint>, Box<dyn Agent>)> {
+    if spec.eval_episodes == 0 {
+        return Err(rl_core::RlError::InvalidConfig(
+            "the number of evaluation episodes must be positive".into(),
+        ));
+    }
     let mut agent = make_agent(spec)?;
+    let mut evaluator = Evaluator::new(spec.env, &spec.cassie, &Perturbation::default())?;
     let mut curve = Vec::new();
     let started = Instant::now();
     let mut iteration = 0;
@@ -176,18 +165,25 @@ pub fn run(
         stats.wall_time = started.elapsed().as_secs_f64();
         iteration += 1;
         let last = agent.total_env_steps() >= spec.total_env_steps;
-        let eval_return = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
-            let r = agent.evaluate(spec.eval_episodes, 1_000_000 + spec.seed * 1000)?;
-            r.iter().sum::<f64>() / r.len().max(1) as f64
+        let eval = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
+            Some(evaluator.evaluate(agent.policy(), spec.eval_episodes, 1_000_000 + spec.seed * 1000)?)
         } else {
-            f64::NAN
+            None
         };
         let point = CurvePoint {
             algorithm: spec.algorithm,
             env: spec.env,
             seed: spec.seed,
             stats,
-            eval_return,
+            eval_return: eval.as_ref().map_or(f64::NAN, EvalSummary::mean_return),
+            eval_full_length_fraction: eval
+                .as_ref()
+                .map_or(f64::NAN, EvalSummary::full_length_fraction),
+            eval_height_error: eval
+                .as_ref()
+                .and_then(EvalSummary::mean_height_error)
+                .unwrap_or(f64::NAN),
+            eval_stands: eval.as_ref().is_some_and(EvalSummary::stands),
         };
         on_point(&point);
         curve.push(point);
@@ -203,19 +199,12 @@ fn cassie_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
     // Build one env first so that a failure is an error here, not a panic in the factory.
     cassie.env(kind)?;
     let factory = move || cassie.env(kind).expect("built once already");
-    let baseline = rl_core::LinearFeatureBaseline::new(18);
-    agent_with(
-        factory,
-        baseline,
-        spec,
-        TrpoConfig::default(),
-        ReinforceConfig::default(),
-    )
+    agent_with(factory, spec, &env_defaults(EnvName::CassieStand))
 }
 
 /// The model (with its standing pose) and the action space of `options`.
 #[cfg(feature = "mujoco")]
-fn standing_cassie(
+pub(crate) fn standing_cassie(
     options: &CassieOptions,
 ) -> Result<(
     rl_envs::cassie::StandingCassie,
@@ -240,79 +229,42 @@ fn cassie_agent(_spec: &RunSpec) -> Result<Box<dyn Agent>> {
     ))
 }
 
-/// Mean-action returns of `policy` over `episodes` episodes of `env` (resets seeded
-/// `seed, seed + 1, ...`).
-///
-/// # Errors
-/// If the env cannot be built or rejects an action.
-pub fn evaluate_policy(
-    env: EnvName,
-    cassie: &CassieOptions,
-    policy: &rl_core::GaussianMlpPolicy,
-    episodes: usize,
-    seed: u64,
-) -> Result<Vec<f64>> {
-    // A policy trained on another env (or Cassie action space) is an error, not a
-    // mid-episode failure.
-    fn evaluate<E: Env>(
-        env: &mut E,
-        policy: &rl_core::GaussianMlpPolicy,
-        episodes: usize,
-        seed: u64,
-    ) -> Result<Vec<f64>> {
-        use rl_core::Policy;
-        let (obs, act) = (env.observation_space().dim(), env.action_space().dim());
-        if (policy.observation_dim(), policy.action_dim()) != (obs, act) {
-            return Err(rl_core::RlError::InvalidConfig(format!(
-                "the policy maps {} observations to {} actions, the env has {obs} and {act} \
-                 (a cassie-stand policy needs the --action-space it was trained with)",
-                policy.observation_dim(),
-                policy.action_dim()
-            )));
+/// The agent of `spec` on `factory`: the env's defaults with the spec's config merged in,
+/// and the spec's seed.
+fn agent_with<E: Env + 'static>(
+    factory: impl Fn() -> E + Send + Sync + 'static,
+    spec: &RunSpec,
+    defaults: &EnvDefaults,
+) -> Result<Box<dyn Agent>> {
+    let od = factory().observation_space().dim();
+    match spec.config.baseline(defaults.baseline.clone())? {
+        BaselineConfig::Linear => algorithm_with(factory, LinearFeatureBaseline::new(od), spec, defaults),
+        BaselineConfig::Mlp(c) => {
+            algorithm_with(factory, MlpBaseline::new(od, c, spec.seed), spec, defaults)
         }
-        rl_core::sampler::evaluate(env, policy, episodes, seed)
-    }
-    match env {
-        EnvName::Pendulum => evaluate(&mut Pendulum::new(), policy, episodes, seed),
-        EnvName::PointMass => evaluate(&mut PointMass::new(), policy, episodes, seed),
-        #[cfg(feature = "mujoco")]
-        EnvName::CassieStand => {
-            let (model, kind) = standing_cassie(cassie)?;
-            evaluate(&mut model.env(kind)?, policy, episodes, seed)
-        }
-        #[cfg(not(feature = "mujoco"))]
-        EnvName::CassieStand => {
-            let _ = cassie;
-            Err(rl_core::RlError::InvalidConfig(
-                "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask evaluate does)"
-                    .into(),
-            ))
-        }
+        BaselineConfig::Zero => algorithm_with(factory, ZeroBaseline, spec, defaults),
     }
 }
 
-/// The agent of `spec` on `factory` with `baseline`: the given settings unless the spec
-/// overrides them, with the spec's seed.
-fn agent_with<E: Env + 'static, B: rl_core::Baseline + 'static>(
+fn algorithm_with<E: Env + 'static, B: rl_core::Baseline + 'static>(
     factory: impl Fn() -> E + Send + Sync + 'static,
     baseline: B,
     spec: &RunSpec,
-    trpo: TrpoConfig,
-    reinforce: ReinforceConfig,
+    defaults: &EnvDefaults,
 ) -> Result<Box<dyn Agent>> {
     let seed = spec.seed;
     Ok(match spec.algorithm {
         Algorithm::Trpo => {
             let config = TrpoConfig {
                 seed,
-                ..spec.overrides.trpo.clone().unwrap_or(trpo)
+                ..spec.config.trpo(defaults.trpo.clone())?
             };
             Box::new(Trpo::with_baseline(factory, baseline, config)?)
         }
         Algorithm::Reinforce => {
             let config = ReinforceConfig {
                 seed,
-                ..spec.overrides.reinforce.clone().unwrap_or(reinforce)
+                ..spec.config.reinforce(defaults.reinforce.clone())?
             };
             Box::new(Reinforce::with_baseline(factory, baseline, config)?)
         }

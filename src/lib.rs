@@ -17,5 +17,11 @@ pub use rl_algos as algos;
 pub use rl_core as core;
 pub use rl_envs as envs;
 
+pub mod config;
+pub mod evaluation;
 pub mod experiment;
 pub mod plot;
+#[cfg(feature = "mujoco")]
+pub mod render;
+pub mod robustness;
+pub mod summary;

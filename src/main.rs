@@ -2,10 +2,160 @@
 
 use std::path::PathBuf;
 
+use cassie_rl::config::RunConfig;
+use cassie_rl::core as rl_core;
+use cassie_rl::evaluation::{Evaluator, Perturbation};
 use cassie_rl::experiment::{
-    Algorithm, CassieOptions, CurvePoint, EnvName, Overrides, RunSpec, run,
+    ActionSpace, Algorithm, CassieOptions, CurvePoint, EnvName, RunSpec, run,
 };
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+
+/// The main job's preset: what `train` runs when neither `--config` nor `--env` is given,
+/// built into the binary with the preset it extends.
+const DEFAULT_CONFIG: [(&str, &str); 2] = [
+    (
+        "cassie-operational-space-tuned.json",
+        include_str!("../configs/cassie-operational-space-tuned.json"),
+    ),
+    (
+        "cassie-operational-space-study.json",
+        include_str!("../configs/cassie-operational-space-study.json"),
+    ),
+];
+
+/// Which env: flags win over the config file's `env` section, which wins over the defaults
+/// (pendulum; torque actions and the built-in model for cassie-stand).
+#[derive(Args, Clone, Debug, Default)]
+struct EnvArgs {
+    /// The env [default: the config's, else pendulum].
+    #[arg(long, value_enum)]
+    env: Option<EnvName>,
+    /// Action space of cassie-stand [default: the config's, else torque].
+    #[arg(long, value_enum)]
+    action_space: Option<ActionSpace>,
+    /// A Cassie MJCF file for cassie-stand (free-floating, like MuJoCo Menagerie's
+    /// cassie.xml, or planar) instead of the built-in model.
+    #[arg(long)]
+    model: Option<PathBuf>,
+}
+
+impl EnvArgs {
+    fn resolve(&self, config: &RunConfig) -> (EnvName, CassieOptions) {
+        let file = config.env();
+        let env = self.env.or(file.name).unwrap_or(EnvName::Pendulum);
+        let cassie = CassieOptions {
+            action_space: self.action_space.or(file.action_space).unwrap_or_default(),
+            model: self.model.clone().or_else(|| file.model.clone()),
+        };
+        (env, cassie)
+    }
+}
+
+/// Harder starts for `evaluate` (cassie-stand only).
+#[derive(Args, Clone, Debug)]
+struct PerturbationArgs {
+    /// Reset noise as a multiple of the task's default (1 mrad per joint).
+    #[arg(long, default_value_t = 1.0)]
+    reset_noise_scale: f64,
+    /// Push the pelvis along +x with this impulse (N s; negative: backwards).
+    #[arg(long)]
+    push_impulse: Option<f64>,
+    /// The control step of the push.
+    #[arg(long, default_value_t = 200)]
+    push_step: usize,
+}
+
+impl PerturbationArgs {
+    fn get(&self) -> Perturbation {
+        Perturbation {
+            reset_noise_scale: self.reset_noise_scale,
+            push: self.push_impulse.map(|i| (self.push_step, i)),
+        }
+    }
+}
+
+#[cfg(feature = "mujoco")]
+fn render(
+    checkpoint: Option<&std::path::Path>,
+    env: &EnvArgs,
+    seed: u64,
+    every: usize,
+    out: &std::path::Path,
+    perturbation: &PerturbationArgs,
+) -> rl_core::Result<()> {
+    use cassie_rl::render::{Driver, cassie_episode, draw_filmstrip};
+    let (name, cassie) = env.resolve(&RunConfig::default());
+    if name != EnvName::CassieStand && env.env.is_some() {
+        return Err(rl_core::RlError::InvalidConfig(
+            "render draws cassie-stand only".into(),
+        ));
+    }
+    ensure_writable(out)?;
+    let policy = checkpoint.map(load_policy).transpose()?;
+    let (driver, who) = match &policy {
+        Some(p) => (
+            Driver::Policy(p),
+            checkpoint.expect("a policy comes from a checkpoint").display().to_string(),
+        ),
+        None => (Driver::Scripted, "scripted standing controller".to_string()),
+    };
+    let frames = cassie_episode(&cassie, &driver, &perturbation.get(), seed, every)?;
+    let last = frames.last().expect("at least the first frame");
+    let title = format!(
+        "cassie-stand ({:?} actions), {who}: {} steps, final pelvis height {:.3} m",
+        cassie.action_space, last.step, last.height
+    );
+    draw_filmstrip(&frames, &title, out)?;
+    println!("{title}\nfilmstrip written to {}", out.display());
+    Ok(())
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn render(
+    _checkpoint: Option<&std::path::Path>,
+    _env: &EnvArgs,
+    _seed: u64,
+    _every: usize,
+    _out: &std::path::Path,
+    _perturbation: &PerturbationArgs,
+) -> rl_core::Result<()> {
+    Err(rl_core::RlError::InvalidConfig(
+        "render needs MuJoCo: build with --features mujoco (cargo xtask render does)".into(),
+    ))
+}
+
+/// A policy from a checkpoint, on the CPU.
+fn load_policy(path: &std::path::Path) -> rl_core::Result<rl_core::GaussianMlpPolicy> {
+    rl_core::checkpoint::PolicyCheckpoint::load(path)?
+        .policy(&rl_core::tensor::cpu_device())
+        .map_err(|e| rl_core::RlError::Checkpoint {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })
+}
+
+/// The budget: `--steps`, else the config's `steps`, else 100000; zero is an error.
+fn resolve_steps(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<usize> {
+    match flag.map_or_else(|| config.steps(), |s| Ok(Some(s)))? {
+        Some(0) => Err(rl_core::RlError::InvalidConfig(
+            "--steps must be positive".into(),
+        )),
+        Some(s) => Ok(s),
+        None => Ok(100_000),
+    }
+}
+
+/// The config of `--config FILE`; without one, none (the env's defaults), or the built-in
+/// main-job preset when `builtin` is set.
+fn load_config(path: Option<&std::path::Path>, builtin: bool) -> rl_core::Result<RunConfig> {
+    match path {
+        Some(path) => RunConfig::load(path),
+        None if builtin => {
+            RunConfig::from_embedded(&DEFAULT_CONFIG, "cassie-operational-space-tuned.json")
+        }
+        None => Ok(RunConfig::default()),
+    }
+}
 
 #[derive(Parser)]
 #[command(version, about = "Policy-gradient RL (REINFORCE, TRPO) on burn")]
@@ -20,58 +170,116 @@ enum Command {
     Train {
         #[arg(long, value_enum, default_value = "trpo")]
         algo: Algorithm,
-        #[arg(long, value_enum, default_value = "pendulum")]
-        env: EnvName,
         #[command(flatten)]
-        cassie: CassieOptions,
-        #[arg(long, default_value_t = 100_000)]
-        steps: usize,
+        env: EnvArgs,
+        /// Env-step budget [default: the config's, else 100000].
+        #[arg(long)]
+        steps: Option<usize>,
         #[arg(long, default_value_t = 0)]
         seed: u64,
         /// Where to save the trained policy (JSON).
         #[arg(long)]
         save: Option<PathBuf>,
-        /// JSON file with {"trpo": TrpoConfig, "reinforce": ReinforceConfig} replacing the defaults.
+        /// A config file (see configs/): env, baseline and algorithm settings over the env's
+        /// defaults. Without it and without --env: the built-in main-job preset
+        /// (configs/cassie-operational-space-tuned.json).
         #[arg(long)]
         config: Option<PathBuf>,
+        /// Print the resolved configuration (env, baseline, both algorithms) as JSON and exit.
+        #[arg(long)]
+        print_config: bool,
+        /// The run directory: config.json, command.txt, progress.csv (one row per iteration,
+        /// written as it goes), policy.json, curves.svg and for Cassie stance.svg
+        /// [default: runs/<env>-<algo>-seed<seed>-<unix time>].
+        #[arg(long)]
+        run_dir: Option<PathBuf>,
+        /// Write into an existing, non-empty run directory (its files are replaced).
+        #[arg(long)]
+        force: bool,
     },
     /// Evaluate a saved policy with its mean action.
     Evaluate {
         /// The checkpoint written by `train --save`.
         #[arg(long)]
         checkpoint: PathBuf,
-        #[arg(long, value_enum, default_value = "pendulum")]
-        env: EnvName,
         #[command(flatten)]
-        cassie: CassieOptions,
+        env: EnvArgs,
         #[arg(long, default_value_t = 10)]
         episodes: usize,
         /// Seed of the first episode's reset (then seed + 1, ...).
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        #[command(flatten)]
+        perturbation: PerturbationArgs,
+    },
+    /// Draw one episode of cassie-stand as a stick-figure filmstrip (SVG): a saved policy's
+    /// mean action, or the scripted standing controller without --checkpoint.
+    Render {
+        /// The checkpoint written by `train --save` (omit for the scripted controller).
+        #[arg(long)]
+        checkpoint: Option<PathBuf>,
+        #[command(flatten)]
+        env: EnvArgs,
+        /// Seed of the episode's reset.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// A frame every this many control steps (5 ms each).
+        #[arg(long, default_value_t = 100)]
+        every: usize,
+        /// The SVG file to write.
+        #[arg(long, default_value = "results/stance.svg")]
+        out: PathBuf,
+        #[command(flatten)]
+        perturbation: PerturbationArgs,
+    },
+    /// Robustness of a saved Cassie policy: survival from resets with 1x, 10x and 100x the
+    /// reset noise, and the largest push on the pelvis it survives in 9 of 10 episodes.
+    Robustness {
+        /// The checkpoint written by `train --save`.
+        #[arg(long)]
+        checkpoint: PathBuf,
+        #[command(flatten)]
+        env: EnvArgs,
+        #[arg(long, default_value_t = 10)]
+        episodes: usize,
+        /// Seed of the first episode's reset (then seed + 1, ...).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The control step at which the pelvis is pushed.
+        #[arg(long, default_value_t = 200)]
+        push_step: usize,
+        /// The largest impulse tried (N s), in both directions.
+        #[arg(long, default_value_t = 60.0)]
+        max_impulse: f64,
+        /// The impulse increment (N s).
+        #[arg(long, default_value_t = 2.0)]
+        impulse_step: f64,
     },
     /// Train each algorithm on several seeds and write the learning curves as CSV.
     Compare {
-        #[arg(long, value_enum, default_value = "pendulum")]
-        env: EnvName,
         #[command(flatten)]
-        cassie: CassieOptions,
+        env: EnvArgs,
         #[arg(long, value_delimiter = ',', default_value = "trpo,reinforce")]
         algos: Vec<Algorithm>,
         #[arg(long, value_delimiter = ',', default_values_t = vec![0, 1, 2])]
         seeds: Vec<u64>,
-        #[arg(long, default_value_t = 100_000)]
-        steps: usize,
+        /// Env-step budget [default: the config's, else 100000].
+        #[arg(long)]
+        steps: Option<usize>,
         /// Evaluate (mean action) every this many iterations.
         #[arg(long, default_value_t = 5)]
         eval_every: usize,
         /// Episodes per evaluation.
         #[arg(long, default_value_t = 10)]
         eval_episodes: usize,
-        /// The CSV file to write.
+        /// The CSV file to write (rewritten after every finished run).
         #[arg(long, default_value = "results/curves.csv")]
         out: PathBuf,
-        /// JSON file with {"trpo": TrpoConfig, "reinforce": ReinforceConfig} replacing the defaults.
+        /// Save each run's final policy as DIR/<algo>-seed<seed>.json.
+        #[arg(long)]
+        save_dir: Option<PathBuf>,
+        /// A config file (see configs/): env, baseline and algorithm settings over the env's
+        /// defaults.
         #[arg(long)]
         config: Option<PathBuf>,
     },
@@ -79,15 +287,11 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
-    let command = cli.command.unwrap_or(Command::Train {
-        algo: Algorithm::Trpo,
-        env: EnvName::Pendulum,
-        steps: 100_000,
-        seed: 0,
-        save: None,
-        config: None,
-        cassie: CassieOptions::default(),
-    });
+    let Some(command) = cli.command else {
+        use clap::CommandFactory;
+        Cli::command().print_help().expect("help prints");
+        return;
+    };
     if let Err(e) = execute(command) {
         eprintln!("error: {e}");
         std::process::exit(1);
@@ -99,13 +303,38 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         Command::Train {
             algo,
             env,
-            cassie,
             steps,
             seed,
             save,
             config,
+            print_config,
+            run_dir,
+            force,
         } => {
-            let overrides = Overrides::load_optional(config.as_deref())?;
+            let config = load_config(config.as_deref(), env.env.is_none())?;
+            let (env, cassie) = env.resolve(&config);
+            let steps = resolve_steps(steps, &config)?;
+            let d = cassie_rl::experiment::env_defaults(env);
+            let mut resolved = config.resolved_json(d.trpo, d.reinforce, d.baseline)?;
+            resolved["env"] = serde_json::json!({
+                "name": env,
+                "action_space": cassie.action_space,
+                "model": cassie.model,
+            });
+            resolved["steps"] = steps.into();
+            let resolved = serde_json::to_string_pretty(&resolved).expect("JSON prints");
+            if print_config {
+                println!("{resolved}");
+                return Ok(());
+            }
+            let run_dir = run_dir.unwrap_or_else(|| default_run_dir(env, algo, seed));
+            prepare_run_dir(&run_dir, force)?;
+            write_file(&run_dir.join("config.json"), resolved.as_bytes())?;
+            let command_line: Vec<String> = std::env::args().collect();
+            write_file(&run_dir.join("command.txt"), format!("{}\n", command_line.join(" ")).as_bytes())?;
+            let progress_path = run_dir.join("progress.csv");
+            let mut progress = ProgressCsv::create(&progress_path)?;
+            println!("config: {}", if config.source().is_empty() { "the env's defaults" } else { config.source() });
             let spec = RunSpec {
                 algorithm: algo,
                 env,
@@ -113,7 +342,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 total_env_steps: steps,
                 eval_every: 10,
                 eval_episodes: 10,
-                overrides,
+                config,
                 cassie,
             };
             let variant = match (&spec.env, &spec.cassie.model) {
@@ -126,13 +355,27 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 ),
                 _ => String::new(),
             };
+            if let Some(path) = &save {
+                ensure_writable(path)?;
+            }
             println!("training {algo:?} on {env:?}{variant}, seed {seed}, {steps} env steps");
             let (curve, agent) = run(&spec, |p| {
+                progress.append(p);
                 println!("{}", p.stats);
                 if p.eval_return.is_finite() {
                     println!(
-                        "     eval: mean deterministic return over 10 episodes {:.2}",
-                        p.eval_return
+                        "     eval: mean deterministic return over 10 episodes {:.2}, full length {:.0}%{}",
+                        p.eval_return,
+                        100.0 * p.eval_full_length_fraction,
+                        if p.eval_height_error.is_finite() {
+                            format!(
+                                ", height error {:.4} m, stands: {}",
+                                p.eval_height_error,
+                                if p.eval_stands { "yes" } else { "no" }
+                            )
+                        } else {
+                            String::new()
+                        }
                     );
                 }
             })?;
@@ -144,44 +387,133 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 last.stats.total_env_steps as f64 / last.stats.wall_time,
                 last.eval_return
             );
+            progress.finish()?;
+            let policy_path = run_dir.join("policy.json");
+            agent.save(&policy_path)?;
             if let Some(path) = save {
                 agent.save(&path)?;
                 println!("policy saved to {}", path.display());
             }
+            cassie_rl::plot::plot_study_figures(
+                &curve,
+                &format!("{env:?}, {algo:?}, seed {seed}"),
+                &run_dir.join("curves.svg"),
+            )?;
+            if env == EnvName::CassieStand {
+                render(
+                    Some(&policy_path),
+                    &EnvArgs {
+                        env: Some(env),
+                        action_space: Some(cassie.action_space),
+                        model: cassie.model.clone(),
+                    },
+                    0,
+                    100,
+                    &run_dir.join("stance.svg"),
+                    &PerturbationArgs {
+                        reset_noise_scale: 1.0,
+                        push_impulse: None,
+                        push_step: 200,
+                    },
+                )?;
+            }
+            println!("run directory: {}", run_dir.display());
         }
         Command::Evaluate {
             checkpoint,
             env,
-            cassie,
             episodes,
             seed,
+            perturbation,
         } => {
-            let policy = cassie_rl::core::checkpoint::PolicyCheckpoint::load(&checkpoint)?
-                .policy(&cassie_rl::core::tensor::cpu_device())?;
-            let returns =
-                cassie_rl::experiment::evaluate_policy(env, &cassie, &policy, episodes, seed)?;
-            let mean = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
+            let (env, cassie) = env.resolve(&RunConfig::default());
+            let policy = load_policy(&checkpoint)?;
+            let mut evaluator = Evaluator::new(env, &cassie, &perturbation.get())?;
+            let summary = evaluator.evaluate(&policy, episodes, seed)?;
+            println!("episode  seed      return  length  height error (m)");
+            for (i, e) in summary.episodes.iter().enumerate() {
+                println!(
+                    "{i:>7}  {:>4}  {:>10.2}  {:>6}  {}",
+                    seed + i as u64,
+                    e.episode_return,
+                    e.length,
+                    e.mean_height_error.map_or("-".into(), |h| format!("{h:.4}"))
+                );
+            }
+            let returns: Vec<f64> = summary.episodes.iter().map(|e| e.episode_return).collect();
+            let mean = summary.mean_return();
             let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>()
-                / returns.len().max(1) as f64)
+                / returns.len() as f64)
                 .sqrt();
             println!(
-                "{episodes} episodes: mean return {mean:.2}, std {std:.2}, min {:.2}, max {:.2}",
+                "{episodes} episodes: mean return {mean:.2}, std {std:.2}, min {:.2}, max {:.2}; \
+                 full length {:.0}%",
                 returns.iter().copied().fold(f64::INFINITY, f64::min),
-                returns.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                returns.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                100.0 * summary.full_length_fraction(),
             );
+            if let Some(h) = summary.mean_height_error() {
+                println!(
+                    "mean height error {h:.4} m; stands (>= 90% full length, error <= 5 cm): {}",
+                    if summary.stands() { "yes" } else { "no" }
+                );
+            }
+        }
+        Command::Render {
+            checkpoint,
+            env,
+            seed,
+            every,
+            out,
+            perturbation,
+        } => render(checkpoint.as_deref(), &env, seed, every, &out, &perturbation)?,
+        Command::Robustness {
+            checkpoint,
+            env,
+            episodes,
+            seed,
+            push_step,
+            max_impulse,
+            impulse_step,
+        } => {
+            let (env, cassie) = env.resolve(&RunConfig::default());
+            let policy = load_policy(&checkpoint)?;
+            let report = cassie_rl::robustness::measure(
+                env,
+                &cassie,
+                &policy,
+                &cassie_rl::robustness::Sweep {
+                    episodes,
+                    seed,
+                    noise_scales: vec![1.0, 10.0, 100.0],
+                    push_step,
+                    max_impulse,
+                    impulse_step,
+                },
+            )?;
+            println!("{report}");
         }
         Command::Compare {
             env,
-            cassie,
             algos,
             seeds,
             steps,
             eval_every,
             eval_episodes,
             out,
+            save_dir,
             config,
         } => {
-            let overrides = Overrides::load_optional(config.as_deref())?;
+            if out.extension().is_none_or(|e| e != "csv") {
+                return Err(format!("--out {}: give a .csv file (the plot goes beside it as .svg)", out.display()).into());
+            }
+            ensure_writable(&out)?;
+            if let Some(dir) = &save_dir {
+                ensure_writable(&dir.join("policy.json"))?;
+            }
+            let config = load_config(config.as_deref(), false)?;
+            let (env, cassie) = env.resolve(&config);
+            let steps = resolve_steps(steps, &config)?;
             let mut points: Vec<CurvePoint> = Vec::new();
             for &algorithm in &algos {
                 for &seed in &seeds {
@@ -192,41 +524,39 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                         total_env_steps: steps,
                         eval_every,
                         eval_episodes,
-                        overrides: overrides.clone(),
+                        config: config.clone(),
                         cassie: cassie.clone(),
                     };
-                    let (curve, _) = run(&spec, |p| {
+                    let (curve, agent) = run(&spec, |p| {
                         if p.eval_return.is_finite() {
                             println!(
-                                "{algorithm:?} seed {seed}: {:>7} steps {:>6.1}s train return {:>9.2} eval return {:>9.2}",
+                                "{algorithm:?} seed {seed}: {:>7} steps {:>6.1}s train return {:>9.2} eval return {:>9.2} full length {:>3.0}%{}",
                                 p.stats.total_env_steps,
                                 p.stats.wall_time,
                                 p.stats.average_return,
-                                p.eval_return
+                                p.eval_return,
+                                100.0 * p.eval_full_length_fraction,
+                                if p.eval_stands { " STANDS" } else { "" }
                             );
                         }
                     })?;
                     points.extend(curve);
+                    write_csv(&out, &points)?;
+                    if let Some(dir) = &save_dir {
+                        let path = dir.join(format!("{algorithm:?}-seed{seed}.json").to_lowercase());
+                        ensure_writable(&path)?;
+                        agent.save(&path)?;
+                    }
                 }
             }
-            write_csv(&out, &points)?;
-            println!(
-                "\nsummary (final mean deterministic return over {eval_episodes} episodes, {steps} env steps):"
-            );
-            for &algorithm in &algos {
-                let finals: Vec<f64> = seeds
-                    .iter()
-                    .filter_map(|&s| {
-                        points
-                            .iter()
-                            .rev()
-                            .find(|p| p.algorithm == algorithm && p.seed == s)
-                    })
-                    .map(|p| p.eval_return)
-                    .collect();
-                let mean = finals.iter().sum::<f64>() / finals.len() as f64;
-                println!("  {algorithm:?}: mean {mean:.2} over seeds {seeds:?}: {finals:.2?}");
-            }
+            let table = cassie_rl::summary::markdown(&cassie_rl::summary::summarize(&points));
+            println!("\nsummary over seeds {seeds:?} ({steps} env steps; eval: {eval_episodes} mean-action episodes):\n{table}");
+            let summary_path = out.with_extension("summary.md");
+            std::fs::write(&summary_path, &table).map_err(|source| rl_core::RlError::Io {
+                path: summary_path.display().to_string(),
+                source,
+            })?;
+            println!("summary written to {}", summary_path.display());
             println!("curves written to {}", out.display());
             let svg = out.with_extension("svg");
             cassie_rl::plot::plot_eval_curves(
@@ -242,42 +572,180 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 &svg,
             )?;
             println!("plot written to {}", svg.display());
+            let figures = out.with_extension("study.svg");
+            cassie_rl::plot::plot_study_figures(
+                &points,
+                &format!("{env:?}: the study's figures over seeds {seeds:?}"),
+                &figures,
+            )?;
+            println!("study figures written to {}", figures.display());
         }
     }
     Ok(())
 }
 
+/// `runs/<env>-<algo>-seed<seed>-<unix time>`.
+fn default_run_dir(env: EnvName, algo: Algorithm, seed: u64) -> PathBuf {
+    let time = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let name = format!("{env:?}-{algo:?}-seed{seed}-{time}").to_lowercase();
+    PathBuf::from("runs").join(name)
+}
+
+/// Creates the run directory; an existing non-empty one is an error unless `force`.
+fn prepare_run_dir(dir: &std::path::Path, force: bool) -> rl_core::Result<()> {
+    let io = |source| rl_core::RlError::Io {
+        path: dir.display().to_string(),
+        source,
+    };
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(io(std::io::Error::other("exists and is not a directory")));
+        }
+        let non_empty = std::fs::read_dir(dir).map_err(io)?.next().is_some();
+        if non_empty && !force {
+            return Err(io(std::io::Error::other(
+                "the run directory exists and is not empty (give --force to overwrite it, or another --run-dir)",
+            )));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(io)?;
+    ensure_writable(&dir.join("progress.csv"))
+}
+
+/// Writes a whole file atomically (temporary file, then rename).
+fn write_file(path: &std::path::Path, bytes: &[u8]) -> rl_core::Result<()> {
+    let io = |source| rl_core::RlError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// `progress.csv`, one row per iteration, flushed as it goes (an interrupted run keeps the
+/// rows it finished). The first write error is kept and reported by `finish`.
+struct ProgressCsv {
+    path: PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+    error: Option<std::io::Error>,
+}
+
+impl ProgressCsv {
+    fn create(path: &std::path::Path) -> rl_core::Result<Self> {
+        use std::io::Write;
+        let io = |source| rl_core::RlError::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+        file.write_all(CSV_HEADER.as_bytes()).map_err(io)?;
+        file.flush().map_err(io)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+            error: None,
+        })
+    }
+
+    fn append(&mut self, point: &CurvePoint) {
+        use std::io::Write;
+        if self.error.is_none()
+            && let Err(e) = self
+                .file
+                .write_all(csv_line(point).as_bytes())
+                .and_then(|()| self.file.flush())
+        {
+            self.error = Some(e);
+        }
+    }
+
+    fn finish(self) -> rl_core::Result<()> {
+        match self.error {
+            Some(source) => Err(rl_core::RlError::Io {
+                path: self.path.display().to_string(),
+                source,
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The columns of `progress.csv` and of `compare`'s curves: rllab's names for the iteration
+/// statistics, then the evaluation's.
+const CSV_HEADER: &str = "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,MaxReturn,MinReturn,NumTrajs,AveragePolicyStd,Entropy,MeanKL,ExplainedVariance,LineSearchSteps,StepAccepted,EvalReturn,EvalFullLength,EvalHeightError,EvalStands\n";
+
+fn csv_line(p: &CurvePoint) -> String {
+    let s = &p.stats;
+    format!(
+        "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.6},{:.4},{},{},{},{},{},{}\n",
+        p.algorithm,
+        p.env,
+        p.seed,
+        s.iteration,
+        s.total_env_steps,
+        s.wall_time,
+        s.average_return,
+        s.std_return,
+        s.max_return,
+        s.min_return,
+        s.num_trajs,
+        s.average_policy_std,
+        s.entropy,
+        s.mean_kl,
+        s.explained_variance,
+        s.line_search_steps,
+        s.step_accepted,
+        optional(p.eval_return),
+        optional(p.eval_full_length_fraction),
+        optional(p.eval_height_error),
+        if p.eval_return.is_finite() {
+            p.eval_stands.to_string()
+        } else {
+            String::new()
+        }
+    )
+}
+
+/// Writes every point to `path`, atomically (a temporary file renamed over it).
 fn write_csv(path: &std::path::Path, points: &[CurvePoint]) -> std::io::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    let mut text = String::from(
-        "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,AveragePolicyStd,MeanKL,ExplainedVariance,StepAccepted,EvalReturn\n",
-    );
+    let mut text = String::from(CSV_HEADER);
     for p in points {
-        let s = &p.stats;
-        text.push_str(&format!(
-            "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.5},{:.6},{:.4},{},{}\n",
-            p.algorithm,
-            p.env,
-            p.seed,
-            s.iteration,
-            s.total_env_steps,
-            s.wall_time,
-            s.average_return,
-            s.std_return,
-            s.average_policy_std,
-            s.mean_kl,
-            s.explained_variance,
-            s.step_accepted,
-            if p.eval_return.is_finite() {
-                format!("{:.4}", p.eval_return)
-            } else {
-                String::new()
-            }
-        ));
+        text.push_str(&csv_line(p));
     }
     let tmp = path.with_extension("csv.tmp");
     std::fs::write(&tmp, text)?;
     std::fs::rename(tmp, path)
+}
+
+/// Creates the parent folder of `path` and checks that a file can be written there, before
+/// any training: a bad output path is an error naming it, not lost hours.
+fn ensure_writable(path: &std::path::Path) -> rl_core::Result<()> {
+    let io = |source| rl_core::RlError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    if path.is_dir() {
+        return Err(io(std::io::Error::other("is a directory, not a file")));
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let probe = path.with_extension("write-test.tmp");
+    std::fs::write(&probe, b"").map_err(io)?;
+    std::fs::remove_file(&probe).map_err(io)
+}
+
+/// A value for the CSV: empty when NaN (not measured).
+fn optional(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.4}")
+    } else {
+        String::new()
+    }
 }

@@ -1,6 +1,7 @@
 //! Workspace-level tests of the runner behind the CLI: config files and a short run.
 
-use cassie_rl::experiment::{Algorithm, EnvName, Overrides, RunSpec, run};
+use cassie_rl::config::RunConfig;
+use cassie_rl::experiment::{Algorithm, EnvName, RunSpec, run};
 
 fn temp(name: &str, content: &str) -> std::path::PathBuf {
     let path = std::env::temp_dir().join(format!("cassie-rl-runner-{}-{name}", std::process::id()));
@@ -9,23 +10,38 @@ fn temp(name: &str, content: &str) -> std::path::PathBuf {
 }
 
 #[test]
-fn invalid_config_files_are_clear_errors_naming_the_file() {
+fn invalid_config_files_are_clear_errors_naming_the_file_and_the_field() {
+    let defaults = cassie_rl::experiment::env_defaults(EnvName::Pendulum);
     let cases = [
-        ("syntax.json", "{ not json"),
-        ("unknown.json", r#"{"ppo": {}}"#),
-        ("incomplete.json", r#"{"trpo": {"batch_size": 10}}"#),
+        ("syntax.json", "{ not json", "not valid JSON"),
+        ("unknown.json", r#"{"ppo": {}}"#, "unknown section \"ppo\""),
+        ("field.json", r#"{"trpo": {"stepsize": 0.1}}"#, "stepsize"),
+        ("nested.json", r#"{"trpo": {"policy": {"hidden": [4]}}}"#, "hidden"),
+        ("type.json", r#"{"trpo": {"batch_size": "big"}}"#, "batch_size"),
+        ("baseline.json", r#"{"baseline": {"kind": "mlp", "epoch": 3}}"#, "epoch"),
+        ("kind.json", r#"{"baseline": {"kind": "gp"}}"#, "gp"),
+        ("env.json", r#"{"env": {"name": "hopper"}}"#, "hopper"),
+        ("steps.json", r#"{"steps": -3}"#, "steps"),
     ];
-    for (name, content) in cases {
+    for (name, content, expected) in cases {
         let path = temp(name, content);
-        let err = Overrides::load(&path).unwrap_err().to_string();
+        let err = RunConfig::load(&path)
+            .and_then(|c| {
+                c.trpo(defaults.trpo.clone())?;
+                c.baseline(defaults.baseline.clone())?;
+                c.steps()?;
+                Ok(())
+            })
+            .unwrap_err()
+            .to_string();
         assert!(
-            err.starts_with("invalid configuration") && err.contains(name),
-            "{err}"
+            err.starts_with("invalid configuration") && err.contains(name) && err.contains(expected),
+            "{name}: {err}"
         );
         std::fs::remove_file(path).unwrap();
     }
     assert!(
-        Overrides::load(std::path::Path::new("/no/such/config.json"))
+        RunConfig::load(std::path::Path::new("/no/such/config.json"))
             .unwrap_err()
             .to_string()
             .contains("/no/such/config.json")
@@ -33,13 +49,56 @@ fn invalid_config_files_are_clear_errors_naming_the_file() {
 }
 
 #[test]
-fn an_out_of_range_override_is_rejected_before_training() {
-    let mut trpo = cassie_rl::algos::TrpoConfig::point_mass();
-    trpo.step_size = -1.0;
-    let overrides = Overrides {
-        trpo: Some(trpo),
-        reinforce: None,
-    };
+fn a_config_gives_only_what_it_changes_and_extends_another() {
+    let dir = std::env::temp_dir().join(format!("cassie-rl-extends-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("base.json"),
+        r#"{"env": {"name": "point-mass"}, "steps": 500, "trpo": {"step_size": 0.02, "policy": {"init_std": 0.7}}}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("child.json"),
+        r#"{"extends": "base.json", "trpo": {"policy": {"normalize_observations": true}}}"#,
+    )
+    .unwrap();
+    let config = RunConfig::load(&dir.join("child.json")).unwrap();
+    let trpo = config
+        .trpo(cassie_rl::algos::TrpoConfig::point_mass())
+        .unwrap();
+    assert_eq!(config.env().name, Some(EnvName::PointMass));
+    assert_eq!(config.steps().unwrap(), Some(500));
+    assert_eq!(trpo.step_size, 0.02);
+    assert_eq!(trpo.policy.init_std, 0.7);
+    assert!(trpo.policy.normalize_observations);
+    assert_eq!(trpo.policy.hidden_sizes, vec![64, 64]); // the env's default, untouched
+    std::fs::write(dir.join("loop.json"), r#"{"extends": "loop.json"}"#).unwrap();
+    let err = RunConfig::load(&dir.join("loop.json")).unwrap_err().to_string();
+    assert!(err.contains("cycle"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn every_shipped_preset_resolves_for_both_algorithms() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let config = RunConfig::load(&path).unwrap();
+        let env = config.env().name.expect("every preset names its env");
+        let d = cassie_rl::experiment::env_defaults(env);
+        config.trpo(d.trpo.clone()).unwrap().validate().unwrap();
+        config.reinforce(d.reinforce.clone()).unwrap().validate().unwrap();
+        config.baseline(d.baseline.clone()).unwrap();
+        assert!(config.steps().unwrap().is_some(), "{}", path.display());
+        seen += 1;
+    }
+    assert!(seen >= 5, "configs/ has {seen} presets");
+}
+
+#[test]
+fn an_out_of_range_setting_is_rejected_before_training() {
+    let config = RunConfig::from_json_str(r#"{"trpo": {"step_size": -1.0}}"#, "inline").unwrap();
     let spec = RunSpec {
         algorithm: Algorithm::Trpo,
         env: EnvName::PointMass,
@@ -47,7 +106,7 @@ fn an_out_of_range_override_is_rejected_before_training() {
         total_env_steps: 100,
         eval_every: 1,
         eval_episodes: 1,
-        overrides,
+        config,
         cassie: Default::default(),
     };
     let err = run(&spec, |_| {})
@@ -66,7 +125,7 @@ fn a_short_run_reports_every_iteration_and_evaluates_at_the_end() {
         total_env_steps: 3000,
         eval_every: 0,
         eval_episodes: 3,
-        overrides: Overrides::default(),
+        config: RunConfig::default(),
         cassie: Default::default(),
     };
     let (curve, agent) = run(&spec, |_| {}).unwrap();
@@ -92,11 +151,11 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
         (ActionSpace::OperationalSpace, Some(menagerie)),
     ];
     for (action_space, model) in cases {
-        let trpo = cassie_rl::algos::TrpoConfig {
-            batch_size: 1000,
-            max_path_length: 200,
-            ..Default::default()
-        };
+        let config = RunConfig::from_json_str(
+            r#"{"trpo": {"batch_size": 1000, "max_path_length": 200}}"#,
+            "inline",
+        )
+        .unwrap();
         let spec = RunSpec {
             algorithm: Algorithm::Trpo,
             env: EnvName::CassieStand,
@@ -104,10 +163,7 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
             total_env_steps: 2000,
             eval_every: 0,
             eval_episodes: 1,
-            overrides: Overrides {
-                trpo: Some(trpo),
-                reinforce: None,
-            },
+            config: config.clone(),
             cassie: CassieOptions {
                 action_space,
                 model: model.clone(),
@@ -133,13 +189,13 @@ fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {
         &cassie_rl::core::tensor::cpu_device(),
     )
     .unwrap();
-    let err = cassie_rl::experiment::evaluate_policy(
+    let err = cassie_rl::evaluation::Evaluator::new(
         EnvName::Pendulum,
         &Default::default(),
-        &policy,
-        1,
-        0,
+        &Default::default(),
     )
+    .unwrap()
+    .evaluate(&policy, 1, 0)
     .unwrap_err()
     .to_string();
     assert!(

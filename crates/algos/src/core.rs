@@ -49,8 +49,11 @@ impl<F: EnvFactory> AgentCore<F> {
     /// under the current baseline, then the baseline refit to this batch's targets.
     ///
     /// Non-finite rewards, observations or advantages are errors, before anything changes.
+    /// A policy that normalises its observations adds this batch to its filter (in path
+    /// order, so the same for any sampler), before the update uses it: the old and the new
+    /// policy of the update both see the updated filter, as in OpenAI baselines' TRPO.
     pub fn sample_and_estimate<S: Sampler, B: Baseline>(
-        &self,
+        &mut self,
         sampler: &mut S,
         baseline: &mut B,
         batch_size: usize,
@@ -61,6 +64,14 @@ impl<F: EnvFactory> AgentCore<F> {
         let samples = process_samples(&batch, baseline, advantage);
         rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
         baseline.fit(&batch, &samples.value_targets)?;
+        if self.policy.normalizer().is_some() {
+            let observations: Vec<f32> = batch
+                .paths
+                .iter()
+                .flat_map(|p| p.observations.iter().copied())
+                .collect();
+            self.policy.update_normalizer(&observations);
+        }
         Ok((batch, samples))
     }
 

@@ -23,6 +23,7 @@ use rl_core::error::{require, require_sampling};
 
 /// REINFORCE's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ReinforceConfig {
     /// Minimum env steps per iteration.
     pub batch_size: usize,

@@ -26,6 +26,7 @@ use rl_core::error::{require, require_sampling};
 
 /// TRPO's settings. [`TrpoConfig::default`] is the Cassie study's (rllab defaults elsewhere).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrpoConfig {
     /// Minimum env steps per iteration.
     pub batch_size: usize,

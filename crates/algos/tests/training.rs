@@ -359,7 +359,7 @@ fn checkpoints_round_trip_and_bad_files_are_clear_errors() {
         ),
         (
             "version.json",
-            text.replace("\"version\": 1", "\"version\": 99"),
+            text.replace("\"version\": 2", "\"version\": 99"),
             "version 99",
         ),
         (
@@ -384,5 +384,56 @@ fn checkpoints_round_trip_and_bad_files_are_clear_errors() {
         PolicyCheckpoint::load(dir.join("missing.json")),
         Err(RlError::Io { .. })
     ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn observation_normalisation_learns_from_every_batch_and_survives_a_checkpoint() {
+    let config = TrpoConfig {
+        policy: GaussianMlpConfig {
+            normalize_observations: true,
+            ..TrpoConfig::point_mass().policy
+        },
+        ..TrpoConfig::point_mass()
+    };
+    let mut agent = Trpo::new(PointMass::new, config.clone()).unwrap();
+    let before = agent.policy().normalizer().unwrap().clone();
+    assert_eq!(before.count(), 0.0);
+    let stats = agent.learn(3000, |_| {}).unwrap();
+    let filter = agent.policy().normalizer().unwrap();
+    assert_eq!(filter.count() as usize, agent.total_env_steps());
+    assert!(filter.std().iter().all(|&s| s > 0.0 && s != 1.0));
+    assert!(stats.iter().all(|s| s.mean_kl <= config.step_size));
+
+    let dir = std::env::temp_dir().join(format!("cassie-rl-norm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("policy.json");
+    agent.save(&path).unwrap();
+    let checkpoint = PolicyCheckpoint::load(&path).unwrap();
+    assert_eq!(checkpoint.observation_normalizer.as_ref(), Some(filter));
+    let restored = checkpoint.policy(&rl_core::tensor::cpu_device()).unwrap();
+    for obs in [[0.3_f32, -0.2, 0.1, 0.0], [2.0, 1.0, -1.0, 0.5]] {
+        assert_eq!(
+            restored.deterministic_action(&obs),
+            agent.policy().deterministic_action(&obs)
+        );
+    }
+    // The filter matters: the same weights without it act differently.
+    let mut plain = checkpoint.clone();
+    plain.policy_config.normalize_observations = false;
+    plain.observation_normalizer = None;
+    let unfiltered = plain.policy(&rl_core::tensor::cpu_device()).unwrap();
+    assert_ne!(
+        unfiltered.deterministic_action(&[2.0, 1.0, -1.0, 0.5]),
+        restored.deterministic_action(&[2.0, 1.0, -1.0, 0.5])
+    );
+    // A checkpoint that lost its filter is a clear error, not a silently different policy.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    value.as_object_mut().unwrap().remove("observation_normalizer");
+    let broken = dir.join("no-filter.json");
+    std::fs::write(&broken, value.to_string()).unwrap();
+    let err = PolicyCheckpoint::load(&broken).unwrap_err().to_string();
+    assert!(err.contains("observation_normalizer") && err.contains("no-filter.json"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

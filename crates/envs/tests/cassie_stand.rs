@@ -191,3 +191,56 @@ fn the_same_seed_gives_the_same_reset_and_rollout() {
         );
     }
 }
+
+/// Harder starts: the reset noise scales the joint perturbation (and only when asked), and a
+/// push changes the pelvis's momentum by its impulse in the control step it is scheduled for.
+#[test]
+fn reset_noise_and_pushes_act_as_specified() {
+    let mut env = env();
+    let stand = env.standing_pose().to_vec();
+    let deviation = |env: &CassieStand| {
+        env.qpos()
+            .iter()
+            .zip(&stand)
+            .map(|(q, s)| (q - s).abs())
+            .fold(0.0, f64::max)
+    };
+    env.reset(Some(3));
+    let default = deviation(&env);
+    assert!(default > 0.0 && default <= rl_envs::cassie::RESET_NOISE + 1e-12);
+    env.set_reset_noise(100.0 * rl_envs::cassie::RESET_NOISE).unwrap();
+    env.reset(Some(3));
+    let large = deviation(&env);
+    assert!((large / default - 100.0).abs() < 1e-6, "{large} vs {default}");
+    assert!(env.set_reset_noise(-1.0).is_err());
+    assert!(env.set_reset_noise(f64::NAN).is_err());
+    env.set_reset_noise(0.0).unwrap();
+
+    // The same episode with and without a push: identical up to the pushed step, then the
+    // robot's forward momentum differs by about the impulse.
+    let mass: f64 = env.model().body_mass().iter().sum();
+    let run = |env: &mut CassieStand, push: Option<rl_envs::cassie::Push>| {
+        env.set_push(push).unwrap();
+        env.reset(Some(0));
+        let mut vx = Vec::new();
+        for _ in 0..30 {
+            let action = env.standing_action().unwrap();
+            env.step(&action).unwrap();
+            vx.push(env.centre_of_mass_velocity_x());
+        }
+        vx
+    };
+    let calm = run(&mut env, None);
+    let pushed = run(
+        &mut env,
+        Some(rl_envs::cassie::Push {
+            at_step: 10,
+            impulse: 4.0,
+        }),
+    );
+    assert_eq!(calm[..10], pushed[..10], "nothing changes before the push");
+    let gained = mass * (pushed[10] - calm[10]);
+    eprintln!("momentum gained in the pushed step: {gained:.3} N s of 4");
+    assert!((gained - 4.0).abs() < 0.4, "momentum gained {gained}");
+    assert!(env.set_push(Some(rl_envs::cassie::Push { at_step: 1, impulse: f64::INFINITY })).is_err());
+}

@@ -40,6 +40,7 @@ pub fn gae(rewards: &[f64], values: &[f64], gamma: f64, lambda: f64) -> Vec<f64>
 
 /// How advantages are estimated from a batch.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AdvantageConfig {
     /// Discount factor gamma.
     pub discount: f64,

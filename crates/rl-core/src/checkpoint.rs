@@ -3,13 +3,15 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+use crate::normalizer::ObservationNormalizer;
 use crate::policy::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
 use crate::{Result, RlError};
 
 /// The tag that marks a file as one of ours.
 pub const FORMAT: &str = "cassie-rl/gaussian-mlp-policy";
-/// The current format version.
-pub const VERSION: u32 = 1;
+/// The current format version. Version 2 added `observation_normalizer`; version-1 files
+/// (which have none) still load.
+pub const VERSION: u32 = 2;
 
 /// A saved [`GaussianMlpPolicy`] with where training stood.
 ///
@@ -40,6 +42,9 @@ pub struct PolicyCheckpoint {
     pub policy_config: GaussianMlpConfig,
     /// Flat parameters (see [`crate::flat`]).
     pub parameters: Vec<f64>,
+    /// The policy's observation filter, when its config normalises observations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observation_normalizer: Option<ObservationNormalizer>,
     /// Iterations trained.
     pub iteration: usize,
     /// Env steps trained.
@@ -62,6 +67,7 @@ impl PolicyCheckpoint {
             action_dim: policy.action_dim(),
             policy_config: policy.config().clone(),
             parameters: policy.flat_params(),
+            observation_normalizer: policy.normalizer().cloned(),
             iteration,
             total_env_steps,
         }
@@ -109,9 +115,9 @@ impl PolicyCheckpoint {
         }
         let checkpoint: Self =
             serde_json::from_value(value).map_err(|e| bad(format!("malformed ({e})")))?;
-        if checkpoint.version != VERSION {
+        if !(1..=VERSION).contains(&checkpoint.version) {
             return Err(bad(format!(
-                "version {} is not supported (expected {VERSION})",
+                "version {} is not supported (expected 1 to {VERSION})",
                 checkpoint.version
             )));
         }
@@ -121,6 +127,26 @@ impl PolicyCheckpoint {
             .map_err(|e| bad(e.to_string()))?;
         if checkpoint.parameters.iter().any(|p| !p.is_finite()) {
             return Err(bad("parameters hold NaN or infinity".into()));
+        }
+        match (
+            &checkpoint.observation_normalizer,
+            checkpoint.policy_config.normalize_observations,
+        ) {
+            (Some(n), true) => n
+                .validate(checkpoint.observation_dim)
+                .map_err(|e| bad(e.to_string()))?,
+            (None, false) => {}
+            (None, true) => {
+                return Err(bad(
+                    "the policy normalises observations but the file has no observation_normalizer"
+                        .into(),
+                ));
+            }
+            (Some(_), false) => {
+                return Err(bad(
+                    "an observation_normalizer for a policy that does not normalise".into(),
+                ));
+            }
         }
         Ok(checkpoint)
     }
@@ -147,6 +173,10 @@ impl PolicyCheckpoint {
                 ),
             });
         }
-        policy.with_flat_params(&self.parameters)
+        let mut policy = policy.with_flat_params(&self.parameters)?;
+        if let Some(n) = &self.observation_normalizer {
+            policy.set_normalizer(n.clone())?;
+        }
+        Ok(policy)
     }
 }

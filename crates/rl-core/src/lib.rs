@@ -15,6 +15,7 @@ pub mod checkpoint;
 pub mod env;
 pub mod error;
 pub mod flat;
+pub mod normalizer;
 pub mod optimizer;
 pub mod policy;
 pub mod sampler;

@@ -121,4 +121,41 @@ proptest! {
         prop_assert!((ufv - vfu).abs() <= 1e-9 * ufv.abs().max(1.0), "u.Fv {ufv} != v.Fu {vfu}");
         prop_assert!(dot(&v, &fv) > 0.0, "v.Fv = {} is not positive", dot(&v, &fv));
     }
+
+    #[test]
+    fn with_observation_normalisation_the_gradient_and_fisher_product_stay_exact(seed in 0u64..1000, od in 1usize..5, ad in 1usize..4, n in 2usize..12) {
+        let ad_dev = f64_device().autodiff();
+        let (raw, obs, act) = random_problem(seed, od, ad, 5, n, &ad_dev);
+        // The same network behind a filter fitted to observations of another scale and offset.
+        let config = rl_core::GaussianMlpConfig { normalize_observations: true, ..raw.config().clone() };
+        let mut policy = GaussianMlpPolicy::new(od, ad, &config, seed, &ad_dev).unwrap()
+            .with_flat_params(&raw.flat_params()).unwrap();
+        let seen: Vec<f32> = (0..40 * od).map(|i| 0.5 + 0.25 * (((i * 7 + seed as usize) % 13) as f32 - 6.0)).collect();
+        policy.update_normalizer(&seen);
+        prop_assert!(policy.normalizer().unwrap().count() == 40.0);
+
+        let analytic = autodiff_gradient(&policy, |p| mean_log_likelihood(p, &obs, &act));
+        let base = policy.valid();
+        let (obs_p, act_p) = (obs.clone().without_autodiff(), act.clone().without_autodiff());
+        let numeric = finite_difference(
+            |x| scalar(mean_log_likelihood(&base.clone().with_flat_params(x).unwrap(), &obs_p, &act_p)),
+            &policy.flat_params(), 1e-6);
+        prop_assert!(relative_error(&analytic, &numeric) < 1e-6);
+
+        let old = policy.valid().distribution(obs.clone().without_autodiff()).detach();
+        let theta = policy.flat_params();
+        let v: Vec<f64> = (0..theta.len()).map(|i| ((i * 37 + seed as usize) % 11) as f64 / 5.0 - 1.0).collect();
+        let fv = policy.fisher_vector_product(obs.clone(), &v);
+        let eps = 1e-5;
+        let grad_at = |sign: f64| {
+            let x: Vec<f64> = theta.iter().zip(&v).map(|(t, d)| t + sign * eps * d).collect();
+            let p = policy.clone().with_flat_params(&x).unwrap();
+            autodiff_gradient(&p, |p| mean_kl(&old, p, &obs))
+        };
+        let (up, down) = (grad_at(1.0), grad_at(-1.0));
+        let hv: Vec<f64> = up.iter().zip(&down).map(|(u, d)| (u - d) / (2.0 * eps)).collect();
+        let err = relative_error(&fv, &hv);
+        report("Fisher-vector product with normalisation", err);
+        prop_assert!(err < 1e-6, "relative error {err}");
+    }
 }

@@ -14,6 +14,7 @@ use crate::{FirstOrderOptimizer, Result, error::ensure_finite};
 
 /// Settings of [`MlpBaseline`] (defaults close to Stable-Baselines3's TRPO critic).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MlpBaselineConfig {
     /// Widths of the tanh hidden layers.
     pub hidden_sizes: Vec<usize>,
@@ -23,6 +24,14 @@ pub struct MlpBaselineConfig {
     pub epochs: usize,
     /// Minibatch size.
     pub minibatch_size: usize,
+    /// Standardise the inputs by each fitted batch's mean and std (garage's
+    /// `normalize_inputs`), so raw observations of very different scales train alike.
+    #[serde(default)]
+    pub normalize_inputs: bool,
+    /// Fit standardised targets and scale predictions back (garage's `normalize_outputs`), so
+    /// returns in the hundreds train as fast as returns near one.
+    #[serde(default)]
+    pub normalize_outputs: bool,
 }
 
 impl Default for MlpBaselineConfig {
@@ -32,6 +41,8 @@ impl Default for MlpBaselineConfig {
             learning_rate: 1e-3,
             epochs: 20,
             minibatch_size: 128,
+            normalize_inputs: false,
+            normalize_outputs: false,
         }
     }
 }
@@ -49,6 +60,12 @@ pub struct MlpBaseline {
     config: MlpBaselineConfig,
     rng: ChaCha8Rng,
     device: Device,
+    /// `x -> (x - shift) * scale` on the inputs (identity until fitted with normalisation).
+    input_shift: Vec<f32>,
+    input_scale: Vec<f32>,
+    /// `y = mean + std * network output`.
+    output_mean: f64,
+    output_std: f64,
 }
 
 impl MlpBaseline {
@@ -66,19 +83,42 @@ impl MlpBaseline {
             config,
             rng,
             device,
+            input_shift: vec![0.0; observation_dim],
+            input_scale: vec![1.0; observation_dim],
+            output_mean: 0.0,
+            output_std: 1.0,
         }
+    }
+
+    /// The network's input for row-major observations.
+    fn inputs(&self, observations: &[f32]) -> Vec<f32> {
+        if !self.config.normalize_inputs {
+            return observations.to_vec();
+        }
+        let d = self.input_shift.len();
+        observations
+            .chunks_exact(d)
+            .flat_map(|row| {
+                row.iter()
+                    .zip(self.input_shift.iter().zip(&self.input_scale))
+                    .map(|(&x, (&s, &k))| (x - s) * k)
+            })
+            .collect()
     }
 
     /// `V` for a `[N, observation_dim]` row-major batch.
     pub fn values(&self, observations: &[f32], rows: usize) -> Vec<f64> {
         let net = self.network.valid();
         let obs = matrix(
-            observations,
+            &self.inputs(observations),
             rows,
             observations.len() / rows.max(1),
             &crate::tensor::cpu_device(),
         );
         to_vec_f64(net.forward(obs))
+            .into_iter()
+            .map(|v| self.output_mean + self.output_std * v)
+            .collect()
     }
 }
 
@@ -97,7 +137,20 @@ impl Baseline for MlpBaseline {
             .iter()
             .flat_map(|p| p.observations.iter().copied())
             .collect();
-        let y: Vec<f64> = targets.iter().flatten().copied().collect();
+        let mut y: Vec<f64> = targets.iter().flatten().copied().collect();
+        if self.config.normalize_inputs {
+            let (mean, std) = column_mean_std(&obs, od);
+            self.input_shift = mean.iter().map(|&m| m as f32).collect();
+            self.input_scale = std.iter().map(|&s| (1.0 / s) as f32).collect();
+        }
+        let obs = self.inputs(&obs);
+        if self.config.normalize_outputs {
+            let (mean, std) = mean_std(&y);
+            (self.output_mean, self.output_std) = (mean, std);
+            for v in &mut y {
+                *v = (*v - mean) / std;
+            }
+        }
         let mut order: Vec<usize> = (0..y.len()).collect();
         let mb = self.config.minibatch_size.max(1);
         for _ in 0..self.config.epochs {
@@ -117,4 +170,30 @@ impl Baseline for MlpBaseline {
         }
         Ok(())
     }
+}
+
+/// Per-column mean and std (floored at 1e-6) of row-major `rows` of width `d`.
+fn column_mean_std(rows: &[f32], d: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = (rows.len() / d.max(1)).max(1) as f64;
+    let mut mean = vec![0.0; d];
+    for row in rows.chunks_exact(d) {
+        for (m, &x) in mean.iter_mut().zip(row) {
+            *m += x as f64 / n;
+        }
+    }
+    let mut var = vec![0.0; d];
+    for row in rows.chunks_exact(d) {
+        for ((v, &x), m) in var.iter_mut().zip(row).zip(&mean) {
+            *v += (x as f64 - m).powi(2) / n;
+        }
+    }
+    (mean, var.into_iter().map(|v| v.sqrt().max(1e-6)).collect())
+}
+
+/// Mean and std (floored at 1e-6) of `values`.
+fn mean_std(values: &[f64]) -> (f64, f64) {
+    let n = values.len().max(1) as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    (mean, var.sqrt().max(1e-6))
 }

@@ -66,6 +66,7 @@ pub trait ConstrainedProblem {
 
 /// Settings of [`ConjugateGradientOptimizer`] (defaults: rllab's, with garage's damping).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ConjugateGradientConfig {
     /// Conjugate-gradient iterations.
     pub cg_iterations: usize,

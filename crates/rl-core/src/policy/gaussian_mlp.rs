@@ -6,6 +6,7 @@ use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use super::{DiagGaussian, Mlp, Policy};
+use crate::normalizer::{CLIP, ObservationNormalizer};
 use crate::tensor::{to_vec_f64, vector_f64};
 use crate::{Result, RlError};
 
@@ -16,6 +17,7 @@ use crate::{Result, RlError};
 /// assert_eq!(config.hidden_sizes, vec![32, 32]); // as in the Cassie study
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GaussianMlpConfig {
     /// Widths of the tanh hidden layers.
     pub hidden_sizes: Vec<usize>,
@@ -29,6 +31,10 @@ pub struct GaussianMlpConfig {
     pub max_std: f64,
     /// Scale of the output layer's initial weights: small values start the mean near zero.
     pub output_scale: f32,
+    /// Feed the network running-normalised observations (see [`crate::normalizer`]); the
+    /// algorithm updates the filter from every batch. Off by default (rllab's default).
+    #[serde(default)]
+    pub normalize_observations: bool,
 }
 
 impl Default for GaussianMlpConfig {
@@ -39,6 +45,7 @@ impl Default for GaussianMlpConfig {
             min_std: 1e-3,
             max_std: 100.0,
             output_scale: 0.1,
+            normalize_observations: false,
         }
     }
 }
@@ -93,6 +100,8 @@ pub struct GaussianMlpPolicy {
     pub log_std: Param<Tensor<1>>,
     #[module(skip)]
     config: GaussianMlpConfig,
+    #[module(skip)]
+    normalizer: Option<ObservationNormalizer>,
 }
 
 impl GaussianMlpPolicy {
@@ -123,6 +132,9 @@ impl GaussianMlpPolicy {
             mean_network,
             log_std: Param::from_tensor(log_std),
             config: config.clone(),
+            normalizer: config
+                .normalize_observations
+                .then(|| ObservationNormalizer::new(observation_dim)),
         })
     }
 
@@ -137,6 +149,49 @@ impl GaussianMlpPolicy {
             .into_iter()
             .map(f64::exp)
             .collect()
+    }
+
+    /// The observation filter, when the config asks for one.
+    pub fn normalizer(&self) -> Option<&ObservationNormalizer> {
+        self.normalizer.as_ref()
+    }
+
+    /// Adds `observations` (row-major) to the observation filter; nothing without one.
+    pub fn update_normalizer(&mut self, observations: &[f32]) {
+        if let Some(n) = &mut self.normalizer {
+            n.update(observations);
+        }
+    }
+
+    /// Replaces the observation filter (e.g. with one read from a checkpoint).
+    ///
+    /// # Errors
+    /// If the policy has no filter (its config does not normalise), or the filter does not
+    /// fit the observation length or holds non-finite values.
+    pub fn set_normalizer(&mut self, normalizer: ObservationNormalizer) -> Result<()> {
+        if self.normalizer.is_none() {
+            return Err(RlError::InvalidConfig(
+                "an observation normalizer for a policy whose config has normalize_observations = false".into(),
+            ));
+        }
+        normalizer.validate(self.observation_dim())?;
+        self.normalizer = Some(normalizer);
+        Ok(())
+    }
+
+    /// What the mean network sees: the observations through the filter (if any).
+    fn network_input(&self, observations: Tensor<2>) -> Tensor<2> {
+        match &self.normalizer {
+            None => observations,
+            Some(n) => {
+                let device = observations.device();
+                let d = n.dim();
+                let (shift, scale) = n.shift_and_scale();
+                let shift = crate::tensor::matrix(&shift, 1, d, &device);
+                let scale = crate::tensor::matrix(&scale, 1, d, &device);
+                ((observations - shift) * scale).clamp(-CLIP, CLIP)
+            }
+        }
     }
 
     /// The documented log-std range `[ln(min_std), ln(max_std)]`.
@@ -161,7 +216,7 @@ impl Policy for GaussianMlpPolicy {
     fn distribution(&self, observations: Tensor<2>) -> DiagGaussian {
         let a = self.action_dim();
         DiagGaussian {
-            mean: self.mean_network.forward(observations),
+            mean: self.mean_network.forward(self.network_input(observations)),
             log_std: self.log_std.val().reshape([1, a]),
         }
     }
@@ -178,7 +233,7 @@ impl Policy for GaussianMlpPolicy {
             "Fisher-vector product: wrong vector length"
         );
         let n = observations.dims()[0];
-        let plain_obs = observations.without_autodiff();
+        let plain_obs = self.network_input(observations.without_autodiff());
         let device = plain_obs.device();
         let jv = self.mean_network.jvp(plain_obs.clone(), &v[..n_mean]);
         let inv_var = self.log_std.val().without_autodiff().mul_scalar(-2.0).exp();
@@ -203,8 +258,10 @@ impl Policy for GaussianMlpPolicy {
             }
         }
         let config = self.config.clone();
+        let normalizer = self.normalizer.clone();
         let mut policy = crate::flat::with_flat_params(self, &params)?;
         policy.config = config;
+        policy.normalizer = normalizer;
         Ok(policy)
     }
 }

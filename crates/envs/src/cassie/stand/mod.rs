@@ -45,6 +45,30 @@ pub const PD_KP: [f64; 5] = [400.0, 400.0, 2500.0, 2500.0, 800.0];
 /// Damping (N m s/rad), same order.
 pub const PD_KD: [f64; 5] = [20.0, 20.0, 25.0, 25.0, 20.0];
 
+/// A horizontal shove on the pelvis, for robustness tests: `impulse` newton-seconds along +x
+/// (the robot's forward direction; negative pushes it backwards), spread evenly over the
+/// physics steps of control step `at_step` (counting from 0 after a reset), i.e. a force of
+/// `impulse / 5 ms` for 5 ms.
+///
+/// ```
+/// let push = rl_envs::cassie::Push { at_step: 200, impulse: 5.0 };
+/// assert_eq!(push.force(0.005), 1000.0);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Push {
+    /// The control step during which the force acts.
+    pub at_step: usize,
+    /// N s, along +x.
+    pub impulse: f64,
+}
+
+impl Push {
+    /// The force (N) that gives the impulse over `duration` seconds.
+    pub fn force(&self, duration: f64) -> f64 {
+        self.impulse / duration
+    }
+}
+
 /// Which actions the policy emits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CassieActionSpace {
@@ -113,6 +137,8 @@ pub struct CassieStand {
     pelvis_hold: Option<PelvisHold>,
     standing_com_height: f64,
     steps: usize,
+    reset_noise: f64,
+    push: Option<Push>,
     rng: ChaCha8Rng,
     observation_space: BoxSpace,
     action_space: BoxSpace,
@@ -217,6 +243,8 @@ impl CassieStand {
             pelvis_hold: None,
             standing_com_height: 0.0,
             steps: 0,
+            reset_noise: RESET_NOISE,
+            push: None,
             rng: ChaCha8Rng::seed_from_u64(0),
             observation_space: BoxSpace::unbounded(18),
             action_space: BoxSpace::new(low, high),
@@ -278,6 +306,83 @@ impl CassieStand {
                 action[k] as f64 * sagittal(k).limit
             })),
         }
+    }
+
+    /// Sets the reset's joint-angle noise (uniform, radians, on every actuated joint; the
+    /// task's default is [`RESET_NOISE`]), e.g. `10.0 * RESET_NOISE` for harder starts.
+    ///
+    /// # Errors
+    /// If `radians` is negative or not finite.
+    pub fn set_reset_noise(&mut self, radians: f64) -> Result<()> {
+        if !(radians.is_finite() && radians >= 0.0) {
+            return Err(RlError::InvalidConfig(format!(
+                "reset noise must be a non-negative number of radians, not {radians}"
+            )));
+        }
+        self.reset_noise = radians;
+        Ok(())
+    }
+
+    /// The reset's joint-angle noise (radians).
+    pub fn reset_noise(&self) -> f64 {
+        self.reset_noise
+    }
+
+    /// Shoves the pelvis once per episode (see [`Push`]); `None` for no push (the task's
+    /// default).
+    ///
+    /// # Errors
+    /// If the impulse is not finite.
+    pub fn set_push(&mut self, push: Option<Push>) -> Result<()> {
+        if let Some(p) = push
+            && !p.impulse.is_finite()
+        {
+            return Err(RlError::InvalidConfig(format!(
+                "push impulse must be finite, not {}",
+                p.impulse
+            )));
+        }
+        self.push = push;
+        Ok(())
+    }
+
+    /// The robot as line segments in the sagittal (x, z) plane, for drawing it: one from
+    /// every body's parent to the body (world-attached bodies excluded), then each foot's
+    /// heel-to-toe segment. World frame, metres.
+    pub fn skeleton(&self) -> Vec<[[f64; 2]; 2]> {
+        let xpos = self.data.xpos();
+        let parents = self.model.body_parentid();
+        let mut segments: Vec<[[f64; 2]; 2]> = (1..parents.len())
+            .filter(|&b| parents[b] > 0)
+            .map(|b| {
+                let (p, c) = (xpos[parents[b] as usize], xpos[b]);
+                [[p[0], p[2]], [c[0], c[2]]]
+            })
+            .collect();
+        let sites = self.data.site_xpos();
+        for [_, heel, toe] in self.sites {
+            let (h, t) = (sites[heel], sites[toe]);
+            segments.push([[h[0], h[2]], [t[0], t[2]]]);
+        }
+        segments
+    }
+
+    /// The horizontal velocity of the whole robot's centre of mass (m/s, world frame).
+    pub fn centre_of_mass_velocity_x(&self) -> f64 {
+        // Mass-weighted linear velocities, each at its body's own centre of mass (mjOBJ_BODY).
+        let mut momentum = 0.0;
+        let mut mass = 0.0;
+        for (b, &m) in self.model.body_mass().iter().enumerate().skip(1) {
+            let v = self.data.object_velocity(MjtObjBase::mjOBJ_BODY, b, false);
+            momentum += m * v[3];
+            mass += m;
+        }
+        momentum / mass
+    }
+
+    /// The pelvis height now.
+    pub fn pelvis_height(&self) -> f64 {
+        self.data.qpos()[1]
     }
 
     /// The pelvis height the reward aims for: that of the settled standing pose.
@@ -367,8 +472,8 @@ impl Env for CassieStand {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         let mut qpos = self.stand.clone();
+        let noise = self.reset_noise;
         for m in &self.motors {
-            let noise = RESET_NOISE;
             qpos[m.qpos] += self.rng.random_range(-noise..=noise);
         }
         self.set_state(&qpos);
@@ -379,6 +484,12 @@ impl Env for CassieStand {
         check_action(&self.action_space, action)?;
         let action = self.action_space.clip(action);
         let motor_ctrl = self.motor_controls(&action)?;
+        let push_force = match self.push {
+            Some(p) if p.at_step == self.steps && self.pelvis_hold.is_none() => {
+                p.force(SUBSTEPS as f64 * self.model.opt().timestep)
+            }
+            _ => 0.0,
+        };
         let mut ctrl = [0.0; 10];
         for _ in 0..SUBSTEPS {
             // Hip roll and yaw: a stiff servo to zero, at the physics rate; the
@@ -400,8 +511,13 @@ impl Env for CassieStand {
             }
             if let Some(hold) = self.pelvis_hold {
                 self.apply_pelvis_hold(hold);
+            } else if push_force != 0.0 {
+                self.data.qfrc_applied_mut()[0] = push_force; // rootx: along +x
             }
             self.data.step();
+        }
+        if push_force != 0.0 {
+            self.data.qfrc_applied_mut()[0] = 0.0;
         }
         if self
             .data

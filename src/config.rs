@@ -1,0 +1,330 @@
+//! Run configuration files: presets under `configs/` that `train --config` and
+//! `compare --config` read.
+//!
+//! A file is a JSON object whose sections are all optional:
+//!
+//! ```json
+//! {
+//!   "extends": "cassie-operational-space-study.json",
+//!   "description": "what this preset is for",
+//!   "env": { "name": "cassie-stand", "action_space": "operational-space", "model": null },
+//!   "steps": 450000,
+//!   "baseline": { "kind": "mlp", "epochs": 5 },
+//!   "trpo": { "policy": { "init_std": 0.5 } },
+//!   "reinforce": { "learning_rate": 0.01 }
+//! }
+//! ```
+//!
+//! A file gives only what it changes. `extends` names a file (relative to this one) whose
+//! settings it starts from; the rest comes from the env's own defaults (e.g.
+//! [`TrpoConfig::pendulum`], or the Cassie study's [`TrpoConfig::default`]). Objects merge key by
+//! key; any other value replaces. Unknown fields anywhere are errors naming the file and the
+//! field.
+
+use std::path::{Path, PathBuf};
+
+use rl_algos::{ReinforceConfig, TrpoConfig};
+use rl_core::{MlpBaselineConfig, Result, RlError};
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use crate::experiment::{ActionSpace, EnvName};
+
+/// Top-level keys a config file may have.
+const SECTIONS: [&str; 7] = [
+    "extends",
+    "description",
+    "env",
+    "steps",
+    "baseline",
+    "trpo",
+    "reinforce",
+];
+
+/// The value function that reduces the variance of the policy gradient.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum BaselineConfig {
+    /// rllab's linear feature baseline (the study's).
+    Linear,
+    /// A learned MLP value function.
+    Mlp(MlpBaselineConfig),
+    /// No baseline.
+    Zero,
+}
+
+/// The `env` section: which env, and for `cassie-stand` which variant.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub struct EnvSection {
+    /// The env.
+    pub name: Option<EnvName>,
+    /// The Cassie action space.
+    pub action_space: Option<ActionSpace>,
+    /// A Cassie MJCF file instead of the built-in model (relative paths: to the working
+    /// directory, as on the command line).
+    pub model: Option<PathBuf>,
+}
+
+/// A loaded (and `extends`-resolved) config file; the algorithms' settings are resolved
+/// against an env's defaults by [`RunConfig::trpo`], [`RunConfig::reinforce`] and
+/// [`RunConfig::baseline`].
+///
+/// ```
+/// let config = cassie_rl::config::RunConfig::from_json_str(
+///     r#"{"trpo": {"step_size": 0.01}}"#, "inline").unwrap();
+/// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::pendulum()).unwrap();
+/// assert_eq!(trpo.step_size, 0.01);
+/// assert_eq!(trpo.batch_size, 1000); // from the pendulum defaults
+/// assert!(cassie_rl::config::RunConfig::from_json_str(r#"{"trpo": {"stepsize": 1}}"#, "typo")
+///     .unwrap().trpo(cassie_rl::algos::TrpoConfig::pendulum()).unwrap_err().to_string()
+///     .contains("stepsize"));
+/// ```
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunConfig {
+    source: String,
+    merged: Map<String, Value>,
+    env: EnvSection,
+}
+
+impl RunConfig {
+    /// Reads `path` and every file it `extends`.
+    ///
+    /// # Errors
+    /// [`RlError::Io`] naming an unreadable file; [`RlError::InvalidConfig`] naming the file
+    /// and the problem (bad JSON, unknown section, an `extends` cycle).
+    pub fn load(path: &Path) -> Result<Self> {
+        let merged = load_chain(path, 0)?;
+        Self::from_merged(merged, &path.display().to_string())
+    }
+
+    /// A config from JSON text (`source` names it in errors). `extends` is resolved against
+    /// the working directory.
+    ///
+    /// # Errors
+    /// As [`RunConfig::load`].
+    pub fn from_json_str(text: &str, source: &str) -> Result<Self> {
+        let object = parse_object(text, source)?;
+        let merged = resolve_extends(object, source, 0, &|name, depth| {
+            load_chain(&Path::new(".").join(name), depth)
+        })?;
+        Self::from_merged(merged, source)
+    }
+
+    /// A config from files held in memory (e.g. presets built into the binary): `main` is
+    /// one of `files` (name, JSON text), and `extends` names are looked up among them.
+    ///
+    /// # Errors
+    /// As [`RunConfig::load`]; an `extends` naming no file of `files` is an error.
+    pub fn from_embedded(files: &[(&str, &str)], main: &str) -> Result<Self> {
+        fn chain(files: &[(&str, &str)], name: &str, depth: usize) -> Result<Map<String, Value>> {
+            let (_, text) = files.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+                RlError::InvalidConfig(format!("built-in config {name} does not exist"))
+            })?;
+            let object = parse_object(text, name)?;
+            resolve_extends(object, name, depth, &|parent, depth| chain(files, parent, depth))
+        }
+        Self::from_merged(chain(files, main, 0)?, main)
+    }
+
+    fn from_merged(merged: Map<String, Value>, source: &str) -> Result<Self> {
+        let bad = |msg: String| RlError::InvalidConfig(format!("{source}: {msg}"));
+        if let Some(key) = merged.keys().find(|k| !SECTIONS.contains(&k.as_str())) {
+            return Err(bad(format!(
+                "unknown section \"{key}\" (expected one of {})",
+                SECTIONS.join(", ")
+            )));
+        }
+        let env = match merged.get("env") {
+            None => EnvSection::default(),
+            Some(v) => serde_json::from_value(v.clone()).map_err(|e| bad(format!("env: {e}")))?,
+        };
+        Ok(Self {
+            source: source.into(),
+            merged,
+            env,
+        })
+    }
+
+    /// The file it was read from (or the name given to [`RunConfig::from_json_str`]).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The `env` section.
+    pub fn env(&self) -> &EnvSection {
+        &self.env
+    }
+
+    /// The env-step budget the file suggests (`steps`), if any.
+    ///
+    /// # Errors
+    /// If `steps` is not a positive integer.
+    pub fn steps(&self) -> Result<Option<usize>> {
+        match self.merged.get("steps") {
+            None => Ok(None),
+            Some(v) => match v.as_u64() {
+                Some(n) if n > 0 => Ok(Some(n as usize)),
+                _ => Err(RlError::InvalidConfig(format!(
+                    "{}: steps must be a positive integer, not {v}",
+                    self.source
+                ))),
+            },
+        }
+    }
+
+    /// TRPO's settings: `default` with the file's `trpo` section merged in.
+    ///
+    /// # Errors
+    /// [`RlError::InvalidConfig`] naming the file and the unknown or mistyped field.
+    pub fn trpo(&self, default: TrpoConfig) -> Result<TrpoConfig> {
+        self.section("trpo", default)
+    }
+
+    /// REINFORCE's settings: `default` with the file's `reinforce` section merged in.
+    ///
+    /// # Errors
+    /// As [`RunConfig::trpo`].
+    pub fn reinforce(&self, default: ReinforceConfig) -> Result<ReinforceConfig> {
+        self.section("reinforce", default)
+    }
+
+    /// The baseline: `default`, or the file's `baseline` section over the defaults of the
+    /// kind it names.
+    ///
+    /// # Errors
+    /// As [`RunConfig::trpo`].
+    pub fn baseline(&self, default: BaselineConfig) -> Result<BaselineConfig> {
+        let Some(section) = self.merged.get("baseline") else {
+            return Ok(default);
+        };
+        let kind = section.get("kind").and_then(Value::as_str);
+        let base = match (kind, &default) {
+            (Some("mlp"), BaselineConfig::Mlp(_)) | (None, _) => default,
+            (Some("mlp"), _) => BaselineConfig::Mlp(MlpBaselineConfig::default()),
+            (Some("linear"), _) => BaselineConfig::Linear,
+            (Some("zero"), _) => BaselineConfig::Zero,
+            (Some(other), _) => {
+                return Err(RlError::InvalidConfig(format!(
+                    "{}: baseline: unknown kind \"{other}\" (expected linear, mlp or zero)",
+                    self.source
+                )));
+            }
+        };
+        self.merge_into("baseline", base, section)
+    }
+
+    /// The resolved configuration as JSON, for the record of a run: the env section and each
+    /// algorithm's and the baseline's full settings.
+    ///
+    /// # Errors
+    /// As [`RunConfig::trpo`].
+    pub fn resolved_json(
+        &self,
+        trpo: TrpoConfig,
+        reinforce: ReinforceConfig,
+        baseline: BaselineConfig,
+    ) -> Result<Value> {
+        Ok(serde_json::json!({
+            "env": self.env,
+            "baseline": self.baseline(baseline)?,
+            "trpo": self.trpo(trpo)?,
+            "reinforce": self.reinforce(reinforce)?,
+        }))
+    }
+
+    fn section<T: Serialize + for<'de> Deserialize<'de>>(&self, key: &str, default: T) -> Result<T> {
+        match self.merged.get(key) {
+            None => Ok(default),
+            Some(section) => self.merge_into(key, default, section),
+        }
+    }
+
+    fn merge_into<T: Serialize + for<'de> Deserialize<'de>>(
+        &self,
+        key: &str,
+        default: T,
+        section: &Value,
+    ) -> Result<T> {
+        let mut value = serde_json::to_value(default).expect("configs serialise");
+        merge(&mut value, section.clone());
+        // The error names the field's path (e.g. `trpo.policy.init_std`), not only the value.
+        serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { format!(".{path}") };
+            RlError::InvalidConfig(format!("{}: {key}{field}: {}", self.source, e.inner()))
+        })
+    }
+}
+
+/// Merges `patch` into `base`: objects key by key (recursively), anything else replaced.
+fn merge(base: &mut Value, patch: Value) {
+    match (base, patch) {
+        (Value::Object(b), Value::Object(p)) => {
+            for (k, v) in p {
+                match b.get_mut(&k) {
+                    Some(existing) => merge(existing, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (base, patch) => *base = patch,
+    }
+}
+
+fn parse_object(text: &str, source: &str) -> Result<Map<String, Value>> {
+    match serde_json::from_str::<Value>(text) {
+        Ok(Value::Object(map)) => Ok(map),
+        Ok(_) => Err(RlError::InvalidConfig(format!(
+            "{source}: a config file holds one JSON object"
+        ))),
+        Err(e) => Err(RlError::InvalidConfig(format!("{source}: not valid JSON ({e})"))),
+    }
+}
+
+fn load_chain(path: &Path, depth: usize) -> Result<Map<String, Value>> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| RlError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let object = parse_object(&text, &name)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    resolve_extends(object, &name, depth, &|parent, depth| {
+        load_chain(&dir.join(parent), depth)
+    })
+}
+
+/// A loader of the file an `extends` names (with the nesting depth, to stop cycles).
+type Loader<'a> = dyn Fn(&str, usize) -> Result<Map<String, Value>> + 'a;
+
+/// The object with the file it `extends` (read by `load`) merged under it.
+fn resolve_extends(
+    mut object: Map<String, Value>,
+    source: &str,
+    depth: usize,
+    load: &Loader<'_>,
+) -> Result<Map<String, Value>> {
+    let Some(parent) = object.remove("extends") else {
+        return Ok(object);
+    };
+    let Value::String(parent) = parent else {
+        return Err(RlError::InvalidConfig(format!(
+            "{source}: \"extends\" must be a file name"
+        )));
+    };
+    if depth >= 8 {
+        return Err(RlError::InvalidConfig(format!(
+            "{source}: \"extends\" nests more than 8 files deep (a cycle?)"
+        )));
+    }
+    let mut base = Value::Object(load(&parent, depth + 1)?);
+    base.as_object_mut().expect("an object").remove("description");
+    merge(&mut base, Value::Object(object));
+    match base {
+        Value::Object(map) => Ok(map),
+        _ => unreachable!("merging objects gives an object"),
+    }
+}
