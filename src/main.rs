@@ -343,7 +343,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 eval_every: 10,
                 eval_episodes: 10,
                 config,
-                cassie,
+                cassie: cassie.clone(),
             };
             let variant = match (&spec.env, &spec.cassie.model) {
                 (EnvName::CassieStand, model) => format!(
