@@ -232,6 +232,19 @@ enum Command {
         #[command(flatten)]
         perturbation: PerturbationArgs,
     },
+    /// Draw learning curves from CSV files written by `compare` or `train` (progress.csv):
+    /// the evaluation curves (OUT.svg) and the study's figures (OUT.study.svg).
+    Plot {
+        /// The CSV files (their rows are pooled: e.g. one file per algorithm).
+        #[arg(long, num_args = 1.., required = true)]
+        csv: Vec<PathBuf>,
+        /// The plot to write (.svg); the study's figures go beside it as .study.svg.
+        #[arg(long)]
+        out: PathBuf,
+        /// The plots' title.
+        #[arg(long, default_value = "learning curves")]
+        title: String,
+    },
     /// Robustness of a saved Cassie policy: survival from resets with 1x, 10x and 100x the
     /// reset noise, and the largest push on the pelvis it survives in 9 of 10 episodes.
     Robustness {
@@ -458,6 +471,20 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     if summary.stands() { "yes" } else { "no" }
                 );
             }
+        }
+        Command::Plot { csv, out, title } => {
+            let mut points = Vec::new();
+            for path in &csv {
+                points.extend(read_csv(path)?);
+            }
+            ensure_writable(&out)?;
+            let figures = out.with_extension("study.svg");
+            if points.iter().any(|p| p.eval_return.is_finite()) {
+                cassie_rl::plot::plot_eval_curves(&points, &title, &out)?;
+                println!("evaluation curves written to {}", out.display());
+            }
+            cassie_rl::plot::plot_study_figures(&points, &title, &figures)?;
+            println!("study figures written to {}", figures.display());
         }
         Command::Render {
             checkpoint,
@@ -707,6 +734,78 @@ fn csv_line(p: &CurvePoint) -> String {
             String::new()
         }
     )
+}
+
+/// Reads the rows of a CSV written by [`write_csv`] or `progress.csv` (the columns are found
+/// by name, so files from before a column was added still read).
+fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
+    let name = path.display().to_string();
+    let bad = |msg: String| rl_core::RlError::InvalidConfig(format!("{name}: {msg}"));
+    let text = std::fs::read_to_string(path).map_err(|source| rl_core::RlError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().ok_or_else(|| bad("empty file".into()))?.split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n);
+    let need = |n: &str| col(n).ok_or_else(|| bad(format!("no column {n}")));
+    let (algo, env_c, seed_c, it, steps, wall, ret) = (
+        need("algorithm")?,
+        need("env")?,
+        need("seed")?,
+        need("Iteration")?,
+        need("TotalEnvSteps")?,
+        need("WallTime")?,
+        need("AverageReturn")?,
+    );
+    let mut points = Vec::new();
+    for (n, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let get = |c: Option<usize>| -> f64 {
+            c.and_then(|c| f.get(c)).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
+        };
+        let row = |msg: &str| bad(format!("row {}: {msg}", n + 2));
+        let algorithm = match f.get(algo).copied() {
+            Some("Trpo") => Algorithm::Trpo,
+            Some("Reinforce") => Algorithm::Reinforce,
+            _ => return Err(row("unknown algorithm")),
+        };
+        let env = match f.get(env_c).copied() {
+            Some("Pendulum") => EnvName::Pendulum,
+            Some("PointMass") => EnvName::PointMass,
+            Some("CassieStand") => EnvName::CassieStand,
+            _ => return Err(row("unknown env")),
+        };
+        let int = |c: usize| f.get(c).and_then(|v| v.parse::<usize>().ok()).ok_or_else(|| row("not a number"));
+        let stats = cassie_rl::algos::IterationStats {
+            iteration: int(it)?,
+            average_return: get(Some(ret)),
+            std_return: get(col("StdReturn")),
+            max_return: get(col("MaxReturn")),
+            min_return: get(col("MinReturn")),
+            average_discounted_return: f64::NAN,
+            num_trajs: col("NumTrajs").map_or(Ok(0), int)?,
+            average_policy_std: get(col("AveragePolicyStd")),
+            entropy: get(col("Entropy")),
+            mean_kl: get(col("MeanKL")),
+            explained_variance: get(col("ExplainedVariance")),
+            line_search_steps: col("LineSearchSteps").map_or(Ok(0), int)?,
+            step_accepted: col("StepAccepted").and_then(|c| f.get(c)) == Some(&"true"),
+            total_env_steps: int(steps)?,
+            wall_time: get(Some(wall)),
+        };
+        points.push(CurvePoint {
+            algorithm,
+            env,
+            seed: int(seed_c)? as u64,
+            stats,
+            eval_return: get(col("EvalReturn")),
+            eval_full_length_fraction: get(col("EvalFullLength")),
+            eval_height_error: get(col("EvalHeightError")),
+            eval_stands: col("EvalStands").and_then(|c| f.get(c)) == Some(&"true"),
+        });
+    }
+    Ok(points)
 }
 
 /// Writes every point to `path`, atomically (a temporary file renamed over it).

@@ -7,6 +7,7 @@
 //! | policy | [`Policy`] | [`GaussianMlpPolicy`] |
 //! | sampler | [`Sampler`] | [`SerialSampler`] |
 //! | baseline | [`Baseline`] | [`LinearFeatureBaseline`], [`MlpBaseline`], [`ZeroBaseline`] |
+//! | observation filter | — | [`normalizer::ObservationNormalizer`] (inside [`GaussianMlpPolicy`]) |
 //! | optimizer | — | [`FirstOrderOptimizer`] (Adam), [`ConjugateGradientOptimizer`] |
 
 pub mod advantages;
