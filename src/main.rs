@@ -93,10 +93,11 @@ fn render(
     ensure_writable(out)?;
     let policy = checkpoint.map(load_policy).transpose()?;
     let (driver, who) = match &policy {
-        Some(p) => (
-            Driver::Policy(p),
-            checkpoint.expect("a policy comes from a checkpoint").display().to_string(),
-        ),
+        Some(p) => {
+            let file = checkpoint.expect("a policy comes from a checkpoint");
+            let name = file.file_name().map_or(file.into(), std::path::Path::new);
+            (Driver::Policy(p), format!("policy {}", name.display()))
+        }
         None => (Driver::Scripted, "scripted standing controller".to_string()),
     };
     let frames = cassie_episode(&cassie, &driver, &perturbation.get(), seed, every)?;

@@ -203,3 +203,57 @@ fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {
         "{err}"
     );
 }
+
+/// The robustness sweep and the filmstrip on real MuJoCo, tiny: a fresh operational-space
+/// policy (whose small mean command the controller absorbs) and the scripted controller.
+#[cfg(feature = "mujoco")]
+#[test]
+fn robustness_sweep_and_filmstrip_on_cassie() {
+    use cassie_rl::evaluation::Perturbation;
+    use cassie_rl::experiment::{ActionSpace, CassieOptions};
+    let cassie = CassieOptions {
+        action_space: ActionSpace::OperationalSpace,
+        model: None,
+    };
+    let policy = cassie_rl::core::GaussianMlpPolicy::new(
+        18,
+        7,
+        &cassie_rl::core::GaussianMlpConfig::default(),
+        0,
+        &cassie_rl::core::tensor::cpu_device(),
+    )
+    .unwrap();
+    let sweep = cassie_rl::robustness::Sweep {
+        episodes: 1,
+        seed: 0,
+        noise_scales: vec![1.0, 100.0],
+        push_step: 20,
+        max_impulse: 400.0,
+        impulse_step: 200.0,
+    };
+    let report =
+        cassie_rl::robustness::measure(EnvName::CassieStand, &cassie, &policy, &sweep).unwrap();
+    assert_eq!(report.reset_noise.len(), 2);
+    // A 200 N s shove (6 m/s for a 33 kg robot) topples it: the sweep stops there, per direction.
+    assert_eq!(report.pushes.len(), 2, "{report}");
+    assert!(report.pushes.iter().all(|p| p.full_length_fraction == 0.0), "{report}");
+    assert_eq!(report.largest_forward_impulse, 0.0);
+    assert!(
+        cassie_rl::robustness::measure(EnvName::Pendulum, &cassie, &policy, &sweep).is_err()
+    );
+
+    let frames = cassie_rl::render::cassie_episode(
+        &cassie,
+        &cassie_rl::render::Driver::Scripted,
+        &Perturbation::default(),
+        0,
+        250,
+    )
+    .unwrap();
+    assert_eq!(frames.iter().map(|f| f.step).collect::<Vec<_>>(), vec![0, 250, 500, 750, 1000]);
+    assert!(frames.iter().all(|f| f.height > 0.9 && f.segments.len() > 10));
+    let svg = std::env::temp_dir().join(format!("cassie-rl-film-{}.svg", std::process::id()));
+    cassie_rl::render::draw_filmstrip(&frames, "scripted", &svg).unwrap();
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("</svg>"));
+    std::fs::remove_file(svg).unwrap();
+}
