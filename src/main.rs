@@ -58,7 +58,7 @@ struct PerturbationArgs {
     #[arg(long, default_value_t = 1.0)]
     reset_noise_scale: f64,
     /// Push the pelvis along +x with this impulse (N s; negative: backwards).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     push_impulse: Option<f64>,
     /// The control step of the push.
     #[arg(long, default_value_t = 200)]
