@@ -234,7 +234,8 @@ enum Command {
         perturbation: PerturbationArgs,
     },
     /// Draw learning curves from CSV files written by `compare` or `train` (progress.csv):
-    /// the evaluation curves (OUT.svg) and the study's figures (OUT.study.svg).
+    /// the evaluation curves (OUT.svg), the study's figures (OUT.study.svg) and the summary
+    /// table (OUT.summary.md).
     Plot {
         /// The CSV files (their rows are pooled: e.g. one file per algorithm).
         #[arg(long, num_args = 1.., required = true)]
@@ -486,6 +487,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
             cassie_rl::plot::plot_study_figures(&points, &title, &figures)?;
             println!("study figures written to {}", figures.display());
+            let table = cassie_rl::summary::markdown(&cassie_rl::summary::summarize(&points));
+            let summary_path = out.with_extension("summary.md");
+            write_file(&summary_path, table.as_bytes())?;
+            println!("{table}summary written to {}", summary_path.display());
         }
         Command::Render {
             checkpoint,

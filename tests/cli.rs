@@ -60,6 +60,7 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
     let (ok, out) = run(binary().args(["plot", "--csv"]).arg(dir.join("progress.csv")).arg("--out").arg(&plot));
     assert!(ok, "{out}");
     assert!(is_svg(&plot) && is_svg(&plot.with_extension("study.svg")), "{out}");
+    assert!(plot.with_extension("summary.md").is_file());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
