@@ -215,3 +215,35 @@ fn run_episodes<E: Env>(
         max_episode_steps: env.max_episode_steps(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(lengths: &[usize], error: Option<f64>) -> EvalSummary {
+        EvalSummary {
+            episodes: lengths
+                .iter()
+                .map(|&length| EpisodeReport {
+                    episode_return: length as f64,
+                    length,
+                    mean_height_error: error,
+                })
+                .collect(),
+            max_episode_steps: 1000,
+        }
+    }
+
+    #[test]
+    fn standing_needs_nine_of_ten_full_episodes_and_a_small_height_error() {
+        let nine = [1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 300];
+        assert!(summary(&nine, Some(0.05)).stands());
+        assert!(!summary(&nine, Some(0.051)).stands());
+        let eight = [1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 300, 300];
+        assert!(!summary(&eight, Some(0.01)).stands());
+        assert_eq!(summary(&eight, Some(0.01)).full_length_fraction(), 0.8);
+        // Without a height measurement (the sanity envs) nothing "stands".
+        assert!(!summary(&[1000; 10], None).stands());
+        assert_eq!(summary(&[1000, 500], None).mean_return(), 750.0);
+    }
+}
