@@ -622,7 +622,13 @@ fn default_run_dir(env: EnvName, algo: Algorithm, seed: u64) -> PathBuf {
     let time = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
-    let name = format!("{env:?}-{algo:?}-seed{seed}-{time}").to_lowercase();
+    // The names as the command line spells them (`cassie-stand`, `trpo`).
+    let spelled = |v: serde_json::Value| v.as_str().unwrap_or_default().to_string();
+    let (env, algo) = (
+        spelled(serde_json::to_value(env).expect("an env name serialises")),
+        spelled(serde_json::to_value(algo).expect("an algorithm name serialises")),
+    );
+    let name = format!("{env}-{algo}-seed{seed}-{time}");
     PathBuf::from("runs").join(name)
 }
 
