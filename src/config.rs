@@ -122,7 +122,9 @@ impl RunConfig {
                 RlError::InvalidConfig(format!("built-in config {name} does not exist"))
             })?;
             let object = parse_object(text, name)?;
-            resolve_extends(object, name, depth, &|parent, depth| chain(files, parent, depth))
+            resolve_extends(object, name, depth, &|parent, depth| {
+                chain(files, parent, depth)
+            })
         }
         Self::from_merged(chain(files, main, 0)?, main)
     }
@@ -233,7 +235,11 @@ impl RunConfig {
         }))
     }
 
-    fn section<T: Serialize + for<'de> Deserialize<'de>>(&self, key: &str, default: T) -> Result<T> {
+    fn section<T: Serialize + for<'de> Deserialize<'de>>(
+        &self,
+        key: &str,
+        default: T,
+    ) -> Result<T> {
         match self.merged.get(key) {
             None => Ok(default),
             Some(section) => self.merge_into(key, default, section),
@@ -251,7 +257,11 @@ impl RunConfig {
         // The error names the field's path (e.g. `trpo.policy.init_std`), not only the value.
         serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
-            let field = if path == "." { String::new() } else { format!(".{path}") };
+            let field = if path == "." {
+                String::new()
+            } else {
+                format!(".{path}")
+            };
             RlError::InvalidConfig(format!("{}: {key}{field}: {}", self.source, e.inner()))
         })
     }
@@ -280,7 +290,9 @@ fn parse_object(text: &str, source: &str) -> Result<Map<String, Value>> {
         Ok(_) => Err(RlError::InvalidConfig(format!(
             "{source}: a config file holds one JSON object"
         ))),
-        Err(e) => Err(RlError::InvalidConfig(format!("{source}: not valid JSON ({e})"))),
+        Err(e) => Err(RlError::InvalidConfig(format!(
+            "{source}: not valid JSON ({e})"
+        ))),
     }
 }
 
@@ -321,7 +333,9 @@ fn resolve_extends(
         )));
     }
     let mut base = Value::Object(load(&parent, depth + 1)?);
-    base.as_object_mut().expect("an object").remove("description");
+    base.as_object_mut()
+        .expect("an object")
+        .remove("description");
     merge(&mut base, Value::Object(object));
     match base {
         Value::Object(map) => Ok(map),

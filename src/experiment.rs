@@ -166,7 +166,11 @@ pub fn run(
         iteration += 1;
         let last = agent.total_env_steps() >= spec.total_env_steps;
         let eval = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
-            Some(evaluator.evaluate(agent.policy(), spec.eval_episodes, 1_000_000 + spec.seed * 1000)?)
+            Some(evaluator.evaluate(
+                agent.policy(),
+                spec.eval_episodes,
+                1_000_000 + spec.seed * 1000,
+            )?)
         } else {
             None
         };
@@ -238,7 +242,9 @@ fn agent_with<E: Env + 'static>(
 ) -> Result<Box<dyn Agent>> {
     let od = factory().observation_space().dim();
     match spec.config.baseline(defaults.baseline.clone())? {
-        BaselineConfig::Linear => algorithm_with(factory, LinearFeatureBaseline::new(od), spec, defaults),
+        BaselineConfig::Linear => {
+            algorithm_with(factory, LinearFeatureBaseline::new(od), spec, defaults)
+        }
         BaselineConfig::Mlp(c) => {
             algorithm_with(factory, MlpBaseline::new(od, c, spec.seed), spec, defaults)
         }

@@ -346,10 +346,20 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             prepare_run_dir(&run_dir, force)?;
             write_file(&run_dir.join("config.json"), resolved.as_bytes())?;
             let command_line: Vec<String> = std::env::args().collect();
-            write_file(&run_dir.join("command.txt"), format!("{}\n", command_line.join(" ")).as_bytes())?;
+            write_file(
+                &run_dir.join("command.txt"),
+                format!("{}\n", command_line.join(" ")).as_bytes(),
+            )?;
             let progress_path = run_dir.join("progress.csv");
             let mut progress = ProgressCsv::create(&progress_path)?;
-            println!("config: {}", if config.source().is_empty() { "the env's defaults" } else { config.source() });
+            println!(
+                "config: {}",
+                if config.source().is_empty() {
+                    "the env's defaults"
+                } else {
+                    config.source()
+                }
+            );
             let spec = RunSpec {
                 algorithm: algo,
                 env,
@@ -452,7 +462,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     seed + i as u64,
                     e.episode_return,
                     e.length,
-                    e.mean_height_error.map_or("-".into(), |h| format!("{h:.4}"))
+                    e.mean_height_error
+                        .map_or("-".into(), |h| format!("{h:.4}"))
                 );
             }
             let returns: Vec<f64> = summary.episodes.iter().map(|e| e.episode_return).collect();
@@ -499,7 +510,14 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             every,
             out,
             perturbation,
-        } => render(checkpoint.as_deref(), &env, seed, every, &out, &perturbation)?,
+        } => render(
+            checkpoint.as_deref(),
+            &env,
+            seed,
+            every,
+            &out,
+            &perturbation,
+        )?,
         Command::Robustness {
             checkpoint,
             env,
@@ -538,7 +556,11 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             config,
         } => {
             if out.extension().is_none_or(|e| e != "csv") {
-                return Err(format!("--out {}: give a .csv file (the plot goes beside it as .svg)", out.display()).into());
+                return Err(format!(
+                    "--out {}: give a .csv file (the plot goes beside it as .svg)",
+                    out.display()
+                )
+                .into());
             }
             ensure_writable(&out)?;
             if let Some(dir) = &save_dir {
@@ -576,14 +598,17 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     points.extend(curve);
                     write_csv(&out, &points)?;
                     if let Some(dir) = &save_dir {
-                        let path = dir.join(format!("{algorithm:?}-seed{seed}.json").to_lowercase());
+                        let path =
+                            dir.join(format!("{algorithm:?}-seed{seed}.json").to_lowercase());
                         ensure_writable(&path)?;
                         agent.save(&path)?;
                     }
                 }
             }
             let table = cassie_rl::summary::markdown(&cassie_rl::summary::summarize(&points));
-            println!("\nsummary over seeds {seeds:?} ({steps} env steps; eval: {eval_episodes} mean-action episodes):\n{table}");
+            println!(
+                "\nsummary over seeds {seeds:?} ({steps} env steps; eval: {eval_episodes} mean-action episodes):\n{table}"
+            );
             let summary_path = out.with_extension("summary.md");
             std::fs::write(&summary_path, &table).map_err(|source| rl_core::RlError::Io {
                 path: summary_path.display().to_string(),
@@ -758,7 +783,11 @@ fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
         source,
     })?;
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().ok_or_else(|| bad("empty file".into()))?.split(',').collect();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| bad("empty file".into()))?
+        .split(',')
+        .collect();
     let col = |n: &str| header.iter().position(|h| *h == n);
     let need = |n: &str| col(n).ok_or_else(|| bad(format!("no column {n}")));
     let (algo, env_c, seed_c, it, steps, wall, ret) = (
@@ -774,7 +803,9 @@ fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
     for (n, line) in lines.enumerate() {
         let f: Vec<&str> = line.split(',').collect();
         let get = |c: Option<usize>| -> f64 {
-            c.and_then(|c| f.get(c)).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
+            c.and_then(|c| f.get(c))
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(f64::NAN)
         };
         let row = |msg: &str| bad(format!("row {}: {msg}", n + 2));
         let algorithm = match f.get(algo).copied() {
@@ -788,7 +819,11 @@ fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
             Some("CassieStand") => EnvName::CassieStand,
             _ => return Err(row("unknown env")),
         };
-        let int = |c: usize| f.get(c).and_then(|v| v.parse::<usize>().ok()).ok_or_else(|| row("not a number"));
+        let int = |c: usize| {
+            f.get(c)
+                .and_then(|v| v.parse::<usize>().ok())
+                .ok_or_else(|| row("not a number"))
+        };
         let stats = cassie_rl::algos::IterationStats {
             iteration: int(it)?,
             average_return: get(Some(ret)),

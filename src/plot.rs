@@ -159,7 +159,9 @@ pub fn plot_study_figures(
         let (lo, hi) = series
             .iter()
             .flat_map(|(_, l)| l.iter().flat_map(|p| [p.2, p.3]))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
         let pad = 0.05 * (hi - lo).max(1e-3);
         let mut chart = ChartBuilder::on(area)
             .margin(12)

@@ -110,8 +110,8 @@ pub fn draw_filmstrip(frames: &[Frame], title: &str, path: &Path) -> Result<()> 
         }
         let spacing = 0.9;
         let width = spacing * frames.len() as f64;
-        let root = SVGBackend::new(path, ((260 * frames.len()).max(400) as u32, 420))
-            .into_drawing_area();
+        let root =
+            SVGBackend::new(path, ((260 * frames.len()).max(400) as u32, 420)).into_drawing_area();
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
@@ -123,10 +123,7 @@ pub fn draw_filmstrip(frames: &[Frame], title: &str, path: &Path) -> Result<()> 
         )))?;
         for (i, f) in frames.iter().enumerate() {
             // Centre each frame on its pelvis's horizontal position.
-            let centre = f
-                .segments
-                .first()
-                .map_or(0.0, |s| s[0][0]);
+            let centre = f.segments.first().map_or(0.0, |s| s[0][0]);
             let shift = i as f64 * spacing - centre;
             let color = if f.height < rl_envs::cassie::FALL_HEIGHT {
                 RED

@@ -133,7 +133,10 @@ pub fn measure(
 
 impl fmt::Display for RobustnessReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "reset noise x   full length   height error (m)   mean return")?;
+        writeln!(
+            f,
+            "reset noise x   full length   height error (m)   mean return"
+        )?;
         for r in &self.reset_noise {
             writeln!(
                 f,

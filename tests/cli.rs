@@ -25,20 +25,33 @@ fn run(cmd: &mut Command) -> (bool, String) {
 }
 
 fn is_svg(path: &Path) -> bool {
-    std::fs::read_to_string(path).is_ok_and(|s| s.contains("<svg") && s.trim_end().ends_with("</svg>"))
+    std::fs::read_to_string(path)
+        .is_ok_and(|s| s.contains("<svg") && s.trim_end().ends_with("</svg>"))
 }
 
 #[test]
 fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
     let dir = scratch("train");
-    let (ok, out) = run(binary().args(["train", "--env", "pendulum", "--steps", "2000", "--run-dir"]).arg(&dir));
+    let (ok, out) = run(binary()
+        .args(["train", "--env", "pendulum", "--steps", "2000", "--run-dir"])
+        .arg(&dir));
     assert!(ok, "{out}");
-    for file in ["config.json", "command.txt", "progress.csv", "policy.json", "curves.svg"] {
+    for file in [
+        "config.json",
+        "command.txt",
+        "progress.csv",
+        "policy.json",
+        "curves.svg",
+    ] {
         assert!(dir.join(file).is_file(), "{file} missing: {out}");
     }
     let progress = std::fs::read_to_string(dir.join("progress.csv")).unwrap();
     assert!(progress.starts_with("algorithm,env,seed,Iteration,TotalEnvSteps"));
-    assert_eq!(progress.lines().count(), 3, "a header and two iterations: {progress}");
+    assert_eq!(
+        progress.lines().count(),
+        3,
+        "a header and two iterations: {progress}"
+    );
     assert!(progress.contains("NumTrajs") && progress.contains("LineSearchSteps"));
     assert!(is_svg(&dir.join("curves.svg")));
     let config: serde_json::Value =
@@ -46,20 +59,63 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
     assert_eq!(config["env"]["name"], "pendulum");
     assert_eq!(config["trpo"]["batch_size"], 1000);
     cassie_rl::core::checkpoint::PolicyCheckpoint::load(dir.join("policy.json")).unwrap();
-    let (ok, out) = run(binary().args(["evaluate", "--env", "pendulum", "--episodes", "3", "--checkpoint"]).arg(dir.join("policy.json")));
-    assert!(ok && out.contains("3 episodes: mean return") && out.contains("full length 100%"), "{out}");
-    let (ok, out) = run(binary().args(["evaluate", "--env", "pendulum", "--episodes", "0", "--checkpoint"]).arg(dir.join("policy.json")));
+    let (ok, out) = run(binary()
+        .args([
+            "evaluate",
+            "--env",
+            "pendulum",
+            "--episodes",
+            "3",
+            "--checkpoint",
+        ])
+        .arg(dir.join("policy.json")));
+    assert!(
+        ok && out.contains("3 episodes: mean return") && out.contains("full length 100%"),
+        "{out}"
+    );
+    let (ok, out) = run(binary()
+        .args([
+            "evaluate",
+            "--env",
+            "pendulum",
+            "--episodes",
+            "0",
+            "--checkpoint",
+        ])
+        .arg(dir.join("policy.json")));
     assert!(!ok && out.contains("episodes must be positive"), "{out}");
 
-    let (ok, out) = run(binary().args(["train", "--env", "pendulum", "--steps", "1000", "--run-dir"]).arg(&dir));
-    assert!(!ok && out.contains("not empty") && out.contains(&*dir.to_string_lossy()), "{out}");
-    let (ok, out) = run(binary().args(["train", "--env", "pendulum", "--steps", "1000", "--force", "--run-dir"]).arg(&dir));
+    let (ok, out) = run(binary()
+        .args(["train", "--env", "pendulum", "--steps", "1000", "--run-dir"])
+        .arg(&dir));
+    assert!(
+        !ok && out.contains("not empty") && out.contains(&*dir.to_string_lossy()),
+        "{out}"
+    );
+    let (ok, out) = run(binary()
+        .args([
+            "train",
+            "--env",
+            "pendulum",
+            "--steps",
+            "1000",
+            "--force",
+            "--run-dir",
+        ])
+        .arg(&dir));
     assert!(ok, "{out}");
 
     let plot = dir.join("again.svg");
-    let (ok, out) = run(binary().args(["plot", "--csv"]).arg(dir.join("progress.csv")).arg("--out").arg(&plot));
+    let (ok, out) = run(binary()
+        .args(["plot", "--csv"])
+        .arg(dir.join("progress.csv"))
+        .arg("--out")
+        .arg(&plot));
     assert!(ok, "{out}");
-    assert!(is_svg(&plot) && is_svg(&plot.with_extension("study.svg")), "{out}");
+    assert!(
+        is_svg(&plot) && is_svg(&plot.with_extension("study.svg")),
+        "{out}"
+    );
     assert!(plot.with_extension("summary.md").is_file());
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -69,14 +125,32 @@ fn compare_writes_curves_summary_and_figures() {
     let dir = scratch("compare");
     let csv = dir.join("curves.csv");
     let (ok, out) = run(binary()
-        .args(["compare", "--env", "point-mass", "--seeds", "0,1", "--steps", "1000", "--eval-episodes", "2", "--out"])
+        .args([
+            "compare",
+            "--env",
+            "point-mass",
+            "--seeds",
+            "0,1",
+            "--steps",
+            "1000",
+            "--eval-episodes",
+            "2",
+            "--out",
+        ])
         .arg(&csv)
         .arg("--save-dir")
         .arg(dir.join("policies")));
     assert!(ok, "{out}");
-    assert!(csv.is_file() && is_svg(&csv.with_extension("svg")) && is_svg(&csv.with_extension("study.svg")));
+    assert!(
+        csv.is_file()
+            && is_svg(&csv.with_extension("svg"))
+            && is_svg(&csv.with_extension("study.svg"))
+    );
     let summary = std::fs::read_to_string(csv.with_extension("summary.md")).unwrap();
-    assert!(summary.contains("| Trpo | 0,1 |") && summary.contains("| Reinforce | 0,1 |"), "{summary}");
+    assert!(
+        summary.contains("| Trpo | 0,1 |") && summary.contains("| Reinforce | 0,1 |"),
+        "{summary}"
+    );
     assert!(dir.join("policies/trpo-seed1.json").is_file());
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -88,12 +162,60 @@ fn bad_input_is_a_one_line_error_naming_what_was_wrong() {
     let typo = dir.join("typo.json");
     std::fs::write(&typo, r#"{"trpo": {"policy": {"init_sd": 1}}}"#).unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["train".into(), "--env".into(), "pendulum".into(), "--steps".into(), "0".into()], "--steps must be positive"),
-        (vec!["train".into(), "--config".into(), typo.display().to_string()], "init_sd"),
-        (vec!["train".into(), "--config".into(), "/no/such.json".into()], "/no/such.json"),
-        (vec!["compare".into(), "--env".into(), "pendulum".into(), "--out".into(), dir.join("c.svg").display().to_string()], "give a .csv file"),
-        (vec!["evaluate".into(), "--env".into(), "pendulum".into(), "--checkpoint".into(), "/no/policy.json".into()], "/no/policy.json"),
-        (vec!["evaluate".into(), "--env".into(), "pendulum".into(), "--episodes".into(), "0".into(), "--checkpoint".into(), typo.display().to_string()], "typo.json"),
+        (
+            vec![
+                "train".into(),
+                "--env".into(),
+                "pendulum".into(),
+                "--steps".into(),
+                "0".into(),
+            ],
+            "--steps must be positive",
+        ),
+        (
+            vec![
+                "train".into(),
+                "--config".into(),
+                typo.display().to_string(),
+            ],
+            "init_sd",
+        ),
+        (
+            vec!["train".into(), "--config".into(), "/no/such.json".into()],
+            "/no/such.json",
+        ),
+        (
+            vec![
+                "compare".into(),
+                "--env".into(),
+                "pendulum".into(),
+                "--out".into(),
+                dir.join("c.svg").display().to_string(),
+            ],
+            "give a .csv file",
+        ),
+        (
+            vec![
+                "evaluate".into(),
+                "--env".into(),
+                "pendulum".into(),
+                "--checkpoint".into(),
+                "/no/policy.json".into(),
+            ],
+            "/no/policy.json",
+        ),
+        (
+            vec![
+                "evaluate".into(),
+                "--env".into(),
+                "pendulum".into(),
+                "--episodes".into(),
+                "0".into(),
+                "--checkpoint".into(),
+                typo.display().to_string(),
+            ],
+            "typo.json",
+        ),
     ];
     for (args, expected) in cases {
         let (ok, out) = run(binary().args(&args));
@@ -103,6 +225,9 @@ fn bad_input_is_a_one_line_error_naming_what_was_wrong() {
         assert_eq!(out.trim().lines().count(), 1, "{args:?}: {out}");
     }
     let (ok, out) = run(&mut binary());
-    assert!(ok && out.contains("Usage"), "no subcommand prints help: {out}");
+    assert!(
+        ok && out.contains("Usage"),
+        "no subcommand prints help: {out}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

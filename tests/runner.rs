@@ -16,9 +16,21 @@ fn invalid_config_files_are_clear_errors_naming_the_file_and_the_field() {
         ("syntax.json", "{ not json", "not valid JSON"),
         ("unknown.json", r#"{"ppo": {}}"#, "unknown section \"ppo\""),
         ("field.json", r#"{"trpo": {"stepsize": 0.1}}"#, "stepsize"),
-        ("nested.json", r#"{"trpo": {"policy": {"hidden": [4]}}}"#, "hidden"),
-        ("type.json", r#"{"trpo": {"batch_size": "big"}}"#, "batch_size"),
-        ("baseline.json", r#"{"baseline": {"kind": "mlp", "epoch": 3}}"#, "epoch"),
+        (
+            "nested.json",
+            r#"{"trpo": {"policy": {"hidden": [4]}}}"#,
+            "hidden",
+        ),
+        (
+            "type.json",
+            r#"{"trpo": {"batch_size": "big"}}"#,
+            "batch_size",
+        ),
+        (
+            "baseline.json",
+            r#"{"baseline": {"kind": "mlp", "epoch": 3}}"#,
+            "epoch",
+        ),
         ("kind.json", r#"{"baseline": {"kind": "gp"}}"#, "gp"),
         ("env.json", r#"{"env": {"name": "hopper"}}"#, "hopper"),
         ("steps.json", r#"{"steps": -3}"#, "steps"),
@@ -35,7 +47,9 @@ fn invalid_config_files_are_clear_errors_naming_the_file_and_the_field() {
             .unwrap_err()
             .to_string();
         assert!(
-            err.starts_with("invalid configuration") && err.contains(name) && err.contains(expected),
+            err.starts_with("invalid configuration")
+                && err.contains(name)
+                && err.contains(expected),
             "{name}: {err}"
         );
         std::fs::remove_file(path).unwrap();
@@ -73,7 +87,9 @@ fn a_config_gives_only_what_it_changes_and_extends_another() {
     assert!(trpo.policy.normalize_observations);
     assert_eq!(trpo.policy.hidden_sizes, vec![64, 64]); // the env's default, untouched
     std::fs::write(dir.join("loop.json"), r#"{"extends": "loop.json"}"#).unwrap();
-    let err = RunConfig::load(&dir.join("loop.json")).unwrap_err().to_string();
+    let err = RunConfig::load(&dir.join("loop.json"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("cycle"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -88,7 +104,11 @@ fn every_shipped_preset_resolves_for_both_algorithms() {
         let env = config.env().name.expect("every preset names its env");
         let d = cassie_rl::experiment::env_defaults(env);
         config.trpo(d.trpo.clone()).unwrap().validate().unwrap();
-        config.reinforce(d.reinforce.clone()).unwrap().validate().unwrap();
+        config
+            .reinforce(d.reinforce.clone())
+            .unwrap()
+            .validate()
+            .unwrap();
         config.baseline(d.baseline.clone()).unwrap();
         assert!(config.steps().unwrap().is_some(), "{}", path.display());
         seen += 1;
@@ -236,11 +256,12 @@ fn robustness_sweep_and_filmstrip_on_cassie() {
     assert_eq!(report.reset_noise.len(), 2);
     // A 200 N s shove (6 m/s for a 33 kg robot) topples it: the sweep stops there, per direction.
     assert_eq!(report.pushes.len(), 2, "{report}");
-    assert!(report.pushes.iter().all(|p| p.full_length_fraction == 0.0), "{report}");
-    assert_eq!(report.largest_forward_impulse, 0.0);
     assert!(
-        cassie_rl::robustness::measure(EnvName::Pendulum, &cassie, &policy, &sweep).is_err()
+        report.pushes.iter().all(|p| p.full_length_fraction == 0.0),
+        "{report}"
     );
+    assert_eq!(report.largest_forward_impulse, 0.0);
+    assert!(cassie_rl::robustness::measure(EnvName::Pendulum, &cassie, &policy, &sweep).is_err());
 
     let frames = cassie_rl::render::cassie_episode(
         &cassie,
@@ -250,8 +271,15 @@ fn robustness_sweep_and_filmstrip_on_cassie() {
         250,
     )
     .unwrap();
-    assert_eq!(frames.iter().map(|f| f.step).collect::<Vec<_>>(), vec![0, 250, 500, 750, 1000]);
-    assert!(frames.iter().all(|f| f.height > 0.9 && f.segments.len() > 10));
+    assert_eq!(
+        frames.iter().map(|f| f.step).collect::<Vec<_>>(),
+        vec![0, 250, 500, 750, 1000]
+    );
+    assert!(
+        frames
+            .iter()
+            .all(|f| f.height > 0.9 && f.segments.len() > 10)
+    );
     let svg = std::env::temp_dir().join(format!("cassie-rl-film-{}.svg", std::process::id()));
     cassie_rl::render::draw_filmstrip(&frames, "scripted", &svg).unwrap();
     assert!(std::fs::read_to_string(&svg).unwrap().contains("</svg>"));

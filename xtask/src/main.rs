@@ -35,11 +35,13 @@ fn main() -> ExitCode {
                 rest,
             )
         }),
-        "train" | "compare" | "evaluate" | "robustness" | "render" => mujoco_dir().and_then(|dir| {
-            // The same build as `test`'s, so that one never rebuilds what the other built.
-            build_all(&dir)?;
-            run_binary(&dir, "cassie-rl", &[task], rest)
-        }),
+        "train" | "compare" | "evaluate" | "robustness" | "render" => {
+            mujoco_dir().and_then(|dir| {
+                // The same build as `test`'s, so that one never rebuilds what the other built.
+                build_all(&dir)?;
+                run_binary(&dir, "cassie-rl", &[task], rest)
+            })
+        }
         "regression" => mujoco_dir().and_then(|dir| {
             build_all(&dir)?;
             regression(&dir)
@@ -194,7 +196,10 @@ const REGRESSION_STEPS: &str = "270000";
 const REGRESSION_MIN_RETURN: f64 = 950.0;
 
 fn regression(mujoco: &Path) -> Result<(), String> {
-    let out = repo_root().join("target").join("regression").join("curves.csv");
+    let out = repo_root()
+        .join("target")
+        .join("regression")
+        .join("curves.csv");
     let out_arg = out.display().to_string();
     run_binary(
         mujoco,
@@ -257,7 +262,11 @@ const FEATURES: [&str; 2] = [
 fn build_all(mujoco: &Path) -> Result<(), String> {
     cargo(
         mujoco,
-        &[&["build", "--release", "--workspace", "--all-targets"][..], &FEATURES].concat(),
+        &[
+            &["build", "--release", "--workspace", "--all-targets"][..],
+            &FEATURES,
+        ]
+        .concat(),
         &[],
     )
 }

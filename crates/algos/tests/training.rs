@@ -430,10 +430,16 @@ fn observation_normalisation_learns_from_every_batch_and_survives_a_checkpoint()
     // A checkpoint that lost its filter is a clear error, not a silently different policy.
     let text = std::fs::read_to_string(&path).unwrap();
     let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
-    value.as_object_mut().unwrap().remove("observation_normalizer");
+    value
+        .as_object_mut()
+        .unwrap()
+        .remove("observation_normalizer");
     let broken = dir.join("no-filter.json");
     std::fs::write(&broken, value.to_string()).unwrap();
     let err = PolicyCheckpoint::load(&broken).unwrap_err().to_string();
-    assert!(err.contains("observation_normalizer") && err.contains("no-filter.json"), "{err}");
+    assert!(
+        err.contains("observation_normalizer") && err.contains("no-filter.json"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

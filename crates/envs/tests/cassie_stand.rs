@@ -208,10 +208,14 @@ fn reset_noise_and_pushes_act_as_specified() {
     env.reset(Some(3));
     let default = deviation(&env);
     assert!(default > 0.0 && default <= rl_envs::cassie::RESET_NOISE + 1e-12);
-    env.set_reset_noise(100.0 * rl_envs::cassie::RESET_NOISE).unwrap();
+    env.set_reset_noise(100.0 * rl_envs::cassie::RESET_NOISE)
+        .unwrap();
     env.reset(Some(3));
     let large = deviation(&env);
-    assert!((large / default - 100.0).abs() < 1e-6, "{large} vs {default}");
+    assert!(
+        (large / default - 100.0).abs() < 1e-6,
+        "{large} vs {default}"
+    );
     assert!(env.set_reset_noise(-1.0).is_err());
     assert!(env.set_reset_noise(f64::NAN).is_err());
     env.set_reset_noise(0.0).unwrap();
@@ -242,5 +246,11 @@ fn reset_noise_and_pushes_act_as_specified() {
     let gained = mass * (pushed[10] - calm[10]);
     eprintln!("momentum gained in the pushed step: {gained:.3} N s of 4");
     assert!((gained - 4.0).abs() < 0.4, "momentum gained {gained}");
-    assert!(env.set_push(Some(rl_envs::cassie::Push { at_step: 1, impulse: f64::INFINITY })).is_err());
+    assert!(
+        env.set_push(Some(rl_envs::cassie::Push {
+            at_step: 1,
+            impulse: f64::INFINITY
+        }))
+        .is_err()
+    );
 }

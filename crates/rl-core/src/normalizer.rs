@@ -156,7 +156,9 @@ mod tests {
 
     #[test]
     fn batched_updates_equal_one_update_over_everything() {
-        let rows: Vec<f32> = (0..60).map(|i| ((i * 37) % 11) as f32 * 0.3 - 1.0).collect();
+        let rows: Vec<f32> = (0..60)
+            .map(|i| ((i * 37) % 11) as f32 * 0.3 - 1.0)
+            .collect();
         let mut whole = ObservationNormalizer::new(3);
         whole.update(&rows);
         let mut parts = ObservationNormalizer::new(3);

@@ -64,7 +64,10 @@ fn normalised_mlp_baseline_fits_millimetre_inputs_and_large_values() {
     let normalised = explained_variance(&fitted(true));
     let raw = explained_variance(&fitted(false));
     eprintln!("explained variance: normalised {normalised:.3}, raw {raw:.3}");
-    assert!(normalised > 0.9, "normalised baseline explains {normalised}");
+    assert!(
+        normalised > 0.9,
+        "normalised baseline explains {normalised}"
+    );
     assert!(raw < normalised, "raw {raw} vs normalised {normalised}");
 }
 
