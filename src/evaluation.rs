@@ -145,6 +145,21 @@ impl Evaluator {
 
 #[cfg(feature = "mujoco")]
 fn cassie_env(cassie: &CassieOptions, perturbation: &Perturbation) -> Result<EvalEnv> {
+    Ok(EvalEnv::Cassie(Box::new(perturbed_cassie(
+        cassie,
+        perturbation,
+    )?)))
+}
+
+/// A `cassie-stand` env of the variant `cassie`, with `perturbation`'s reset noise and push.
+///
+/// # Errors
+/// If the model cannot be loaded or the perturbation is invalid.
+#[cfg(feature = "mujoco")]
+pub(crate) fn perturbed_cassie(
+    cassie: &CassieOptions,
+    perturbation: &Perturbation,
+) -> Result<rl_envs::cassie::CassieStand> {
     let (model, kind) = crate::experiment::standing_cassie(cassie)?;
     let mut env = model.env(kind)?;
     if !(perturbation.reset_noise_scale.is_finite() && perturbation.reset_noise_scale >= 0.0) {
@@ -159,7 +174,7 @@ fn cassie_env(cassie: &CassieOptions, perturbation: &Perturbation) -> Result<Eva
             .push
             .map(|(at_step, impulse)| rl_envs::cassie::Push { at_step, impulse }),
     )?;
-    Ok(EvalEnv::Cassie(Box::new(env)))
+    Ok(env)
 }
 
 #[cfg(not(feature = "mujoco"))]
@@ -167,6 +182,24 @@ fn cassie_env(_cassie: &CassieOptions, _perturbation: &Perturbation) -> Result<E
     Err(RlError::InvalidConfig(
         "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask does)".into(),
     ))
+}
+
+/// A policy trained on another env (or Cassie action space) is an error naming both sizes,
+/// not a failure in the middle of an episode.
+///
+/// # Errors
+/// If the observation or action lengths differ.
+pub(crate) fn ensure_policy_fits<E: Env>(env: &E, policy: &GaussianMlpPolicy) -> Result<()> {
+    let (obs, act) = (env.observation_space().dim(), env.action_space().dim());
+    if (policy.observation_dim(), policy.action_dim()) != (obs, act) {
+        return Err(RlError::InvalidConfig(format!(
+            "the policy maps {} observations to {} actions, the env has {obs} and {act} \
+             (a cassie-stand policy needs the --action-space it was trained with)",
+            policy.observation_dim(),
+            policy.action_dim()
+        )));
+    }
+    Ok(())
 }
 
 /// Runs the episodes, measuring `error(env)` after every step when it gives a value.
@@ -177,15 +210,7 @@ fn run_episodes<E: Env>(
     seed: u64,
     error: impl Fn(&E) -> Option<f64>,
 ) -> Result<EvalSummary> {
-    let (obs, act) = (env.observation_space().dim(), env.action_space().dim());
-    if (policy.observation_dim(), policy.action_dim()) != (obs, act) {
-        return Err(RlError::InvalidConfig(format!(
-            "the policy maps {} observations to {} actions, the env has {obs} and {act} \
-             (a cassie-stand policy needs the --action-space it was trained with)",
-            policy.observation_dim(),
-            policy.action_dim()
-        )));
-    }
+    ensure_policy_fits(env, policy)?;
     let episodes = (0..episodes as u64)
         .map(|i| {
             let mut observation = env.reset(Some(seed.wrapping_add(i)));

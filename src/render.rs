@@ -48,27 +48,10 @@ pub fn cassie_episode(
             "the frame interval must be positive".into(),
         ));
     }
-    let (model, kind) = crate::experiment::standing_cassie(cassie)?;
-    let mut env = model.env(kind)?;
-    env.set_reset_noise(rl_envs::cassie::RESET_NOISE * perturbation.reset_noise_scale)?;
-    env.set_push(
-        perturbation
-            .push
-            .map(|(at_step, impulse)| rl_envs::cassie::Push { at_step, impulse }),
-    )?;
+    let mut env = crate::evaluation::perturbed_cassie(cassie, perturbation)?;
     let policy = match driver {
         Driver::Policy(p) => {
-            let dims = (env.observation_space().dim(), env.action_space().dim());
-            if (p.observation_dim(), p.action_dim()) != dims {
-                return Err(RlError::InvalidConfig(format!(
-                    "the policy maps {} observations to {} actions, cassie-stand here has {} and {} \
-                     (give the --action-space it was trained with)",
-                    p.observation_dim(),
-                    p.action_dim(),
-                    dims.0,
-                    dims.1
-                )));
-            }
+            crate::evaluation::ensure_policy_fits(&env, p)?;
             Some(p.valid())
         }
         Driver::Scripted => None,
