@@ -95,7 +95,7 @@ fn render(
     let (driver, who) = match &policy {
         Some(p) => {
             let file = checkpoint.expect("a policy comes from a checkpoint");
-            let name = file.file_name().map_or(file.into(), std::path::Path::new);
+            let name = file.file_name().map_or(file, std::path::Path::new);
             (Driver::Policy(p), format!("policy {}", name.display()))
         }
         None => (Driver::Scripted, "scripted standing controller".to_string()),

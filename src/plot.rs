@@ -95,6 +95,9 @@ pub fn plot_eval_curves(
     Ok(())
 }
 
+/// One x of a band plot: (x, mean, min, max).
+type BandPoint = (f64, f64, f64, f64);
+
 /// The study's figures for a comparison: average return, standard deviation of return and
 /// average policy std of the exploring policy's batches against iteration, one panel each,
 /// for every algorithm its mean over seeds as a line and the spread over seeds (min to max)
@@ -128,7 +131,7 @@ pub fn plot_study_figures(
     top.titled(title, ("sans-serif", 22))?;
     for (area, (name, stat)) in body.split_evenly((3, 1)).iter().zip(panels) {
         // Per algorithm: (iteration, mean, min, max) over the seeds that reached it.
-        let series: Vec<(Algorithm, Vec<(f64, f64, f64, f64)>)> = algorithms
+        let series: Vec<(Algorithm, Vec<BandPoint>)> = algorithms
             .iter()
             .map(|&a| {
                 let mine: Vec<&CurvePoint> = points.iter().filter(|p| p.algorithm == a).collect();

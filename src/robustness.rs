@@ -82,9 +82,11 @@ pub fn measure(
             "robustness is measured on cassie-stand (give --env cassie-stand)".into(),
         ));
     }
-    if !(sweep.impulse_step > 0.0 && sweep.impulse_step.is_finite())
-        || !(sweep.max_impulse.is_finite() && sweep.max_impulse >= 0.0)
-    {
+    let valid = sweep.impulse_step > 0.0
+        && sweep.impulse_step.is_finite()
+        && sweep.max_impulse.is_finite()
+        && sweep.max_impulse >= 0.0;
+    if !valid {
         return Err(RlError::InvalidConfig(
             "the impulse step must be positive and the largest impulse non-negative".into(),
         ));
