@@ -3,7 +3,7 @@
 //! - `cargo xtask fetch-mujoco`: make MuJoCo 3.17.0 available (see [`mujoco_dir`]).
 //! - `cargo xtask test [ARGS]`: fetch MuJoCo, then `cargo test --release --workspace` with the
 //!   MuJoCo environments enabled.
-//! - `cargo xtask train|compare|evaluate|robustness|render [ARGS]`: fetch MuJoCo, build as `test`
+//! - `cargo xtask train|compare|evaluate|robustness|render|plot [ARGS]`: fetch MuJoCo, build as `test`
 //!   does (one feature set, so neither rebuilds burn after the other), then run that
 //!   subcommand of the `cassie-rl` CLI.
 //!
@@ -35,7 +35,7 @@ fn main() -> ExitCode {
                 rest,
             )
         }),
-        "train" | "compare" | "evaluate" | "robustness" | "render" => {
+        "train" | "compare" | "evaluate" | "robustness" | "render" | "plot" => {
             mujoco_dir().and_then(|dir| {
                 // The same build as `test`'s, so that one never rebuilds what the other built.
                 build_all(&dir)?;
@@ -73,7 +73,7 @@ fn main() -> ExitCode {
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <fetch-mujoco | test [ARGS] | train|compare|evaluate|robustness|render [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
+                "usage: cargo xtask <fetch-mujoco | test [ARGS] | train|compare|evaluate|robustness|render|plot [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
             );
             return if task == "help" {
                 ExitCode::SUCCESS
