@@ -35,6 +35,64 @@ fn mean_kl(old: &DiagGaussian, policy: &GaussianMlpPolicy, obs: &Tensor<2>) -> T
     old.kl(&policy.distribution(obs.clone())).mean()
 }
 
+/// Relative error of the autodiff gradient of the mean log-likelihood against central
+/// finite differences.
+fn log_likelihood_gradient_error(
+    policy: &GaussianMlpPolicy,
+    obs: &Tensor<2>,
+    act: &Tensor<2>,
+) -> f64 {
+    let analytic = autodiff_gradient(policy, |p| mean_log_likelihood(p, obs, act));
+    let base = policy.valid();
+    let (obs_p, act_p) = (
+        obs.clone().without_autodiff(),
+        act.clone().without_autodiff(),
+    );
+    let numeric = finite_difference(
+        |x| {
+            scalar(mean_log_likelihood(
+                &base.clone().with_flat_params(x).unwrap(),
+                &obs_p,
+                &act_p,
+            ))
+        },
+        &policy.flat_params(),
+        1e-6,
+    );
+    relative_error(&analytic, &numeric)
+}
+
+/// Relative error of the exact Fisher-vector product against a central finite-difference
+/// Hessian-vector product of the mean KL, in a direction drawn from `seed`.
+fn fisher_product_error(policy: &GaussianMlpPolicy, obs: &Tensor<2>, seed: u64) -> f64 {
+    let old = policy
+        .valid()
+        .distribution(obs.clone().without_autodiff())
+        .detach();
+    let theta = policy.flat_params();
+    let v: Vec<f64> = (0..theta.len())
+        .map(|i| ((i * 37 + seed as usize) % 11) as f64 / 5.0 - 1.0)
+        .collect();
+    let fv = policy.fisher_vector_product(obs.clone(), &v);
+    let eps = 1e-5;
+    let grad_at = |sign: f64| {
+        let x: Vec<f64> = theta
+            .iter()
+            .zip(&v)
+            .map(|(t, d)| t + sign * eps * d)
+            .collect();
+        let p = policy.clone().with_flat_params(&x).unwrap();
+        autodiff_gradient(&p, |p| mean_kl(&old, p, obs))
+    };
+    let (up, down) = (grad_at(1.0), grad_at(-1.0));
+    let hv: Vec<f64> = up
+        .iter()
+        .zip(&down)
+        .map(|(u, d)| (u - d) / (2.0 * eps))
+        .collect();
+    relative_error(&fv, &hv)
+}
+
 /// Worst errors seen, printed at the end of each property for the record.
 fn report(name: &str, worst: f64) {
     eprintln!("{name}: worst relative error {worst:.3e}");
@@ -55,13 +113,7 @@ proptest! {
         let plain = f64_device();
         let ad_dev = plain.clone().autodiff();
         let (policy, obs, act) = random_problem(seed, od, ad, 5, n, &ad_dev);
-        let analytic = autodiff_gradient(&policy, |p| mean_log_likelihood(p, &obs, &act));
-        let base = policy.valid();
-        let (obs_p, act_p) = (obs.clone().without_autodiff(), act.clone().without_autodiff());
-        let numeric = finite_difference(
-            |x| scalar(mean_log_likelihood(&base.clone().with_flat_params(x).unwrap(), &obs_p, &act_p)),
-            &policy.flat_params(), 1e-6);
-        let err = relative_error(&analytic, &numeric);
+        let err = log_likelihood_gradient_error(&policy, &obs, &act);
         report("log-likelihood gradient", err);
         prop_assert!(err < 1e-6, "relative error {err}");
     }
@@ -91,19 +143,7 @@ proptest! {
     fn fisher_vector_product_matches_finite_difference_hessian_of_kl(seed in 0u64..1000, od in 1usize..5, ad in 1usize..4, n in 2usize..12) {
         let ad_dev = f64_device().autodiff();
         let (policy, obs, _) = random_problem(seed, od, ad, 5, n, &ad_dev);
-        let old = policy.valid().distribution(obs.clone().without_autodiff()).detach();
-        let theta = policy.flat_params();
-        let v: Vec<f64> = (0..theta.len()).map(|i| ((i * 37 + seed as usize) % 11) as f64 / 5.0 - 1.0).collect();
-        let fv = policy.fisher_vector_product(obs.clone(), &v);
-        let eps = 1e-5;
-        let grad_at = |sign: f64| {
-            let x: Vec<f64> = theta.iter().zip(&v).map(|(t, d)| t + sign * eps * d).collect();
-            let p = policy.clone().with_flat_params(&x).unwrap();
-            autodiff_gradient(&p, |p| mean_kl(&old, p, &obs))
-        };
-        let (up, down) = (grad_at(1.0), grad_at(-1.0));
-        let hv: Vec<f64> = up.iter().zip(&down).map(|(u, d)| (u - d) / (2.0 * eps)).collect();
-        let err = relative_error(&fv, &hv);
+        let err = fisher_product_error(&policy, &obs, seed);
         report("Fisher-vector product", err);
         prop_assert!(err < 1e-6, "relative error {err}");
     }
@@ -134,27 +174,8 @@ proptest! {
         policy.update_normalizer(&seen);
         prop_assert!(policy.normalizer().unwrap().count() == 40.0);
 
-        let analytic = autodiff_gradient(&policy, |p| mean_log_likelihood(p, &obs, &act));
-        let base = policy.valid();
-        let (obs_p, act_p) = (obs.clone().without_autodiff(), act.clone().without_autodiff());
-        let numeric = finite_difference(
-            |x| scalar(mean_log_likelihood(&base.clone().with_flat_params(x).unwrap(), &obs_p, &act_p)),
-            &policy.flat_params(), 1e-6);
-        prop_assert!(relative_error(&analytic, &numeric) < 1e-6);
-
-        let old = policy.valid().distribution(obs.clone().without_autodiff()).detach();
-        let theta = policy.flat_params();
-        let v: Vec<f64> = (0..theta.len()).map(|i| ((i * 37 + seed as usize) % 11) as f64 / 5.0 - 1.0).collect();
-        let fv = policy.fisher_vector_product(obs.clone(), &v);
-        let eps = 1e-5;
-        let grad_at = |sign: f64| {
-            let x: Vec<f64> = theta.iter().zip(&v).map(|(t, d)| t + sign * eps * d).collect();
-            let p = policy.clone().with_flat_params(&x).unwrap();
-            autodiff_gradient(&p, |p| mean_kl(&old, p, &obs))
-        };
-        let (up, down) = (grad_at(1.0), grad_at(-1.0));
-        let hv: Vec<f64> = up.iter().zip(&down).map(|(u, d)| (u - d) / (2.0 * eps)).collect();
-        let err = relative_error(&fv, &hv);
+        prop_assert!(log_likelihood_gradient_error(&policy, &obs, &act) < 1e-6);
+        let err = fisher_product_error(&policy, &obs, seed);
         report("Fisher-vector product with normalisation", err);
         prop_assert!(err < 1e-6, "relative error {err}");
     }

@@ -248,6 +248,24 @@ impl Policy for GaussianMlpPolicy {
         fv
     }
 
+    fn mean_and_log_std(&self, observation: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        // The rollout loop's call: filter on the host (the same f32 operations as
+        // `network_input`), sparing three tensor operations per step.
+        let input = match &self.normalizer {
+            None => crate::tensor::matrix(observation, 1, observation.len(), &self.device()),
+            Some(n) => {
+                let x = n.normalize(observation);
+                crate::tensor::matrix(&x, 1, x.len(), &self.device())
+            }
+        };
+        let mean = self.mean_network.forward(input);
+        let log_std = self.log_std.val();
+        (
+            crate::tensor::to_vec_f32(mean),
+            crate::tensor::to_vec_f32(log_std),
+        )
+    }
+
     fn with_flat_params(self, params: &[f64]) -> Result<Self> {
         let (lo, hi) = self.log_std_range();
         let n_mean = self.mean_network.num_params();
