@@ -9,6 +9,7 @@
 //!   "description": "what this preset is for",
 //!   "env": { "name": "cassie-stand", "action_space": "operational-space", "model": null },
 //!   "steps": 450000,
+//!   "threads": 2,
 //!   "baseline": { "kind": "mlp", "epochs": 5 },
 //!   "trpo": { "policy": { "init_std": 0.5 } },
 //!   "reinforce": { "learning_rate": 0.01 }
@@ -31,11 +32,12 @@ use serde_json::{Map, Value};
 use crate::experiment::{ActionSpace, EnvName};
 
 /// Top-level keys a config file may have.
-const SECTIONS: [&str; 7] = [
+const SECTIONS: [&str; 8] = [
     "extends",
     "description",
     "env",
     "steps",
+    "threads",
     "baseline",
     "trpo",
     "reinforce",
@@ -163,12 +165,25 @@ impl RunConfig {
     /// # Errors
     /// If `steps` is not a positive integer.
     pub fn steps(&self) -> Result<Option<usize>> {
-        match self.merged.get("steps") {
+        self.positive_integer("steps")
+    }
+
+    /// The sampler threads the file asks for (`threads`), if any. Any number gives the same
+    /// batches, bit for bit; only the speed differs.
+    ///
+    /// # Errors
+    /// If `threads` is not a positive integer.
+    pub fn threads(&self) -> Result<Option<usize>> {
+        self.positive_integer("threads")
+    }
+
+    fn positive_integer(&self, key: &str) -> Result<Option<usize>> {
+        match self.merged.get(key) {
             None => Ok(None),
             Some(v) => match v.as_u64() {
                 Some(n) if n > 0 => Ok(Some(n as usize)),
                 _ => Err(RlError::InvalidConfig(format!(
-                    "{}: steps must be a positive integer, not {v}",
+                    "{}: {key} must be a positive integer, not {v}",
                     self.source
                 ))),
             },

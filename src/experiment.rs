@@ -3,7 +3,10 @@
 use std::time::Instant;
 
 use rl_algos::{Agent, IterationStats, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
-use rl_core::{Env, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, Result, ZeroBaseline};
+use rl_core::{
+    Env, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ParallelSampler, Result,
+    ZeroBaseline,
+};
 use rl_envs::{Pendulum, PointMass};
 use serde::{Deserialize, Serialize};
 
@@ -67,6 +70,8 @@ pub struct CurvePoint {
     pub stats: IterationStats,
     /// Mean deterministic return over the evaluation episodes (NaN when not evaluated).
     pub eval_return: f64,
+    /// Seconds the evaluation took (0 when not evaluated).
+    pub time_evaluation: f64,
     /// Fraction of evaluation episodes that ran the full length (NaN when not evaluated).
     pub eval_full_length_fraction: f64,
     /// Mean pelvis height error of the evaluation episodes, m (NaN when not evaluated or not
@@ -95,6 +100,14 @@ pub struct RunSpec {
     pub config: RunConfig,
     /// The Cassie variant (for `cassie-stand`).
     pub cassie: CassieOptions,
+    /// Sampler threads (any number gives the same run, bit for bit).
+    pub threads: usize,
+}
+
+/// The sampler threads to use when neither the command line nor the config says: one per
+/// core the process may use.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
 }
 
 /// Builds the agent of `spec` with the env's tuned settings.
@@ -165,6 +178,7 @@ pub fn run(
         stats.wall_time = started.elapsed().as_secs_f64();
         iteration += 1;
         let last = agent.total_env_steps() >= spec.total_env_steps;
+        let eval_start = Instant::now();
         let eval = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
             Some(evaluator.evaluate(
                 agent.policy(),
@@ -174,12 +188,14 @@ pub fn run(
         } else {
             None
         };
+        let time_evaluation = eval_start.elapsed().as_secs_f64();
         let point = CurvePoint {
             algorithm: spec.algorithm,
             env: spec.env,
             seed: spec.seed,
             stats,
             eval_return: eval.as_ref().map_or(f64::NAN, EvalSummary::mean_return),
+            time_evaluation,
             eval_full_length_fraction: eval
                 .as_ref()
                 .map_or(f64::NAN, EvalSummary::full_length_fraction),
@@ -235,7 +251,7 @@ fn cassie_agent(_spec: &RunSpec) -> Result<Box<dyn Agent>> {
 
 /// The agent of `spec` on `factory`: the env's defaults with the spec's config merged in,
 /// and the spec's seed.
-fn agent_with<E: Env + 'static>(
+fn agent_with<E: Env + Send + 'static>(
     factory: impl Fn() -> E + Send + Sync + 'static,
     spec: &RunSpec,
     defaults: &EnvDefaults,
@@ -252,27 +268,33 @@ fn agent_with<E: Env + 'static>(
     }
 }
 
-fn algorithm_with<E: Env + 'static, B: rl_core::Baseline + 'static>(
+fn algorithm_with<E: Env + Send + 'static, B: rl_core::Baseline + 'static>(
     factory: impl Fn() -> E + Send + Sync + 'static,
     baseline: B,
     spec: &RunSpec,
     defaults: &EnvDefaults,
 ) -> Result<Box<dyn Agent>> {
     let seed = spec.seed;
+    let sampler =
+        |max_path_length| ParallelSampler::new(&factory, spec.threads, max_path_length, seed);
     Ok(match spec.algorithm {
         Algorithm::Trpo => {
             let config = TrpoConfig {
                 seed,
                 ..spec.config.trpo(defaults.trpo.clone())?
             };
-            Box::new(Trpo::with_baseline(factory, baseline, config)?)
+            config.validate()?;
+            let sampler = sampler(config.max_path_length)?;
+            Box::new(Trpo::with_parts(factory, baseline, sampler, config)?)
         }
         Algorithm::Reinforce => {
             let config = ReinforceConfig {
                 seed,
                 ..spec.config.reinforce(defaults.reinforce.clone())?
             };
-            Box::new(Reinforce::with_baseline(factory, baseline, config)?)
+            config.validate()?;
+            let sampler = sampler(config.max_path_length)?;
+            Box::new(Reinforce::with_parts(factory, baseline, sampler, config)?)
         }
     })
 }

@@ -136,6 +136,17 @@ fn load_policy(path: &std::path::Path) -> rl_core::Result<rl_core::GaussianMlpPo
 }
 
 /// The budget: `--steps`, else the config's `steps`, else 100000; zero is an error.
+/// Sampler threads: the flag, else the config's, else one per core.
+fn resolve_threads(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<usize> {
+    match flag.map_or_else(|| config.threads(), |s| Ok(Some(s)))? {
+        Some(0) => Err(rl_core::RlError::InvalidConfig(
+            "--threads must be positive".into(),
+        )),
+        Some(t) => Ok(t),
+        None => Ok(cassie_rl::experiment::default_threads()),
+    }
+}
+
 fn resolve_steps(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<usize> {
     match flag.map_or_else(|| config.steps(), |s| Ok(Some(s)))? {
         Some(0) => Err(rl_core::RlError::InvalidConfig(
@@ -197,6 +208,10 @@ enum Command {
         /// Write into an existing, non-empty run directory (its files are replaced).
         #[arg(long)]
         force: bool,
+        /// Sampler threads [default: the config's, else one per core]; any number gives the
+        /// same run, bit for bit.
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Evaluate a saved policy with its mean action.
     Evaluate {
@@ -297,6 +312,10 @@ enum Command {
         /// defaults.
         #[arg(long)]
         config: Option<PathBuf>,
+        /// Sampler threads [default: the config's, else one per core]; any number gives the
+        /// same run, bit for bit.
+        #[arg(long)]
+        threads: Option<usize>,
     },
 }
 
@@ -325,10 +344,12 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             print_config,
             run_dir,
             force,
+            threads,
         } => {
             let config = load_config(config.as_deref(), env.env.is_none())?;
             let (env, cassie) = env.resolve(&config);
             let steps = resolve_steps(steps, &config)?;
+            let threads = resolve_threads(threads, &config)?;
             let d = cassie_rl::experiment::env_defaults(env);
             let mut resolved = config.resolved_json(d.trpo, d.reinforce, d.baseline)?;
             resolved["env"] = serde_json::json!({
@@ -337,6 +358,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "model": cassie.model,
             });
             resolved["steps"] = steps.into();
+            resolved["threads"] = threads.into();
             let resolved = serde_json::to_string_pretty(&resolved).expect("JSON prints");
             if print_config {
                 println!("{resolved}");
@@ -369,6 +391,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 eval_episodes: 10,
                 config,
                 cassie: cassie.clone(),
+                threads,
             };
             let variant = match (&spec.env, &spec.cassie.model) {
                 (EnvName::CassieStand, model) => format!(
@@ -554,6 +577,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             out,
             save_dir,
             config,
+            threads,
         } => {
             if out.extension().is_none_or(|e| e != "csv") {
                 return Err(format!(
@@ -569,6 +593,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let config = load_config(config.as_deref(), false)?;
             let (env, cassie) = env.resolve(&config);
             let steps = resolve_steps(steps, &config)?;
+            let threads = resolve_threads(threads, &config)?;
             let mut points: Vec<CurvePoint> = Vec::new();
             for &algorithm in &algos {
                 for &seed in &seeds {
@@ -581,6 +606,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                         eval_episodes,
                         config: config.clone(),
                         cassie: cassie.clone(),
+                        threads,
                     };
                     let (curve, agent) = run(&spec, |p| {
                         if p.eval_return.is_finite() {
@@ -739,12 +765,12 @@ impl ProgressCsv {
 
 /// The columns of `progress.csv` and of `compare`'s curves: rllab's names for the iteration
 /// statistics, then the evaluation's.
-const CSV_HEADER: &str = "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,MaxReturn,MinReturn,NumTrajs,AveragePolicyStd,Entropy,MeanKL,ExplainedVariance,LineSearchSteps,StepAccepted,EvalReturn,EvalFullLength,EvalHeightError,EvalStands\n";
+const CSV_HEADER: &str = "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,MaxReturn,MinReturn,NumTrajs,AveragePolicyStd,Entropy,MeanKL,ExplainedVariance,LineSearchSteps,StepAccepted,EvalReturn,EvalFullLength,EvalHeightError,EvalStands,TimeSampling,TimeBaseline,TimeUpdate,TimeEvaluation,ItrTime\n";
 
 fn csv_line(p: &CurvePoint) -> String {
     let s = &p.stats;
     format!(
-        "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.6},{:.4},{},{},{},{},{},{}\n",
+        "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.6},{:.4},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
         p.algorithm,
         p.env,
         p.seed,
@@ -769,7 +795,12 @@ fn csv_line(p: &CurvePoint) -> String {
             p.eval_stands.to_string()
         } else {
             String::new()
-        }
+        },
+        s.times.time_sampling,
+        s.times.time_baseline,
+        s.times.time_update,
+        p.time_evaluation,
+        s.times.itr_time,
     )
 }
 
@@ -840,6 +871,12 @@ fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
             step_accepted: col("StepAccepted").and_then(|c| f.get(c)) == Some(&"true"),
             total_env_steps: int(steps)?,
             wall_time: get(Some(wall)),
+            times: cassie_rl::algos::IterationTimes {
+                time_sampling: get(col("TimeSampling")),
+                time_baseline: get(col("TimeBaseline")),
+                time_update: get(col("TimeUpdate")),
+                itr_time: get(col("ItrTime")),
+            },
         };
         points.push(CurvePoint {
             algorithm,
@@ -847,6 +884,7 @@ fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
             seed: int(seed_c)? as u64,
             stats,
             eval_return: get(col("EvalReturn")),
+            time_evaluation: get(col("TimeEvaluation")),
             eval_full_length_fraction: get(col("EvalFullLength")),
             eval_height_error: get(col("EvalHeightError")),
             eval_stands: col("EvalStands").and_then(|c| f.get(c)) == Some(&"true"),

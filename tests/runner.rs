@@ -128,6 +128,7 @@ fn an_out_of_range_setting_is_rejected_before_training() {
         eval_episodes: 1,
         config,
         cassie: Default::default(),
+        threads: 2,
     };
     let err = run(&spec, |_| {})
         .err()
@@ -147,6 +148,7 @@ fn a_short_run_reports_every_iteration_and_evaluates_at_the_end() {
         eval_episodes: 3,
         config: RunConfig::default(),
         cassie: Default::default(),
+        threads: 2,
     };
     let (curve, agent) = run(&spec, |_| {}).unwrap();
     assert_eq!(curve.len(), 3);
@@ -188,6 +190,7 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
                 action_space,
                 model: model.clone(),
             },
+            threads: 2,
         };
         let (curve, _) = run(&spec, |_| {}).unwrap();
         assert_eq!(curve.len(), 2, "{action_space:?} {model:?}");

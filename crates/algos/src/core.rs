@@ -13,7 +13,7 @@ use rl_core::{
     ProcessedSamples, Result, Sampler, process_samples,
 };
 
-use crate::stats::{IterationStats, UpdateSummary};
+use crate::stats::{IterationStats, IterationTimes, UpdateSummary};
 
 /// The shared state of [`Trpo`](crate::Trpo) and [`Reinforce`](crate::Reinforce).
 pub(crate) struct AgentCore<F> {
@@ -22,6 +22,8 @@ pub(crate) struct AgentCore<F> {
     pub iteration: usize,
     pub total_env_steps: usize,
     pub wall_time: f64,
+    /// The current iteration's timings so far (sampling and baseline).
+    times: IterationTimes,
 }
 
 impl<F: EnvFactory> AgentCore<F> {
@@ -41,6 +43,7 @@ impl<F: EnvFactory> AgentCore<F> {
             iteration: 0,
             total_env_steps: 0,
             wall_time: 0.0,
+            times: IterationTimes::default(),
         })
     }
 
@@ -59,11 +62,15 @@ impl<F: EnvFactory> AgentCore<F> {
         batch_size: usize,
         advantage: &AdvantageConfig,
     ) -> Result<(Batch, ProcessedSamples)> {
-        let batch = sampler.obtain_samples(&self.policy.valid(), batch_size)?;
+        let start = Instant::now();
+        let batch = sampler.obtain_samples(&self.policy, batch_size)?;
+        self.times.time_sampling = start.elapsed().as_secs_f64();
         batch.ensure_finite()?;
+        let start = Instant::now();
         let samples = process_samples(&batch, baseline, advantage);
         rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
         baseline.fit(&batch, &samples.value_targets)?;
+        self.times.time_baseline = start.elapsed().as_secs_f64();
         if self.policy.normalizer().is_some() {
             let observations: Vec<f32> = batch
                 .paths
@@ -105,7 +112,13 @@ impl<F: EnvFactory> AgentCore<F> {
         update: UpdateSummary,
     ) -> IterationStats {
         self.total_env_steps += batch.num_steps();
-        self.wall_time += start.elapsed().as_secs_f64();
+        let elapsed = start.elapsed().as_secs_f64();
+        self.wall_time += elapsed;
+        let times = IterationTimes {
+            time_update: (elapsed - self.times.time_sampling - self.times.time_baseline).max(0.0),
+            itr_time: elapsed,
+            ..std::mem::take(&mut self.times)
+        };
         let stats = IterationStats::new(
             self.iteration,
             batch,
@@ -114,6 +127,7 @@ impl<F: EnvFactory> AgentCore<F> {
             update,
             self.total_env_steps,
             self.wall_time,
+            times,
         );
         self.iteration += 1;
         stats

@@ -12,6 +12,6 @@ pub mod trpo;
 
 pub use agent::Agent;
 pub use reinforce::{Reinforce, ReinforceConfig};
-pub use stats::IterationStats;
+pub use stats::{IterationStats, IterationTimes};
 pub use surrogate::SurrogateProblem;
 pub use trpo::{Trpo, TrpoConfig};

@@ -148,6 +148,27 @@ impl<F: EnvFactory, B: Baseline> Reinforce<F, B> {
     pub fn with_baseline(factory: F, baseline: B, config: ReinforceConfig) -> Result<Self> {
         config.validate()?;
         let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
+        Self::with_parts(factory, baseline, sampler, config)
+    }
+}
+
+impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
+    /// An agent with the given baseline and sampler (see
+    /// [`Trpo::with_parts`](crate::Trpo::with_parts)).
+    ///
+    /// # Errors
+    /// If the config is invalid, or the sampler's longest path differs from the config's.
+    pub fn with_parts(
+        factory: F,
+        baseline: B,
+        sampler: S,
+        config: ReinforceConfig,
+    ) -> Result<Self> {
+        config.validate()?;
+        require(
+            sampler.max_path_length() == config.max_path_length,
+            "the sampler's max_path_length differs from the config's",
+        )?;
         Ok(Self {
             core: AgentCore::new(factory, &config.policy, config.seed)?,
             baseline,
@@ -156,9 +177,7 @@ impl<F: EnvFactory, B: Baseline> Reinforce<F, B> {
             config,
         })
     }
-}
 
-impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
     /// One iteration: sample, estimate advantages, refit the baseline, one Adam step.
     ///
     /// # Errors

@@ -43,6 +43,43 @@ pub struct IterationStats {
     pub total_env_steps: usize,
     /// Wall-clock seconds since training started.
     pub wall_time: f64,
+    /// Where this iteration's time went.
+    #[serde(flatten)]
+    pub times: IterationTimes,
+}
+
+/// Where one iteration's wall time went, in seconds (rllab/garage log such columns), so a
+/// slowdown can be located from a run's own log.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "PascalCase")]
+pub struct IterationTimes {
+    /// Collecting the batch (the sampler, env and policy rollouts).
+    pub time_sampling: f64,
+    /// Advantages under the baseline and the baseline's refit.
+    pub time_baseline: f64,
+    /// The policy update (for TRPO: gradient, conjugate gradient, line search).
+    pub time_update: f64,
+    /// The whole iteration.
+    pub itr_time: f64,
+}
+
+impl IterationStats {
+    /// These statistics with every timing zeroed: what two runs with the same seed agree on,
+    /// bit for bit.
+    ///
+    /// ```
+    /// # use rl_algos::IterationStats;
+    /// fn same_run(a: &IterationStats, b: &IterationStats) -> bool {
+    ///     a.without_times() == b.without_times()
+    /// }
+    /// ```
+    pub fn without_times(&self) -> Self {
+        Self {
+            wall_time: 0.0,
+            times: IterationTimes::default(),
+            ..self.clone()
+        }
+    }
 }
 
 /// What the policy update itself reports, for [`IterationStats::new`].
@@ -67,6 +104,7 @@ impl IterationStats {
         update: UpdateSummary,
         total_env_steps: usize,
         wall_time: f64,
+        times: IterationTimes,
     ) -> Self {
         let (average_return, std_return, max_return, min_return) = return_summary(batch);
         // The std is state-independent, so one (any) observation gives the entropy.
@@ -88,6 +126,7 @@ impl IterationStats {
             step_accepted: update.step_accepted,
             total_env_steps,
             wall_time,
+            times,
         }
     }
 }
@@ -109,7 +148,7 @@ impl fmt::Display for IterationStats {
             f,
             "iter {:>4} | steps {:>8} | {:>7.1}s | AverageReturn {:>9.2} | StdReturn {:>8.2} | \
              NumTrajs {:>4} | AveragePolicyStd {:.3} | MeanKL {:.5} | ExplainedVariance {:>6.3} | \
-             LineSearchSteps {:>2} | StepAccepted {}",
+             LineSearchSteps {:>2} | StepAccepted {} | time sample/baseline/update {:.3}/{:.3}/{:.3}s",
             self.iteration,
             self.total_env_steps,
             self.wall_time,
@@ -120,7 +159,10 @@ impl fmt::Display for IterationStats {
             self.mean_kl,
             self.explained_variance,
             self.line_search_steps,
-            self.step_accepted
+            self.step_accepted,
+            self.times.time_sampling,
+            self.times.time_baseline,
+            self.times.time_update,
         )
     }
 }

@@ -187,6 +187,32 @@ impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
     pub fn with_baseline(factory: F, baseline: B, config: TrpoConfig) -> Result<Self> {
         config.validate()?;
         let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
+        Self::with_parts(factory, baseline, sampler, config)
+    }
+}
+
+impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
+    /// An agent with the given baseline and sampler, e.g. a
+    /// [`ParallelSampler`](rl_core::ParallelSampler) on every core. Seed the sampler with
+    /// `config.seed` for a run that the seed alone reproduces.
+    ///
+    /// ```
+    /// use rl_algos::{Trpo, TrpoConfig};
+    /// use rl_core::{LinearFeatureBaseline, ParallelSampler};
+    /// let config = TrpoConfig { batch_size: 400, ..TrpoConfig::pendulum() };
+    /// let sampler = ParallelSampler::new(&rl_envs::Pendulum::new, 2, config.max_path_length, config.seed).unwrap();
+    /// let mut agent = Trpo::with_parts(rl_envs::Pendulum::new, LinearFeatureBaseline::new(3), sampler, config).unwrap();
+    /// assert_eq!(agent.train_iteration().unwrap().num_trajs, 2);
+    /// ```
+    ///
+    /// # Errors
+    /// If the config is invalid, or the sampler's longest path differs from the config's.
+    pub fn with_parts(factory: F, baseline: B, sampler: S, config: TrpoConfig) -> Result<Self> {
+        config.validate()?;
+        require(
+            sampler.max_path_length() == config.max_path_length,
+            "the sampler's max_path_length differs from the config's",
+        )?;
         Ok(Self {
             core: AgentCore::new(factory, &config.policy, config.seed)?,
             baseline,
@@ -196,9 +222,7 @@ impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
             config,
         })
     }
-}
 
-impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     /// One iteration: sample, estimate advantages, refit the baseline, take the trust-region step.
     ///
     /// # Errors

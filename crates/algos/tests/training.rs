@@ -80,9 +80,8 @@ fn reinforce_improves_on_point_mass() {
     );
 }
 
-fn strip_time(mut s: rl_algos::IterationStats) -> rl_algos::IterationStats {
-    s.wall_time = 0.0;
-    s
+fn strip_time(s: rl_algos::IterationStats) -> rl_algos::IterationStats {
+    s.without_times()
 }
 
 #[test]
@@ -442,4 +441,60 @@ fn observation_normalisation_learns_from_every_batch_and_survives_a_checkpoint()
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A run is the same on any number of sampler threads: TRPO and REINFORCE with a
+/// three-thread `ParallelSampler` reproduce the serial runs' statistics and parameters.
+#[test]
+fn training_with_parallel_sampling_matches_serial_training_bit_for_bit() {
+    use rl_core::ParallelSampler;
+    let trpo_config = TrpoConfig {
+        batch_size: 400,
+        seed: 5,
+        ..TrpoConfig::pendulum()
+    };
+    let trpo = |threads: Option<usize>| {
+        let baseline = MlpBaseline::new(3, MlpBaselineConfig::default(), 5);
+        let stats = match threads {
+            None => {
+                let mut agent =
+                    Trpo::with_baseline(Pendulum::new, baseline, trpo_config.clone()).unwrap();
+                let stats = agent.learn(1200, |_| {}).unwrap();
+                (stats, agent.policy().flat_params())
+            }
+            Some(n) => {
+                let sampler = ParallelSampler::new(&Pendulum::new, n, 200, 5).unwrap();
+                let mut agent =
+                    Trpo::with_parts(Pendulum::new, baseline, sampler, trpo_config.clone())
+                        .unwrap();
+                let stats = agent.learn(1200, |_| {}).unwrap();
+                (stats, agent.policy().flat_params())
+            }
+        };
+        (
+            stats.0.into_iter().map(strip_time).collect::<Vec<_>>(),
+            stats.1,
+        )
+    };
+    assert_eq!(trpo(None), trpo(Some(3)));
+
+    let reinforce_config = ReinforceConfig {
+        batch_size: 400,
+        seed: 2,
+        ..ReinforceConfig::pendulum()
+    };
+    let serial = {
+        let mut agent = Reinforce::new(Pendulum::new, reinforce_config.clone()).unwrap();
+        let stats: Vec<_> = agent.learn(1200, |_| {}).unwrap();
+        stats.into_iter().map(strip_time).collect::<Vec<_>>()
+    };
+    let parallel = {
+        let sampler = ParallelSampler::new(&Pendulum::new, 2, 200, 2).unwrap();
+        let baseline = rl_core::LinearFeatureBaseline::new(3);
+        let mut agent =
+            Reinforce::with_parts(Pendulum::new, baseline, sampler, reinforce_config).unwrap();
+        let stats: Vec<_> = agent.learn(1200, |_| {}).unwrap();
+        stats.into_iter().map(strip_time).collect::<Vec<_>>()
+    };
+    assert_eq!(serial, parallel);
 }

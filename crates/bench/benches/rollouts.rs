@@ -27,10 +27,11 @@ fn pendulum(c: &mut Criterion) {
         GaussianMlpPolicy::new(3, 1, &GaussianMlpConfig::default(), 0, &cpu_device()).unwrap();
     group.bench_function("policy_rollout_episode", |b| {
         let mut env = Pendulum::new();
+        let actor = policy.actor();
         let mut k = 0;
         b.iter(|| {
             k += 1;
-            std::hint::black_box(rl_core::sampler::rollout(&mut env, &policy, 200, k).unwrap())
+            std::hint::black_box(rl_core::sampler::rollout(&mut env, &actor, 200, k).unwrap())
         })
     });
     group.throughput(Throughput::Elements(1000));

@@ -5,7 +5,8 @@
 //! |---|---|---|
 //! | environment | [`Env`] | `rl-envs` |
 //! | policy | [`Policy`] | [`GaussianMlpPolicy`] |
-//! | sampler | [`Sampler`] | [`SerialSampler`] |
+//! | sampler | [`Sampler`] | [`SerialSampler`], [`ParallelSampler`] (threads) |
+//! | rollout copy of a policy | [`Actor`] | [`GaussianMlpActor`] |
 //! | baseline | [`Baseline`] | [`LinearFeatureBaseline`], [`MlpBaseline`], [`ZeroBaseline`] |
 //! | observation filter | — | [`normalizer::ObservationNormalizer`] (inside [`GaussianMlpPolicy`]) |
 //! | optimizer | — | [`FirstOrderOptimizer`] (Adam), [`ConjugateGradientOptimizer`] |
@@ -31,6 +32,8 @@ pub use optimizer::{
     ConjugateGradientConfig, ConjugateGradientOptimizer, ConstrainedProblem, FirstOrderOptimizer,
     LineSearchReport,
 };
-pub use policy::{DiagGaussian, GaussianMlpConfig, GaussianMlpPolicy, Policy};
-pub use sampler::{Batch, Path, Sampler, SerialSampler};
+pub use policy::{
+    Actor, DiagGaussian, GaussianMlpActor, GaussianMlpConfig, GaussianMlpPolicy, MlpActor, Policy,
+};
+pub use sampler::{Batch, ParallelSampler, Path, Sampler, SerialSampler};
 pub use space::BoxSpace;

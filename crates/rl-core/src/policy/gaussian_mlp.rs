@@ -201,6 +201,16 @@ impl GaussianMlpPolicy {
 }
 
 impl Policy for GaussianMlpPolicy {
+    type Actor = super::GaussianMlpActor;
+
+    fn actor(&self) -> Self::Actor {
+        super::GaussianMlpActor::new(
+            super::MlpActor::new(&self.mean_network),
+            crate::tensor::to_vec_f32(self.log_std.val()),
+            self.normalizer.as_ref(),
+        )
+    }
+
     fn observation_dim(&self) -> usize {
         self.mean_network.input_size()
     }

@@ -1,9 +1,11 @@
 //! Policies: distributions over actions given observations.
 
+mod actor;
 mod distribution;
 mod gaussian_mlp;
 mod mlp;
 
+pub use actor::{Actor, GaussianMlpActor, MlpActor};
 pub use distribution::DiagGaussian;
 pub use gaussian_mlp::{GaussianMlpConfig, GaussianMlpPolicy};
 pub use mlp::Mlp;
@@ -21,9 +23,15 @@ use crate::tensor::{matrix, to_vec_f32};
 /// the policy's parameters.
 ///
 /// Algorithms use it through tensors: [`distribution`](Policy::distribution) is differentiable
-/// on an autodiff device; samplers call [`sample_action`](Policy::sample_action) on a plain copy
-/// (`policy.valid()`), which is several times faster.
+/// on an autodiff device. Samplers roll out its [`actor`](Policy::actor), a host-side,
+/// thread-safe snapshot of the same function, several times faster per action.
 pub trait Policy: Module + Clone {
+    /// The host-side copy samplers roll out.
+    type Actor: Actor;
+
+    /// A snapshot of the current parameters (and observation filter) as an [`Actor`].
+    fn actor(&self) -> Self::Actor;
+
     /// Length of an observation.
     fn observation_dim(&self) -> usize;
 

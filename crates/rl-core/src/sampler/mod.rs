@@ -1,12 +1,14 @@
 //! Samplers: collect batches of paths from envs with a policy.
 
+mod parallel;
 mod path;
 mod serial;
 
+pub use parallel::ParallelSampler;
 pub use path::{Batch, Path};
 pub use serial::SerialSampler;
 
-use crate::{Env, Policy, Result};
+use crate::{Actor, Env, Policy, Result};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -17,8 +19,13 @@ use rand_chacha::ChaCha8Rng;
 /// sampler's seed, `k` and the policy: its env reset seed and action noise come from
 /// [`path_seed`]. A parallel sampler that runs paths on several workers and orders them by `k`
 /// therefore returns the very batch a serial one does, for any thread count.
+///
+/// A batch is the shortest prefix of paths `k0, k0 + 1, ...` (`k0` = paths of earlier batches)
+/// that holds `batch_size` steps. Any sampler that keeps to that rule, on threads, processes or
+/// machines, can stand in for another without changing an algorithm's results
+/// (`docs/architecture.md`, "Samplers").
 pub trait Sampler {
-    /// Collects a batch with `policy` (use a plain-device copy, `policy.valid()`, for speed).
+    /// Collects a batch with `policy` (rolled out through its [`Actor`], taken once).
     ///
     /// # Errors
     /// If the env rejects an action (e.g. the policy produced NaN).
@@ -26,6 +33,9 @@ pub trait Sampler {
 
     /// The longest path this sampler collects.
     fn max_path_length(&self) -> usize;
+
+    /// Paths started so far: the index `k` of the next batch's first path.
+    fn paths_started(&self) -> u64;
 }
 
 /// The seed of path `k` for a sampler seeded with `seed` (SplitMix64 of the pair).
@@ -41,16 +51,32 @@ pub fn path_seed(seed: u64, k: u64) -> u64 {
 }
 
 /// Runs one path of at most `max_path_length` steps from a reset with seed `seed`, sampling
-/// actions from `policy` with noise seeded from `seed` too. The building block of every sampler.
+/// actions from `actor` with noise seeded from `seed` too. The building block of every sampler.
 ///
 /// # Errors
 /// If the env rejects an action.
-pub fn rollout<E: Env, P: Policy>(
+pub fn rollout<E: Env, A: Actor>(
     env: &mut E,
-    policy: &P,
+    actor: &A,
     max_path_length: usize,
     seed: u64,
 ) -> Result<Path> {
+    let path = rollout_while(env, actor, max_path_length, seed, || true)?;
+    Ok(path.expect("never cut short"))
+}
+
+/// [`rollout`], abandoned (`Ok(None)`) as soon as `wanted()` turns false: checked before every
+/// step, so a parallel sampler stops a path its batch turned out not to need.
+///
+/// # Errors
+/// If the env rejects an action.
+pub fn rollout_while<E: Env, A: Actor>(
+    env: &mut E,
+    actor: &A,
+    max_path_length: usize,
+    seed: u64,
+    wanted: impl Fn() -> bool,
+) -> Result<Option<Path>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(1); // noise stream distinct from anything the env derives from `seed`
     let (od, ad) = (env.observation_space().dim(), env.action_space().dim());
@@ -64,7 +90,10 @@ pub fn rollout<E: Env, P: Policy>(
         truncated: false,
     };
     for _ in 0..max_path_length {
-        let action = policy.sample_action(&obs, &mut rng);
+        if !wanted() {
+            return Ok(None);
+        }
+        let action = actor.sample_action(&obs, &mut rng);
         let step = env.step(&action)?;
         path.observations.extend_from_slice(&obs);
         path.actions.extend_from_slice(&action);
@@ -80,7 +109,7 @@ pub fn rollout<E: Env, P: Policy>(
         path.truncated = true; // cut by max_path_length
     }
     path.final_observation = obs;
-    Ok(path)
+    Ok(Some(path))
 }
 
 /// Runs `episodes` episodes with the policy's mean action (no exploration noise), from resets
@@ -94,6 +123,7 @@ pub fn evaluate<E: Env, P: Policy>(
     episodes: usize,
     seed: u64,
 ) -> Result<Vec<f64>> {
+    let policy = policy.actor();
     (0..episodes as u64)
         .map(|i| {
             let mut obs = env.reset(Some(seed.wrapping_add(i)));

@@ -64,12 +64,13 @@ impl<E: Env> SerialSampler<E> {
 
 impl<E: Env> Sampler for SerialSampler<E> {
     fn obtain_samples<P: Policy>(&mut self, policy: &P, batch_size: usize) -> Result<Batch> {
+        let actor = policy.actor();
         let mut paths = Vec::new();
         let mut steps = 0;
         while steps < batch_size.max(1) {
             let seed = path_seed(self.seed, self.paths_started);
             self.paths_started += 1;
-            let path = rollout(&mut self.env, policy, self.max_path_length, seed)?;
+            let path = rollout(&mut self.env, &actor, self.max_path_length, seed)?;
             steps += path.len();
             paths.push(path);
         }
@@ -82,5 +83,9 @@ impl<E: Env> Sampler for SerialSampler<E> {
 
     fn max_path_length(&self) -> usize {
         self.max_path_length
+    }
+
+    fn paths_started(&self) -> u64 {
+        self.paths_started
     }
 }
