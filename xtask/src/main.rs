@@ -65,11 +65,8 @@ fn main() -> ExitCode {
             None => Err("usage: cargo xtask example NAME [ARGS]".into()),
         },
         "bench" => mujoco_dir().and_then(|dir| {
-            cargo(
-                &dir,
-                &["bench", "-p", "rl-bench", "--features", "mujoco"],
-                rest,
-            )
+            // The test build's feature set, so the benchmarks add no rebuild of the libraries.
+            cargo(&dir, &[&["bench", "--workspace"][..], &FEATURES].concat(), rest)
         }),
         _ => {
             eprintln!(

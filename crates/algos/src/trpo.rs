@@ -38,7 +38,9 @@ pub struct TrpoConfig {
     pub step_size: f64,
     /// Conjugate gradient and line search.
     pub optimizer: ConjugateGradientConfig,
-    /// Fraction of the batch on which Fisher-vector products are computed (rllab: 0.1).
+    /// Fraction of the batch on which Fisher-vector products are computed: rllab's
+    /// `subsample_factor`, 0.1 by default there and so in the study. The conjugate gradient's
+    /// ten products dominate an update at batch 15000 (about 67 ms each on the whole batch).
     pub fisher_subsample: f64,
     /// The policy network.
     pub policy: GaussianMlpConfig,
@@ -58,7 +60,7 @@ impl Default for TrpoConfig {
             },
             step_size: 0.005,
             optimizer: ConjugateGradientConfig::default(),
-            fisher_subsample: 1.0,
+            fisher_subsample: 0.1,
             policy: GaussianMlpConfig {
                 init_std: 2.0,
                 ..GaussianMlpConfig::default()

@@ -1,12 +1,11 @@
-//! Rollout throughput: the raw env, the env driven by the Gaussian MLP policy, the sampler, and
-//! one full TRPO iteration. `cargo bench -p rl-bench`.
+//! Rollout throughput without MuJoCo: Pendulum-v1's raw env step, policy inference at batch
+//! 1, 64 and 1024 (the burn tensor forward and the host-side actor samplers use), the serial
+//! and the parallel sampler (1 and 2 threads). `cargo bench` at the repository root.
 
-use burn::module::Module;
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use rl_algos::{Trpo, TrpoConfig};
-use rl_core::tensor::cpu_device;
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use rl_core::tensor::{cpu_device, matrix};
 use rl_core::{
-    Env, GaussianMlpConfig, GaussianMlpPolicy, MlpBaseline, MlpBaselineConfig, Policy, Sampler,
+    Actor, Env, GaussianMlpConfig, GaussianMlpPolicy, ParallelSampler, Policy, Sampler,
     SerialSampler,
 };
 use rl_envs::Pendulum;
@@ -34,26 +33,49 @@ fn pendulum(c: &mut Criterion) {
             std::hint::black_box(rl_core::sampler::rollout(&mut env, &actor, 200, k).unwrap())
         })
     });
-    group.throughput(Throughput::Elements(1000));
-    group.bench_function("serial_sampler_1000_steps", |b| {
+    group.throughput(Throughput::Elements(4000));
+    group.bench_function("serial_sampler_4000_steps", |b| {
         let mut sampler = SerialSampler::new(&Pendulum::new, 200, 0).unwrap();
-        b.iter(|| std::hint::black_box(sampler.obtain_samples(&policy, 1000).unwrap()))
+        b.iter(|| std::hint::black_box(sampler.obtain_samples(&policy, 4000).unwrap()))
     });
+    for threads in [1, 2] {
+        group.bench_with_input(
+            BenchmarkId::new("parallel_sampler_4000_steps", threads),
+            &threads,
+            |b, &threads| {
+                let mut sampler = ParallelSampler::new(&Pendulum::new, threads, 200, 0).unwrap();
+                b.iter(|| std::hint::black_box(sampler.obtain_samples(&policy, 4000).unwrap()))
+            },
+        );
+    }
     group.finish();
-
-    let mut group = c.benchmark_group("trpo");
-    group.sample_size(10);
-    group.throughput(Throughput::Elements(1000));
-    group.bench_function("pendulum_iteration_batch_1000", |b| {
-        let baseline = MlpBaseline::new(3, MlpBaselineConfig::default(), 0);
-        let mut agent =
-            Trpo::with_baseline(Pendulum::new, baseline, TrpoConfig::pendulum()).unwrap();
-        b.iter(|| std::hint::black_box(agent.train_iteration().unwrap()))
-    });
-    group.finish();
-
-    let _ = policy.valid().flat_params();
 }
 
-criterion_group!(benches, pendulum);
+/// The Cassie study's policy (18 observations, 32 x 32 tanh, 7 actions) on `n` observations.
+fn inference(c: &mut Criterion) {
+    let config = GaussianMlpConfig::default();
+    let policy = GaussianMlpPolicy::new(18, 7, &config, 0, &cpu_device()).unwrap();
+    let actor = policy.actor();
+    let mut group = c.benchmark_group("inference_18_32_32_7");
+    for n in [1usize, 64, 1024] {
+        let observations: Vec<f32> = (0..n * 18).map(|i| (i % 17) as f32 * 0.05).collect();
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::new("tensor_forward", n), &n, |b, &n| {
+            b.iter(|| {
+                let obs = matrix(&observations, n, 18, &cpu_device());
+                std::hint::black_box(rl_core::tensor::to_vec_f32(policy.distribution(obs).mean))
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("actor", n), &n, |b, _| {
+            b.iter(|| {
+                for o in observations.chunks_exact(18) {
+                    std::hint::black_box(actor.mean_and_log_std(o));
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, pendulum, inference);
 criterion_main!(benches);

@@ -97,3 +97,23 @@ proptest! {
         prop_assert!(err < 1e-6, "prediction mismatch {err}");
     }
 }
+
+/// The MLP's tanh saturates without NaN: an input far into both tails gives outputs at +-1
+/// and finite gradients (an unclamped `exp(2z)` overflows and the backward pass turns
+/// `0 * inf` into NaN, which once sank a critic's Adam step).
+#[test]
+fn saturated_tanh_layers_have_finite_gradients() {
+    use burn::module::Module;
+    use rand::SeedableRng;
+    let device = rl_core::tensor::autodiff_device();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let mlp = rl_core::policy::Mlp::new(&[2, 4, 1], 1.0, &mut rng, &device);
+    let x = rl_core::tensor::matrix(&[1e4, -1e4, -3e4, 2e4], 2, 2, &device);
+    let y = mlp.forward(x);
+    let grads = y.sum().backward();
+    let flat = rl_core::flat::flat_gradient(&mlp, &grads);
+    assert!(flat.iter().all(|g| g.is_finite()), "{flat:?}");
+    let hidden = rl_core::policy::tanh(rl_core::tensor::vector(&[1e4, -1e4], &device));
+    assert_eq!(rl_core::tensor::to_vec_f32(hidden), vec![1.0, -1.0]);
+    let _ = mlp.valid();
+}
