@@ -66,7 +66,11 @@ fn main() -> ExitCode {
         },
         "bench" => mujoco_dir().and_then(|dir| {
             // The test build's feature set, so the benchmarks add no rebuild of the libraries.
-            cargo(&dir, &[&["bench", "--workspace"][..], &FEATURES].concat(), rest)
+            cargo(
+                &dir,
+                &[&["bench", "--workspace"][..], &FEATURES].concat(),
+                rest,
+            )
         }),
         _ => {
             eprintln!(

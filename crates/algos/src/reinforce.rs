@@ -210,13 +210,11 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         let loss = (log_likelihood * vector_f64(&samples.advantages, &device))
             .mean()
             .neg();
-        let updated = self
+        // A non-finite step (an overflowing gradient) is an error; the policy stays as it was.
+        self.core.policy = self
             .optimizer
             .step(self.core.policy.clone(), loss)
-            .project();
-        let new_params = updated.flat_params();
-        rl_core::error::ensure_finite(new_params.iter().copied(), "REINFORCE update")?;
-        self.core.policy = updated;
+            .project()?;
 
         // 4. Statistics.
         let plain = self.core.policy.valid();

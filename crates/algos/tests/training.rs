@@ -498,3 +498,47 @@ fn training_with_parallel_sampling_matches_serial_training_bit_for_bit() {
     };
     assert_eq!(serial, parallel);
 }
+
+/// Pendulum with rewards near `f64`'s comfortable range but past `f32`'s: advantages are
+/// finite on the host and overflow to infinity in the loss tensor.
+struct HugeReward(Pendulum);
+
+impl Env for HugeReward {
+    fn observation_space(&self) -> &BoxSpace {
+        self.0.observation_space()
+    }
+    fn action_space(&self) -> &BoxSpace {
+        self.0.action_space()
+    }
+    fn max_episode_steps(&self) -> usize {
+        self.0.max_episode_steps()
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        self.0.reset(seed)
+    }
+    fn step(&mut self, action: &[f32]) -> Result<Step> {
+        let mut s = self.0.step(action)?;
+        s.reward = 1e38 * (1.0 + s.reward.abs());
+        Ok(s)
+    }
+}
+
+/// A gradient that overflows makes a NaN Adam step: REINFORCE reports it as `NonFinite` and
+/// keeps its parameters, instead of panicking in `Policy::project`.
+#[test]
+fn a_non_finite_reinforce_step_is_an_error_and_changes_nothing() {
+    let config = ReinforceConfig {
+        batch_size: 200,
+        advantage: rl_core::AdvantageConfig {
+            normalize: false,
+            ..ReinforceConfig::pendulum().advantage
+        },
+        ..ReinforceConfig::pendulum()
+    };
+    let factory = || HugeReward(Pendulum::new());
+    let mut agent = Reinforce::with_baseline(factory, ZeroBaseline, config).unwrap();
+    let before = agent.policy().flat_params();
+    let err = agent.train_iteration().unwrap_err();
+    assert!(matches!(err, RlError::NonFinite { .. }), "{err}");
+    assert_eq!(agent.policy().flat_params(), before);
+}

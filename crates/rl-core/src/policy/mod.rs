@@ -63,10 +63,17 @@ pub trait Policy: Module + Clone {
     fn with_flat_params(self, params: &[f64]) -> Result<Self>;
 
     /// Restores the policy's invariants after a raw update (e.g. an Adam step).
-    fn project(self) -> Self {
+    ///
+    /// # Errors
+    /// [`RlError::NonFinite`](crate::RlError::NonFinite) if the update left a NaN or infinite
+    /// parameter (e.g. from an overflowing gradient); the caller still holds the old policy.
+    fn project(self) -> Result<Self> {
         let params = self.flat_params();
+        crate::error::ensure_finite(
+            params.iter().copied(),
+            "the policy's parameters after the update",
+        )?;
         self.with_flat_params(&params)
-            .expect("own parameters have the right length")
     }
 
     /// Samples one action for one observation.
