@@ -6,10 +6,14 @@
 //! `cargo xtask bench --bench training_throughput` (`THROUGHPUT_ITERATIONS`, default 6,
 //! iterations per run). Prints a markdown table; docs/performance.md holds the figures.
 //!
-//! The raw loop steps the model from the standing pose with zero control until the pelvis
-//! falls below 0.5 m (about 66 control steps, the length of an early study-settings path),
-//! then resets: the kind of motion the early batches hold. Both thread counts collect the very
-//! same batches (the sampler is deterministic), so their rates compare the same work.
+//! Two measures of the overhead over the physics: the training rate against a raw loop that
+//! steps the model from the standing pose with zero control until the pelvis falls below
+//! 0.5 m, then resets (the kind of motion early batches hold, but not the same motion); and,
+//! exactly, the share of each thread's time spent in the physics substeps of the very steps
+//! being trained on ([`rl_envs::cassie::physics_seconds`]). The raw loop also runs on two
+//! threads at once: the machine's own ceiling for two-thread scaling. Both thread counts
+//! collect the very same batches (the sampler is deterministic), so their rates compare the
+//! same work.
 
 #[cfg(feature = "mujoco")]
 fn main() {
@@ -20,11 +24,20 @@ fn main() {
         .unwrap_or(6);
     let cassie = StandingCassie::builtin().expect("the built-in model loads");
     let raw = raw_control_steps_per_second(&cassie, 3.0);
-    println!("raw physics: {raw:.0} control steps/s (10 mj_step each, one thread)\n");
+    let raw_two = std::thread::scope(|s| {
+        let a = s.spawn(|| raw_control_steps_per_second(&cassie, 3.0));
+        let b = s.spawn(|| raw_control_steps_per_second(&cassie, 3.0));
+        a.join().unwrap() + b.join().unwrap()
+    });
     println!(
-        "| action space | threads | env steps/s | of raw physics | vs 1 thread | sampling | baseline | update |"
+        "raw physics, zero-control falls: {raw:.0} control steps/s on one thread (10 mj_step \
+         each); {raw_two:.0} on two threads together ({:.2}x: this machine's ceiling)\n",
+        raw_two / raw
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!(
+        "| action space | threads | env steps/s | vs 1 thread | physics share of thread time | physics rate per thread | sampling | baseline | update |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
     for kind in [
         CassieActionSpace::Torque,
         CassieActionSpace::OperationalSpace,
@@ -36,8 +49,9 @@ fn main() {
             let speedup = one_thread.map_or(1.0, |r1: f64| rate / r1);
             one_thread.get_or_insert(rate);
             println!(
-                "| {kind:?} | {threads} | {rate:.0} | {:.1}% | {speedup:.2}x | {:.1}% | {:.1}% | {:.1}% |",
-                100.0 * rate / raw,
+                "| {kind:?} | {threads} | {rate:.0} | {speedup:.2}x | {:.1}% | {:.0} steps/s | {:.1}% | {:.1}% | {:.1}% |",
+                100.0 * run.physics / (threads as f64 * run.wall),
+                run.steps as f64 / run.physics,
                 100.0 * run.sampling / run.wall,
                 100.0 * run.baseline / run.wall,
                 100.0 * run.update / run.wall,
@@ -50,6 +64,8 @@ fn main() {
 struct Run {
     steps: usize,
     wall: f64,
+    /// Seconds in the physics substeps, summed over threads.
+    physics: f64,
     sampling: f64,
     baseline: f64,
     update: f64,
@@ -101,10 +117,12 @@ fn train(
     let mut run = Run {
         steps: 0,
         wall: 0.0,
+        physics: 0.0,
         sampling: 0.0,
         baseline: 0.0,
         update: 0.0,
     };
+    let physics_before = rl_envs::cassie::physics_seconds();
     let start = std::time::Instant::now();
     for _ in 0..iterations {
         let stats = agent.train_iteration().expect("training runs");
@@ -113,6 +131,7 @@ fn train(
         run.update += stats.times.time_update;
     }
     run.wall = start.elapsed().as_secs_f64();
+    run.physics = rl_envs::cassie::physics_seconds() - physics_before;
     run.steps = agent.total_env_steps();
     run
 }

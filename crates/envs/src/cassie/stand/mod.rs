@@ -29,6 +29,24 @@ use super::planarize::PELVIS_NAMES;
 
 /// Physics steps per control step: 0.5 ms physics, 200 Hz control.
 pub const SUBSTEPS: usize = 10;
+
+/// Nanoseconds every `CassieStand` in the process has spent in its physics substeps.
+static PHYSICS_NANOS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Seconds all `CassieStand` envs of this process (on every thread) have spent stepping the
+/// physics: the `SUBSTEPS` `mj_step`s of each control step with their joint servo. A profiling
+/// clock: a run's wall time minus this, per thread, is what the policy, the env's own
+/// bookkeeping and the algorithm cost on top of the simulation (two clock reads per control
+/// step, about 0.03% of it).
+///
+/// ```no_run
+/// let before = rl_envs::cassie::physics_seconds();
+/// // ... train ...
+/// let physics = rl_envs::cassie::physics_seconds() - before;
+/// ```
+pub fn physics_seconds() -> f64 {
+    PHYSICS_NANOS.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9
+}
 /// Control steps per episode (5 s), then truncated.
 pub const MAX_EPISODE_STEPS: usize = 1000;
 /// Below this pelvis height the robot has fallen: terminated.
@@ -491,6 +509,7 @@ impl Env for CassieStand {
             _ => 0.0,
         };
         let mut ctrl = [0.0; 10];
+        let physics_start = std::time::Instant::now();
         for _ in 0..SUBSTEPS {
             // Hip roll and yaw: a stiff servo to zero, at the physics rate; the
             // sagittal motors take the policy's controls, held.
@@ -516,6 +535,10 @@ impl Env for CassieStand {
             }
             self.data.step();
         }
+        PHYSICS_NANOS.fetch_add(
+            physics_start.elapsed().as_nanos() as u64,
+            std::sync::atomic::Ordering::Relaxed,
+        );
         if push_force != 0.0 {
             self.data.qfrc_applied_mut()[0] = 0.0;
         }
