@@ -79,11 +79,12 @@ proptest! {
     fn every_update_keeps_the_trust_region_or_changes_nothing(
         seed in 0u64..100_000, od in 1usize..6, ad in 1usize..4, n in 4usize..64,
         log_delta in -4.0f64..-0.5, damping in prop::sample::select(vec![1e-5, 1e-2, 0.1]),
-        subsample in prop::sample::select(vec![1.0, 0.5]),
+        subsample_every in prop::sample::select(vec![1usize, 2, 10]),
     ) {
         let delta = 10f64.powf(log_delta);
         let (policy, batch, adv) = random_case(seed, od, ad, n);
-        let rows: Vec<usize> = (0..n).filter(|i| subsample == 1.0 || i % 2 == 0).collect();
+        // Fisher products on every row, half of them, or a tenth (the study's fisher_subsample).
+        let rows: Vec<usize> = (0..n).filter(|i| i % subsample_every == 0).collect();
         let mut problem = SurrogateProblem::new(policy.clone(), &batch, &adv, &rows);
         let optimizer = ConjugateGradientOptimizer::new(ConjugateGradientConfig { damping, ..Default::default() });
         let report = optimizer.optimize(&mut problem, delta).unwrap();
