@@ -1,17 +1,21 @@
 //! Training runs with periodic evaluation: the learning curves of the CLI.
 
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use rl_algos::{Agent, IterationStats, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
 use rl_core::{
-    Env, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ParallelSampler, Result,
-    ZeroBaseline,
+    Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ParallelSampler,
+    Result, ZeroBaseline,
 };
 use rl_envs::{Pendulum, PointMass};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BaselineConfig, RunConfig};
 use crate::evaluation::{EvalSummary, Evaluator, Perturbation};
+
+/// An agent picked at run time: any algorithm training a [`GaussianMlpPolicy`].
+pub type DynAgent = Box<dyn Agent<Policy = GaussianMlpPolicy>>;
 
 /// The algorithms the runner knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -114,7 +118,7 @@ pub fn default_threads() -> usize {
 ///
 /// # Errors
 /// On an invalid configuration.
-pub fn make_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
+pub fn make_agent(spec: &RunSpec) -> Result<DynAgent> {
     match spec.env {
         EnvName::Pendulum => agent_with(Pendulum::new, spec, &env_defaults(EnvName::Pendulum)),
         EnvName::PointMass => agent_with(PointMass::new, spec, &env_defaults(EnvName::PointMass)),
@@ -162,7 +166,7 @@ pub fn env_defaults(env: EnvName) -> EnvDefaults {
 pub fn run(
     spec: &RunSpec,
     mut on_point: impl FnMut(&CurvePoint),
-) -> Result<(Vec<CurvePoint>, Box<dyn Agent>)> {
+) -> Result<(Vec<CurvePoint>, DynAgent)> {
     if spec.eval_episodes == 0 {
         return Err(rl_core::RlError::InvalidConfig(
             "the number of evaluation episodes must be positive".into(),
@@ -171,31 +175,24 @@ pub fn run(
     let mut agent = make_agent(spec)?;
     let mut evaluator = Evaluator::new(spec.env, &spec.cassie, &Perturbation::default())?;
     let mut curve = Vec::new();
-    let started = Instant::now();
     let mut iteration = 0;
-    while agent.total_env_steps() < spec.total_env_steps {
-        let mut stats = agent.train_iteration()?;
-        stats.wall_time = started.elapsed().as_secs_f64();
+    let total = spec.total_env_steps;
+    agent.learn_with(total, &mut |stats, policy| {
         iteration += 1;
-        let last = agent.total_env_steps() >= spec.total_env_steps;
+        let last = stats.total_env_steps >= total;
         let eval_start = Instant::now();
         let eval = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
-            Some(evaluator.evaluate(
-                agent.policy(),
-                spec.eval_episodes,
-                1_000_000 + spec.seed * 1000,
-            )?)
+            Some(evaluator.evaluate(policy, spec.eval_episodes, 1_000_000 + spec.seed * 1000)?)
         } else {
             None
         };
-        let time_evaluation = eval_start.elapsed().as_secs_f64();
         let point = CurvePoint {
             algorithm: spec.algorithm,
             env: spec.env,
             seed: spec.seed,
-            stats,
+            stats: stats.clone(),
             eval_return: eval.as_ref().map_or(f64::NAN, EvalSummary::mean_return),
-            time_evaluation,
+            time_evaluation: eval_start.elapsed().as_secs_f64(),
             eval_full_length_fraction: eval
                 .as_ref()
                 .map_or(f64::NAN, EvalSummary::full_length_fraction),
@@ -207,14 +204,15 @@ pub fn run(
         };
         on_point(&point);
         curve.push(point);
-    }
+        Ok(ControlFlow::Continue(()))
+    })?;
     Ok((curve, agent))
 }
 
 /// Cassie with the study's settings (batch 15000, paths of 1000, gamma 0.99, KL 0.005,
 /// initial std 2.0) and rllab's linear baseline, unless overridden.
 #[cfg(feature = "mujoco")]
-fn cassie_agent(spec: &RunSpec) -> Result<Box<dyn Agent>> {
+fn cassie_agent(spec: &RunSpec) -> Result<DynAgent> {
     let (cassie, kind) = standing_cassie(&spec.cassie)?;
     // Build one env first so that a failure is an error here, not a panic in the factory.
     cassie.env(kind)?;
@@ -243,7 +241,7 @@ pub(crate) fn standing_cassie(
 }
 
 #[cfg(not(feature = "mujoco"))]
-fn cassie_agent(_spec: &RunSpec) -> Result<Box<dyn Agent>> {
+fn cassie_agent(_spec: &RunSpec) -> Result<DynAgent> {
     Err(rl_core::RlError::InvalidConfig(
         "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask train does)".into(),
     ))
@@ -255,7 +253,7 @@ fn agent_with<E: Env + Send + 'static>(
     factory: impl Fn() -> E + Send + Sync + 'static,
     spec: &RunSpec,
     defaults: &EnvDefaults,
-) -> Result<Box<dyn Agent>> {
+) -> Result<DynAgent> {
     let od = factory().observation_space().dim();
     match spec.config.baseline(defaults.baseline.clone())? {
         BaselineConfig::Linear => {
@@ -273,7 +271,7 @@ fn algorithm_with<E: Env + Send + 'static, B: rl_core::Baseline + 'static>(
     baseline: B,
     spec: &RunSpec,
     defaults: &EnvDefaults,
-) -> Result<Box<dyn Agent>> {
+) -> Result<DynAgent> {
     let seed = spec.seed;
     let sampler =
         |max_path_length| ParallelSampler::new(&factory, spec.threads, max_path_length, seed);
@@ -285,7 +283,7 @@ fn algorithm_with<E: Env + Send + 'static, B: rl_core::Baseline + 'static>(
             };
             config.validate()?;
             let sampler = sampler(config.max_path_length)?;
-            Box::new(Trpo::with_parts(factory, baseline, sampler, config)?)
+            Box::new(Trpo::with_sampler(factory, baseline, sampler, config)?)
         }
         Algorithm::Reinforce => {
             let config = ReinforceConfig {
@@ -294,7 +292,7 @@ fn algorithm_with<E: Env + Send + 'static, B: rl_core::Baseline + 'static>(
             };
             config.validate()?;
             let sampler = sampler(config.max_path_length)?;
-            Box::new(Reinforce::with_parts(factory, baseline, sampler, config)?)
+            Box::new(Reinforce::with_sampler(factory, baseline, sampler, config)?)
         }
     })
 }

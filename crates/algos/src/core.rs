@@ -4,45 +4,68 @@
 
 use std::time::Instant;
 
-use burn::module::Module;
-
+use rl_core::checkpoint::SavePolicy;
 use rl_core::sampler::{Batch, evaluate};
 use rl_core::tensor::autodiff_device;
 use rl_core::{
-    AdvantageConfig, Baseline, Env, EnvFactory, GaussianMlpConfig, GaussianMlpPolicy,
-    ProcessedSamples, Result, Sampler, process_samples,
+    AdvantageConfig, Baseline, Env, EnvFactory, GaussianMlpConfig, GaussianMlpPolicy, Policy,
+    ProcessedSamples, Result, RlError, Sampler, process_samples,
 };
 
 use crate::stats::{IterationStats, IterationTimes, UpdateSummary};
 
 /// The shared state of [`Trpo`](crate::Trpo) and [`Reinforce`](crate::Reinforce).
-pub(crate) struct AgentCore<F> {
+pub(crate) struct AgentCore<F, P> {
     pub factory: F,
-    pub policy: GaussianMlpPolicy,
+    pub policy: P,
     pub iteration: usize,
     pub total_env_steps: usize,
     pub wall_time: f64,
+    /// When the first iteration began: the run's one clock (wall time includes whatever the
+    /// caller does between iterations, such as evaluations).
+    clock: Option<Instant>,
     /// The current iteration's timings so far (sampling and baseline).
     times: IterationTimes,
 }
 
-impl<F: EnvFactory> AgentCore<F> {
-    /// A fresh policy sized for the factory's env, on the autodiff device.
-    pub fn new(factory: F, policy: &GaussianMlpConfig, seed: u64) -> Result<Self> {
+/// A fresh [`GaussianMlpPolicy`] sized for the factory's env, on the autodiff device.
+pub(crate) fn gaussian_mlp_for<F: EnvFactory>(
+    factory: &F,
+    config: &GaussianMlpConfig,
+    seed: u64,
+) -> Result<GaussianMlpPolicy> {
+    let env = factory.make();
+    GaussianMlpPolicy::new(
+        env.observation_space().dim(),
+        env.action_space().dim(),
+        config,
+        seed,
+        &autodiff_device(),
+    )
+}
+
+impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
+    /// The core of an agent training `policy` on the factory's env.
+    ///
+    /// # Errors
+    /// If the policy does not fit the env's spaces.
+    pub fn new(factory: F, policy: P) -> Result<Self> {
         let env = factory.make();
-        let policy = GaussianMlpPolicy::new(
-            env.observation_space().dim(),
-            env.action_space().dim(),
-            policy,
-            seed,
-            &autodiff_device(),
-        )?;
+        let (od, ad) = (env.observation_space().dim(), env.action_space().dim());
+        if policy.observation_dim() != od || policy.action_dim() != ad {
+            return Err(RlError::Dimension(format!(
+                "the policy maps {} observations to {} actions; the env has {od} and {ad}",
+                policy.observation_dim(),
+                policy.action_dim()
+            )));
+        }
         Ok(Self {
             factory,
             policy,
             iteration: 0,
             total_env_steps: 0,
             wall_time: 0.0,
+            clock: None,
             times: IterationTimes::default(),
         })
     }
@@ -71,14 +94,12 @@ impl<F: EnvFactory> AgentCore<F> {
         rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
         baseline.fit(&batch, &samples.value_targets)?;
         self.times.time_baseline = start.elapsed().as_secs_f64();
-        if self.policy.normalizer().is_some() {
-            let observations: Vec<f32> = batch
-                .paths
-                .iter()
-                .flat_map(|p| p.observations.iter().copied())
-                .collect();
-            self.policy.update_normalizer(&observations);
-        }
+        let observations: Vec<f32> = batch
+            .paths
+            .iter()
+            .flat_map(|p| p.observations.iter().copied())
+            .collect();
+        self.policy.observe_batch(&observations);
         Ok((batch, samples))
     }
 
@@ -92,15 +113,13 @@ impl<F: EnvFactory> AgentCore<F> {
         )
     }
 
-    /// Saves the policy to a JSON checkpoint, atomically (see [`rl_core::checkpoint`]).
-    pub fn save(&self, algorithm: &str, path: &std::path::Path) -> Result<()> {
-        rl_core::checkpoint::PolicyCheckpoint::new(
-            algorithm,
-            &self.policy,
-            self.iteration,
-            self.total_env_steps,
-        )
-        .save(path)
+    /// Saves the policy (see [`rl_core::checkpoint`]).
+    pub fn save(&self, algorithm: &str, path: &std::path::Path) -> Result<()>
+    where
+        P: SavePolicy,
+    {
+        self.policy
+            .save_checkpoint(algorithm, self.iteration, self.total_env_steps, path)
     }
 
     /// Counts the iteration begun at `start` and returns its statistics.
@@ -113,7 +132,7 @@ impl<F: EnvFactory> AgentCore<F> {
     ) -> IterationStats {
         self.total_env_steps += batch.num_steps();
         let elapsed = start.elapsed().as_secs_f64();
-        self.wall_time += elapsed;
+        self.wall_time = self.clock.get_or_insert(start).elapsed().as_secs_f64();
         let times = IterationTimes {
             time_update: (elapsed - self.times.time_sampling - self.times.time_baseline).max(0.0),
             itr_time: elapsed,

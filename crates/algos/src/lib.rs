@@ -10,7 +10,7 @@ pub mod stats;
 pub mod surrogate;
 pub mod trpo;
 
-pub use agent::Agent;
+pub use agent::{Agent, IterationCallback};
 pub use reinforce::{Reinforce, ReinforceConfig};
 pub use stats::{IterationStats, IterationTimes};
 pub use surrogate::SurrogateProblem;

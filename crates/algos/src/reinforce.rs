@@ -8,16 +8,15 @@
 
 use std::time::Instant;
 
-use burn::module::Module;
-
 use rl_core::tensor::{autodiff_device, scalar, vector_f64};
 use rl_core::{
     AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig,
-    LinearFeatureBaseline, Policy, Result, Sampler, SerialSampler,
+    GaussianMlpPolicy, GradientOptimizer, LinearFeatureBaseline, Policy, Result, Sampler,
+    SerialSampler,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::core::AgentCore;
+use crate::core::{AgentCore, gaussian_mlp_for};
 use crate::stats::{IterationStats, UpdateSummary};
 use rl_core::error::{require, require_sampling};
 
@@ -110,7 +109,8 @@ impl ReinforceConfig {
     }
 }
 
-/// A REINFORCE agent.
+/// A REINFORCE agent: policy, baseline, sampler and first-order optimizer, each a type
+/// parameter with a default.
 ///
 /// ```no_run
 /// use rl_algos::{Agent, Reinforce, ReinforceConfig};
@@ -121,11 +121,13 @@ pub struct Reinforce<
     F: EnvFactory,
     B: Baseline = LinearFeatureBaseline,
     S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
+    P: Policy = GaussianMlpPolicy,
+    O: GradientOptimizer = FirstOrderOptimizer,
 > {
-    pub(crate) core: AgentCore<F>,
+    pub(crate) core: AgentCore<F, P>,
     baseline: B,
     sampler: S,
-    optimizer: FirstOrderOptimizer,
+    optimizer: O,
     config: ReinforceConfig,
 }
 
@@ -148,20 +150,44 @@ impl<F: EnvFactory, B: Baseline> Reinforce<F, B> {
     pub fn with_baseline(factory: F, baseline: B, config: ReinforceConfig) -> Result<Self> {
         config.validate()?;
         let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
-        Self::with_parts(factory, baseline, sampler, config)
+        Self::with_sampler(factory, baseline, sampler, config)
     }
 }
 
 impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
     /// An agent with the given baseline and sampler (see
-    /// [`Trpo::with_parts`](crate::Trpo::with_parts)).
+    /// [`Trpo::with_sampler`](crate::Trpo::with_sampler)).
     ///
     /// # Errors
     /// If the config is invalid, or the sampler's longest path differs from the config's.
-    pub fn with_parts(
+    pub fn with_sampler(
         factory: F,
         baseline: B,
         sampler: S,
+        config: ReinforceConfig,
+    ) -> Result<Self> {
+        config.validate()?;
+        let policy = gaussian_mlp_for(&factory, &config.policy, config.seed)?;
+        let optimizer = FirstOrderOptimizer::adam(config.learning_rate);
+        Self::with_parts(factory, policy, baseline, sampler, optimizer, config)
+    }
+}
+
+impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, O: GradientOptimizer>
+    Reinforce<F, B, S, P, O>
+{
+    /// An agent from all its parts. `config.policy` and `config.learning_rate` describe the
+    /// default policy and optimizer and are not used here; the rest of the config is.
+    ///
+    /// # Errors
+    /// If the config is invalid, the policy does not fit the env, or the sampler's longest
+    /// path differs from the config's.
+    pub fn with_parts(
+        factory: F,
+        policy: P,
+        baseline: B,
+        sampler: S,
+        optimizer: O,
         config: ReinforceConfig,
     ) -> Result<Self> {
         config.validate()?;
@@ -170,10 +196,10 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
             "the sampler's max_path_length differs from the config's",
         )?;
         Ok(Self {
-            core: AgentCore::new(factory, &config.policy, config.seed)?,
+            core: AgentCore::new(factory, policy)?,
             baseline,
             sampler,
-            optimizer: FirstOrderOptimizer::adam(config.learning_rate),
+            optimizer,
             config,
         })
     }

@@ -1,9 +1,8 @@
 //! Per-iteration statistics under rllab's names.
 
-use burn::module::Module;
 use burn::prelude::Tensor;
-use rl_core::tensor::{cpu_device, scalar};
-use rl_core::{Batch, GaussianMlpPolicy, Policy, ProcessedSamples};
+use rl_core::tensor::{cpu_device, scalar, to_vec_f64};
+use rl_core::{Batch, Policy, ProcessedSamples};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -96,11 +95,11 @@ pub struct UpdateSummary {
 impl IterationStats {
     /// The statistics of one iteration: returns from `batch`, baseline quality from
     /// `samples`, std and entropy of the updated `policy`.
-    pub fn new(
+    pub fn new<P: Policy>(
         iteration: usize,
         batch: &Batch,
         samples: &ProcessedSamples,
-        policy: &GaussianMlpPolicy,
+        policy: &P,
         update: UpdateSummary,
         total_env_steps: usize,
         wall_time: f64,
@@ -109,7 +108,12 @@ impl IterationStats {
         let (average_return, std_return, max_return, min_return) = return_summary(batch);
         // The std is state-independent, so one (any) observation gives the entropy.
         let one = Tensor::<2>::zeros([1, policy.observation_dim()], &cpu_device());
-        let entropy = policy.valid().distribution(one).entropy().mean();
+        let distribution = policy.valid().distribution(one);
+        let stds: Vec<f64> = to_vec_f64(distribution.log_std.clone())
+            .into_iter()
+            .map(f64::exp)
+            .collect();
+        let entropy = distribution.entropy().mean();
         Self {
             iteration,
             average_return,
@@ -118,7 +122,7 @@ impl IterationStats {
             min_return,
             average_discounted_return: samples.average_discounted_return,
             num_trajs: batch.paths.len(),
-            average_policy_std: policy.std().iter().sum::<f64>() / policy.action_dim() as f64,
+            average_policy_std: stds.iter().sum::<f64>() / stds.len() as f64,
             entropy: scalar(entropy),
             mean_kl: update.mean_kl,
             explained_variance: samples.explained_variance(),

@@ -2,7 +2,7 @@
 
 use burn::prelude::*;
 use rl_core::tensor::{autodiff_device, scalar, vector_f64};
-use rl_core::{Batch, ConstrainedProblem, DiagGaussian, Policy, Result};
+use rl_core::{Batch, ConstrainedProblem, DiagGaussian, FisherVectorProduct, Policy, Result};
 
 /// `maximize_theta mean_n [pi_theta(a_n|s_n) / pi_old(a_n|s_n) A_n]  s.t.  mean KL(pi_old || pi_theta) <= delta`,
 /// posed as the minimisation of the negated surrogate for
@@ -77,7 +77,7 @@ impl<P: Policy> SurrogateProblem<P> {
     }
 }
 
-impl<P: Policy> ConstrainedProblem for SurrogateProblem<P> {
+impl<P: FisherVectorProduct> ConstrainedProblem for SurrogateProblem<P> {
     fn parameters(&self) -> Vec<f64> {
         self.policy.flat_params()
     }

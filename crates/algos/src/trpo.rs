@@ -15,11 +15,12 @@ use rand::seq::index::sample as sample_indices;
 use rand_chacha::ChaCha8Rng;
 use rl_core::{
     AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env,
-    EnvFactory, GaussianMlpConfig, LinearFeatureBaseline, Result, Sampler, SerialSampler,
+    EnvFactory, FisherVectorProduct, GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline,
+    Result, Sampler, SerialSampler, TrustRegionOptimizer,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::core::AgentCore;
+use crate::core::{AgentCore, gaussian_mlp_for};
 use crate::stats::{IterationStats, UpdateSummary};
 use crate::surrogate::SurrogateProblem;
 use rl_core::error::{require, require_sampling};
@@ -147,7 +148,8 @@ impl TrpoConfig {
     }
 }
 
-/// A TRPO agent: policy, baseline, sampler and optimizer.
+/// A TRPO agent: policy, baseline, sampler and optimizer, each a type parameter with the
+/// study's choice as its default.
 ///
 /// ```no_run
 /// use rl_algos::{Agent, Trpo, TrpoConfig};
@@ -159,17 +161,19 @@ pub struct Trpo<
     F: EnvFactory,
     B: Baseline = LinearFeatureBaseline,
     S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
+    P: FisherVectorProduct = GaussianMlpPolicy,
+    O: TrustRegionOptimizer = ConjugateGradientOptimizer,
 > {
-    pub(crate) core: AgentCore<F>,
+    pub(crate) core: AgentCore<F, P>,
     baseline: B,
     sampler: S,
-    optimizer: ConjugateGradientOptimizer,
+    optimizer: O,
     config: TrpoConfig,
     rng: ChaCha8Rng,
 }
 
 impl<F: EnvFactory> Trpo<F> {
-    /// An agent with a fresh [`GaussianMlpPolicy`](rl_core::GaussianMlpPolicy), rllab's linear feature baseline and a
+    /// An agent with a fresh [`GaussianMlpPolicy`], rllab's linear feature baseline and a
     /// serial sampler.
     ///
     /// # Errors
@@ -189,7 +193,7 @@ impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
     pub fn with_baseline(factory: F, baseline: B, config: TrpoConfig) -> Result<Self> {
         config.validate()?;
         let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
-        Self::with_parts(factory, baseline, sampler, config)
+        Self::with_sampler(factory, baseline, sampler, config)
     }
 }
 
@@ -203,23 +207,48 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     /// use rl_core::{LinearFeatureBaseline, ParallelSampler};
     /// let config = TrpoConfig { batch_size: 400, ..TrpoConfig::pendulum() };
     /// let sampler = ParallelSampler::new(&rl_envs::Pendulum::new, 2, config.max_path_length, config.seed).unwrap();
-    /// let mut agent = Trpo::with_parts(rl_envs::Pendulum::new, LinearFeatureBaseline::new(3), sampler, config).unwrap();
+    /// let mut agent = Trpo::with_sampler(rl_envs::Pendulum::new, LinearFeatureBaseline::new(3), sampler, config).unwrap();
     /// assert_eq!(agent.train_iteration().unwrap().num_trajs, 2);
     /// ```
     ///
     /// # Errors
     /// If the config is invalid, or the sampler's longest path differs from the config's.
-    pub fn with_parts(factory: F, baseline: B, sampler: S, config: TrpoConfig) -> Result<Self> {
+    pub fn with_sampler(factory: F, baseline: B, sampler: S, config: TrpoConfig) -> Result<Self> {
+        config.validate()?;
+        let policy = gaussian_mlp_for(&factory, &config.policy, config.seed)?;
+        let optimizer = ConjugateGradientOptimizer::new(config.optimizer.clone());
+        Self::with_parts(factory, policy, baseline, sampler, optimizer, config)
+    }
+}
+
+impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustRegionOptimizer>
+    Trpo<F, B, S, P, O>
+{
+    /// An agent from all its parts: any policy with a Fisher-vector product, baseline,
+    /// sampler and trust-region optimizer. `config.policy` and `config.optimizer` describe
+    /// the default parts and are not used here; the rest of the config is.
+    ///
+    /// # Errors
+    /// If the config is invalid, the policy does not fit the env, or the sampler's longest
+    /// path differs from the config's.
+    pub fn with_parts(
+        factory: F,
+        policy: P,
+        baseline: B,
+        sampler: S,
+        optimizer: O,
+        config: TrpoConfig,
+    ) -> Result<Self> {
         config.validate()?;
         require(
             sampler.max_path_length() == config.max_path_length,
             "the sampler's max_path_length differs from the config's",
         )?;
         Ok(Self {
-            core: AgentCore::new(factory, &config.policy, config.seed)?,
+            core: AgentCore::new(factory, policy)?,
             baseline,
             sampler,
-            optimizer: ConjugateGradientOptimizer::new(config.optimizer.clone()),
+            optimizer,
             rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7472_706f),
             config,
         })

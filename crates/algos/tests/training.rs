@@ -465,7 +465,7 @@ fn training_with_parallel_sampling_matches_serial_training_bit_for_bit() {
             Some(n) => {
                 let sampler = ParallelSampler::new(&Pendulum::new, n, 200, 5).unwrap();
                 let mut agent =
-                    Trpo::with_parts(Pendulum::new, baseline, sampler, trpo_config.clone())
+                    Trpo::with_sampler(Pendulum::new, baseline, sampler, trpo_config.clone())
                         .unwrap();
                 let stats = agent.learn(1200, |_| {}).unwrap();
                 (stats, agent.policy().flat_params())
@@ -492,7 +492,7 @@ fn training_with_parallel_sampling_matches_serial_training_bit_for_bit() {
         let sampler = ParallelSampler::new(&Pendulum::new, 2, 200, 2).unwrap();
         let baseline = rl_core::LinearFeatureBaseline::new(3);
         let mut agent =
-            Reinforce::with_parts(Pendulum::new, baseline, sampler, reinforce_config).unwrap();
+            Reinforce::with_sampler(Pendulum::new, baseline, sampler, reinforce_config).unwrap();
         let stats: Vec<_> = agent.learn(1200, |_| {}).unwrap();
         stats.into_iter().map(strip_time).collect::<Vec<_>>()
     };

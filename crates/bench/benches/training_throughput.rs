@@ -113,7 +113,7 @@ fn train(
         .expect("a valid sampler");
     let baseline = LinearFeatureBaseline::new(18);
     let mut agent =
-        Trpo::with_parts(factory, baseline, sampler, config).expect("the study's config");
+        Trpo::with_sampler(factory, baseline, sampler, config).expect("the study's config");
     let mut run = Run {
         steps: 0,
         wall: 0.0,

@@ -180,3 +180,33 @@ impl PolicyCheckpoint {
         Ok(policy)
     }
 }
+
+/// A policy the agents can save: how it is written to a checkpoint file, with the algorithm
+/// that trained it and where training stood. [`GaussianMlpPolicy`] writes a
+/// [`PolicyCheckpoint`]; a policy of your own picks its own format (write it atomically, as
+/// [`PolicyCheckpoint::save`] does).
+pub trait SavePolicy: Policy {
+    /// Writes the policy to `path`.
+    ///
+    /// # Errors
+    /// On I/O errors (an existing file is then left as it was).
+    fn save_checkpoint(
+        &self,
+        algorithm: &str,
+        iteration: usize,
+        total_env_steps: usize,
+        path: &Path,
+    ) -> Result<()>;
+}
+
+impl SavePolicy for GaussianMlpPolicy {
+    fn save_checkpoint(
+        &self,
+        algorithm: &str,
+        iteration: usize,
+        total_env_steps: usize,
+        path: &Path,
+    ) -> Result<()> {
+        PolicyCheckpoint::new(algorithm, self, iteration, total_env_steps).save(path)
+    }
+}

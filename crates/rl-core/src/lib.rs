@@ -5,11 +5,13 @@
 //! |---|---|---|
 //! | environment | [`Env`] | `rl-envs` |
 //! | policy | [`Policy`] | [`GaussianMlpPolicy`] |
+//! | saving a policy | [`checkpoint::SavePolicy`] | [`GaussianMlpPolicy`] |
 //! | sampler | [`Sampler`] | [`SerialSampler`], [`ParallelSampler`] (threads) |
 //! | rollout copy of a policy | [`Actor`] | [`GaussianMlpActor`] |
 //! | baseline | [`Baseline`] | [`LinearFeatureBaseline`], [`MlpBaseline`], [`ZeroBaseline`] |
 //! | observation filter | — | [`normalizer::ObservationNormalizer`] (inside [`GaussianMlpPolicy`]) |
-//! | optimizer | — | [`FirstOrderOptimizer`] (Adam), [`ConjugateGradientOptimizer`] |
+//! | optimizer | [`GradientOptimizer`], [`TrustRegionOptimizer`] | [`FirstOrderOptimizer`] (Adam), [`ConjugateGradientOptimizer`] |
+//! | Fisher-vector product (what a trust region needs of a policy) | [`FisherVectorProduct`] | [`GaussianMlpPolicy`] |
 
 pub mod advantages;
 pub mod baseline;
@@ -30,10 +32,11 @@ pub use env::{Env, EnvFactory, Step};
 pub use error::{Result, RlError};
 pub use optimizer::{
     ConjugateGradientConfig, ConjugateGradientOptimizer, ConstrainedProblem, FirstOrderOptimizer,
-    LineSearchReport,
+    GradientOptimizer, LineSearchReport, TrustRegionOptimizer,
 };
 pub use policy::{
-    Actor, DiagGaussian, GaussianMlpActor, GaussianMlpConfig, GaussianMlpPolicy, MlpActor, Policy,
+    Actor, DiagGaussian, FisherVectorProduct, GaussianMlpActor, GaussianMlpConfig,
+    GaussianMlpPolicy, MlpActor, Policy,
 };
 pub use sampler::{Batch, ParallelSampler, Path, Sampler, SerialSampler};
 pub use space::BoxSpace;

@@ -9,7 +9,7 @@ use burn::prelude::*;
 use common::{finite_difference, random_problem, relative_error};
 use proptest::prelude::*;
 use rl_core::tensor::{cpu_device, scalar};
-use rl_core::{DiagGaussian, GaussianMlpPolicy, Policy};
+use rl_core::{DiagGaussian, FisherVectorProduct, GaussianMlpPolicy, Policy};
 
 fn f64_device() -> Device {
     rl_core::tensor::configure_f64();

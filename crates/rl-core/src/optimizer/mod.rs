@@ -1,4 +1,18 @@
 //! Optimizers in rllab's sense: what turns a batch and a loss into new parameters.
+//!
+//! Two families, one trait each, so an algorithm names the kind of step it takes and any
+//! optimizer of that kind can stand in (as garage's VPG, TRPO and PPO share one
+//! policy-gradient core and differ in the optimizer):
+//!
+//! | trait | takes | implementations | used by |
+//! |---|---|---|---|
+//! | [`GradientOptimizer`] | a burn module and a differentiable loss | [`FirstOrderOptimizer`] (Adam) | REINFORCE, [`MlpBaseline`](crate::MlpBaseline) |
+//! | [`TrustRegionOptimizer`] | a [`ConstrainedProblem`] and a radius | [`ConjugateGradientOptimizer`] | TRPO |
+
+use burn::module::Module;
+use burn::prelude::Tensor;
+
+use crate::Result;
 
 mod conjugate_gradient;
 mod first_order;
@@ -8,3 +22,41 @@ pub use conjugate_gradient::{
     conjugate_gradient,
 };
 pub use first_order::FirstOrderOptimizer;
+
+/// A first-order optimizer: one step on a scalar loss computed from a module's parameters
+/// (on an autodiff device), returning the module with new parameters.
+pub trait GradientOptimizer {
+    /// One step on `loss`.
+    fn step<M: Module>(&mut self, module: M, loss: Tensor<1>) -> M;
+}
+
+/// An optimizer of a problem with a constraint: minimise the problem's loss while keeping
+/// its constraint (for TRPO, the mean KL) within `max_constraint`, or leave the parameters
+/// unchanged.
+pub trait TrustRegionOptimizer {
+    /// Optimises `problem` in place.
+    ///
+    /// # Errors
+    /// On a non-finite loss or gradient.
+    fn optimize<P: ConstrainedProblem>(
+        &self,
+        problem: &mut P,
+        max_constraint: f64,
+    ) -> Result<LineSearchReport>;
+}
+
+impl GradientOptimizer for FirstOrderOptimizer {
+    fn step<M: Module>(&mut self, module: M, loss: Tensor<1>) -> M {
+        FirstOrderOptimizer::step(self, module, loss)
+    }
+}
+
+impl TrustRegionOptimizer for ConjugateGradientOptimizer {
+    fn optimize<P: ConstrainedProblem>(
+        &self,
+        problem: &mut P,
+        max_constraint: f64,
+    ) -> Result<LineSearchReport> {
+        ConjugateGradientOptimizer::optimize(self, problem, max_constraint)
+    }
+}

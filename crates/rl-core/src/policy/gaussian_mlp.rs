@@ -231,6 +231,47 @@ impl Policy for GaussianMlpPolicy {
         }
     }
 
+    fn mean_and_log_std(&self, observation: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        // The rollout loop's call: filter on the host (the same f32 operations as
+        // `network_input`), sparing three tensor operations per step.
+        let input = match &self.normalizer {
+            None => crate::tensor::matrix(observation, 1, observation.len(), &self.device()),
+            Some(n) => {
+                let x = n.normalize(observation);
+                crate::tensor::matrix(&x, 1, x.len(), &self.device())
+            }
+        };
+        let mean = self.mean_network.forward(input);
+        let log_std = self.log_std.val();
+        (
+            crate::tensor::to_vec_f32(mean),
+            crate::tensor::to_vec_f32(log_std),
+        )
+    }
+
+    fn observe_batch(&mut self, observations: &[f32]) {
+        self.update_normalizer(observations);
+    }
+
+    fn with_flat_params(self, params: &[f64]) -> Result<Self> {
+        let (lo, hi) = self.log_std_range();
+        let n_mean = self.mean_network.num_params();
+        let mut params = params.to_vec();
+        if params.len() == self.num_params() {
+            for x in &mut params[n_mean..] {
+                *x = x.clamp(lo, hi);
+            }
+        }
+        let config = self.config.clone();
+        let normalizer = self.normalizer.clone();
+        let mut policy = crate::flat::with_flat_params(self, &params)?;
+        policy.config = config;
+        policy.normalizer = normalizer;
+        Ok(policy)
+    }
+}
+
+impl super::FisherVectorProduct for GaussianMlpPolicy {
     fn fisher_vector_product(&self, observations: Tensor<2>, v: &[f64]) -> Vec<f64> {
         // KL(old || new) for diagonal Gaussians has Hessian, at new = old:
         //   mean block:    (1/N) sum_i J_i^T diag(exp(-2 log_std)) J_i   (J_i = d mean(s_i) / d theta)
@@ -256,40 +297,5 @@ impl Policy for GaussianMlpPolicy {
         let mut fv = crate::flat::flat_gradient(&autodiff_net, &grads);
         fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
         fv
-    }
-
-    fn mean_and_log_std(&self, observation: &[f32]) -> (Vec<f32>, Vec<f32>) {
-        // The rollout loop's call: filter on the host (the same f32 operations as
-        // `network_input`), sparing three tensor operations per step.
-        let input = match &self.normalizer {
-            None => crate::tensor::matrix(observation, 1, observation.len(), &self.device()),
-            Some(n) => {
-                let x = n.normalize(observation);
-                crate::tensor::matrix(&x, 1, x.len(), &self.device())
-            }
-        };
-        let mean = self.mean_network.forward(input);
-        let log_std = self.log_std.val();
-        (
-            crate::tensor::to_vec_f32(mean),
-            crate::tensor::to_vec_f32(log_std),
-        )
-    }
-
-    fn with_flat_params(self, params: &[f64]) -> Result<Self> {
-        let (lo, hi) = self.log_std_range();
-        let n_mean = self.mean_network.num_params();
-        let mut params = params.to_vec();
-        if params.len() == self.num_params() {
-            for x in &mut params[n_mean..] {
-                *x = x.clamp(lo, hi);
-            }
-        }
-        let config = self.config.clone();
-        let normalizer = self.normalizer.clone();
-        let mut policy = crate::flat::with_flat_params(self, &params)?;
-        policy.config = config;
-        policy.normalizer = normalizer;
-        Ok(policy)
     }
 }

@@ -44,11 +44,12 @@ pub trait Policy: Module + Clone {
     /// The action distribution for a `[N, observation_dim]` batch of observations.
     fn distribution(&self, observations: Tensor<2>) -> DiagGaussian;
 
-    /// The exact Fisher-vector product `F v`, with `F` the Hessian of the mean
-    /// `KL(pi_old(.|s) || pi(.|s))` over `observations` at the current parameters (= the
-    /// Fisher information of the policy). `v` and the result are laid out as
-    /// [`flat_params`](Policy::flat_params).
-    fn fisher_vector_product(&self, observations: Tensor<2>, v: &[f64]) -> Vec<f64>;
+    /// Sees the observations of a new batch (row-major), once per batch and before the
+    /// update: where a policy adapts to its data outside its parameters, e.g. the running
+    /// observation filter of [`GaussianMlpPolicy`]. Nothing by default.
+    fn observe_batch(&mut self, observations: &[f32]) {
+        let _ = observations;
+    }
 
     /// The parameters, flattened (see [`crate::flat`]).
     fn flat_params(&self) -> Vec<f64> {
@@ -96,4 +97,14 @@ pub trait Policy: Module + Clone {
         let d = self.distribution(obs);
         (to_vec_f32(d.mean), to_vec_f32(d.log_std))
     }
+}
+
+/// The exact Fisher-vector product of a policy: what a trust-region update (TRPO's
+/// [`ConjugateGradientOptimizer`](crate::ConjugateGradientOptimizer) on the surrogate) needs
+/// beyond a [`Policy`]. First-order algorithms do not ask for it.
+pub trait FisherVectorProduct: Policy {
+    /// `F v`, with `F` the Hessian of the mean `KL(pi_old(.|s) || pi(.|s))` over
+    /// `observations` at the current parameters (= the Fisher information of the policy).
+    /// `v` and the result are laid out as [`flat_params`](Policy::flat_params).
+    fn fisher_vector_product(&self, observations: Tensor<2>, v: &[f64]) -> Vec<f64>;
 }
