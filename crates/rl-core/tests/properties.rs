@@ -98,9 +98,9 @@ proptest! {
     }
 }
 
-/// The MLP's tanh saturates without NaN: an input far into both tails gives outputs at +-1
-/// and finite gradients (an unclamped `exp(2z)` overflows and the backward pass turns
-/// `0 * inf` into NaN, which once sank a critic's Adam step).
+/// The MLP's tanh saturates without NaN: an input far into both tails gives finite
+/// gradients. (A tanh written as `1 - 2 / (exp(2z) + 1)`, tried for speed, overflowed there
+/// and its backward pass turned `0 * inf` into NaN, which sank a critic's Adam step.)
 #[test]
 fn saturated_tanh_layers_have_finite_gradients() {
     use burn::module::Module;
@@ -113,7 +113,5 @@ fn saturated_tanh_layers_have_finite_gradients() {
     let grads = y.sum().backward();
     let flat = rl_core::flat::flat_gradient(&mlp, &grads);
     assert!(flat.iter().all(|g| g.is_finite()), "{flat:?}");
-    let hidden = rl_core::policy::tanh(rl_core::tensor::vector(&[1e4, -1e4], &device));
-    assert_eq!(rl_core::tensor::to_vec_f32(hidden), vec![1.0, -1.0]);
     let _ = mlp.valid();
 }

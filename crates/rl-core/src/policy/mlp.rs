@@ -8,33 +8,6 @@ use rand::Rng;
 
 use crate::tensor::vector_f64;
 
-/// `tanh` as `1 - 2 / (exp(2 z) + 1)`: burn's ndarray backend computes `Tensor::tanh` of `f32`
-/// data through `f64` libm (`tanh` + `expm1` were 13% of a Cassie training profile), while
-/// its `exp` is native `f32`. Near zero its error is absolute, about one `f32` ulp of 1.
-///
-/// `z` is clamped to `[-15, 15]` first, where `tanh` is already `+-1` to within `1e-13`:
-/// without it `exp` overflows for `z > 44`, and the backward pass multiplies the infinite
-/// `exp` by a zero gradient, which is NaN (`clamp` passes a zero gradient instead, the true
-/// one rounded to `f32`).
-///
-/// ```
-/// let device = rl_core::tensor::cpu_device();
-/// let z = rl_core::tensor::vector(&[-100.0, -1.0, 0.0, 0.5, 100.0], &device);
-/// let t = rl_core::tensor::to_vec_f32(rl_core::policy::tanh(z));
-/// for (got, x) in t.iter().zip([-100.0f32, -1.0, 0.0, 0.5, 100.0]) {
-///     assert!((got - x.tanh()).abs() < 1e-6);
-/// }
-/// ```
-pub fn tanh<const D: usize>(z: Tensor<D>) -> Tensor<D> {
-    z.clamp(-15.0, 15.0)
-        .mul_scalar(2.0)
-        .exp()
-        .add_scalar(1.0)
-        .recip()
-        .mul_scalar(-2.0)
-        .add_scalar(1.0)
-}
-
 /// `x -> tanh(x W1 + b1) -> ... -> x Wn + bn`.
 ///
 /// ```
@@ -90,7 +63,7 @@ impl Mlp {
         let n = self.layers.len();
         self.layers.iter().enumerate().fold(x, |h, (i, layer)| {
             let z = layer.forward(h);
-            if i + 1 < n { tanh(z) } else { z }
+            if i + 1 < n { z.tanh() } else { z }
         })
     }
 
@@ -127,7 +100,7 @@ impl Mlp {
                 dz = dz + dh.matmul(w);
             }
             if i + 1 < n {
-                let a = tanh(z);
+                let a = z.tanh();
                 dh = Some((a.clone().powi_scalar(2).neg() + 1.0) * dz);
                 h = a;
             } else {

@@ -8,7 +8,7 @@ mod mlp;
 pub use actor::{Actor, GaussianMlpActor, MlpActor};
 pub use distribution::DiagGaussian;
 pub use gaussian_mlp::{GaussianMlpConfig, GaussianMlpPolicy};
-pub use mlp::{Mlp, tanh};
+pub use mlp::Mlp;
 
 use burn::module::Module;
 use burn::prelude::*;
