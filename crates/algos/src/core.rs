@@ -138,7 +138,7 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
             itr_time: elapsed,
             ..std::mem::take(&mut self.times)
         };
-        let stats = IterationStats::new(
+        let mut stats = IterationStats::new(
             self.iteration,
             batch,
             samples,
@@ -146,8 +146,8 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
             update,
             self.total_env_steps,
             self.wall_time,
-            times,
         );
+        stats.times = times;
         self.iteration += 1;
         stats
     }

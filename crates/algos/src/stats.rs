@@ -94,7 +94,7 @@ pub struct UpdateSummary {
 
 impl IterationStats {
     /// The statistics of one iteration: returns from `batch`, baseline quality from
-    /// `samples`, std and entropy of the updated `policy`.
+    /// `samples`, std and entropy of the updated `policy`; `times` left for the caller.
     pub fn new<P: Policy>(
         iteration: usize,
         batch: &Batch,
@@ -103,7 +103,6 @@ impl IterationStats {
         update: UpdateSummary,
         total_env_steps: usize,
         wall_time: f64,
-        times: IterationTimes,
     ) -> Self {
         let (average_return, std_return, max_return, min_return) = return_summary(batch);
         // The std is state-independent, so one (any) observation gives the entropy.
@@ -130,7 +129,7 @@ impl IterationStats {
             step_accepted: update.step_accepted,
             total_env_steps,
             wall_time,
-            times,
+            times: IterationTimes::default(),
         }
     }
 }
