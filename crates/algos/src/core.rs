@@ -28,7 +28,10 @@ pub(crate) struct AgentCore<F, P> {
     times: IterationTimes,
 }
 
-/// A fresh [`GaussianMlpPolicy`] sized for the factory's env, on the autodiff device.
+/// A fresh [`GaussianMlpPolicy`] sized for the factory's env, on the autodiff CPU device:
+/// the one place the default agents pick a device. The algorithms compute on whatever
+/// device their policy lives on (`Policy::device`), so a policy built on another burn device
+/// and passed to `with_parts` moves the whole update there.
 pub(crate) fn gaussian_mlp_for<F: EnvFactory>(
     factory: &F,
     config: &GaussianMlpConfig,

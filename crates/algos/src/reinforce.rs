@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use rl_core::tensor::{autodiff_device, scalar, vector_f64};
+use rl_core::tensor::{scalar, vector_f64};
 use rl_core::{
     AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig,
     GaussianMlpPolicy, GradientOptimizer, LinearFeatureBaseline, Policy, Result, Sampler,
@@ -221,7 +221,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, O: GradientOptimizer>
         )?;
 
         // 3. Policy gradient step: minimise -mean(log pi(a|s) A).
-        let device = autodiff_device();
+        let device = self.core.policy.device(); // the policy's (autodiff) device
         let observations = batch.observations(&device);
         let old = self
             .core

@@ -1,7 +1,7 @@
 //! TRPO's constrained problem: the importance-sampled surrogate and the mean KL.
 
 use burn::prelude::*;
-use rl_core::tensor::{autodiff_device, scalar, vector_f64};
+use rl_core::tensor::{scalar, vector_f64};
 use rl_core::{Batch, ConstrainedProblem, DiagGaussian, FisherVectorProduct, Policy, Result};
 
 /// `maximize_theta mean_n [pi_theta(a_n|s_n) / pi_old(a_n|s_n) A_n]  s.t.  mean KL(pi_old || pi_theta) <= delta`,
@@ -21,7 +21,7 @@ impl<P: Policy> SurrogateProblem<P> {
     /// The problem at `policy` (the old policy) for `batch` and its `advantages`; the Fisher
     /// matrix is estimated on the rows `fisher_rows` of the batch.
     pub fn new(policy: P, batch: &Batch, advantages: &[f64], fisher_rows: &[usize]) -> Self {
-        let device = autodiff_device();
+        let device = policy.device(); // the policy's (autodiff) device
         let observations = batch.observations(&device);
         let actions = batch.actions(&device);
         // The old policy is a constant: detached, so KL(old || old) has a zero gradient but a
