@@ -160,6 +160,8 @@ pub fn env_defaults(env: EnvName) -> EnvDefaults {
 }
 
 /// Runs `spec`, calling `on_point` after every iteration; returns the curve and the agent.
+/// A stop requested through [`crate::interrupt`] ends the run after the current iteration
+/// (evaluated, as the last one is): check [`crate::interrupt::requested`] afterwards.
 ///
 /// # Errors
 /// As the agent's.
@@ -179,7 +181,9 @@ pub fn run(
     let total = spec.total_env_steps;
     agent.learn_with(total, &mut |stats, policy| {
         iteration += 1;
-        let last = stats.total_env_steps >= total;
+        // A requested stop (Ctrl-C, SIGTERM) ends the run here, evaluated as at the end.
+        let interrupted = crate::interrupt::requested();
+        let last = stats.total_env_steps >= total || interrupted;
         let eval_start = Instant::now();
         let eval = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
             Some(evaluator.evaluate(policy, spec.eval_episodes, 1_000_000 + spec.seed * 1000)?)
@@ -204,7 +208,11 @@ pub fn run(
         };
         on_point(&point);
         curve.push(point);
-        Ok(ControlFlow::Continue(()))
+        Ok(if interrupted {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        })
     })?;
     Ok((curve, agent))
 }

@@ -20,6 +20,7 @@ pub use rl_envs as envs;
 pub mod config;
 pub mod evaluation;
 pub mod experiment;
+pub mod interrupt;
 pub mod plot;
 #[cfg(feature = "mujoco")]
 pub mod render;

@@ -326,9 +326,18 @@ fn main() {
         Cli::command().print_help().expect("help prints");
         return;
     };
+    if matches!(command, Command::Train { .. } | Command::Compare { .. })
+        && let Err(e) = cassie_rl::interrupt::install()
+    {
+        eprintln!("warning: {e}");
+    }
     if let Err(e) = execute(command) {
         eprintln!("error: {e}");
         std::process::exit(1);
+    }
+    if cassie_rl::interrupt::requested() {
+        eprintln!("interrupted: what ran so far is saved");
+        std::process::exit(130);
     }
 }
 
@@ -429,7 +438,12 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             })?;
             let last = curve.last().expect("at least one iteration");
             println!(
-                "done: {} env steps in {:.1}s ({:.0} steps/s), final eval return {:.2}",
+                "{}: {} env steps in {:.1}s ({:.0} steps/s), final eval return {:.2}",
+                if cassie_rl::interrupt::requested() {
+                    "interrupted"
+                } else {
+                    "done"
+                },
                 last.stats.total_env_steps,
                 last.stats.wall_time,
                 last.stats.total_env_steps as f64 / last.stats.wall_time,
@@ -629,6 +643,16 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                         ensure_writable(&path)?;
                         agent.save(&path)?;
                     }
+                    if cassie_rl::interrupt::requested() {
+                        break;
+                    }
+                }
+                if cassie_rl::interrupt::requested() {
+                    println!(
+                        "interrupted: the finished runs and this one so far are in {}",
+                        out.display()
+                    );
+                    break;
                 }
             }
             let table = cassie_rl::summary::markdown(&cassie_rl::summary::summarize(&points));
@@ -710,9 +734,7 @@ fn write_file(path: &std::path::Path, bytes: &[u8]) -> rl_core::Result<()> {
         path: path.display().to_string(),
         source,
     };
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    rl_core::checkpoint::write_atomically(path, bytes).map_err(io)
 }
 
 /// `progress.csv`, one row per iteration, flushed as it goes (an interrupted run keeps the
@@ -902,9 +924,7 @@ fn write_csv(path: &std::path::Path, points: &[CurvePoint]) -> std::io::Result<(
     for p in points {
         text.push_str(&csv_line(p));
     }
-    let tmp = path.with_extension("csv.tmp");
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(tmp, path)
+    rl_core::checkpoint::write_atomically(path, text.as_bytes())
 }
 
 /// Creates the parent folder of `path` and checks that a file can be written there, before

@@ -231,3 +231,62 @@ fn bad_input_is_a_one_line_error_naming_what_was_wrong() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Ctrl-C (SIGINT) on a long `train`: the run stops after the iteration in progress,
+/// evaluates it, writes its whole run directory (a loadable policy, every finished
+/// iteration's row in progress.csv, the curves) and exits with status 130.
+#[cfg(unix)]
+#[test]
+fn sigint_stops_train_cleanly_with_everything_saved() {
+    let dir = scratch("sigint");
+    let child = binary()
+        .args([
+            "train",
+            "--env",
+            "pendulum",
+            "--steps",
+            "100000000",
+            "--threads",
+            "1",
+            "--run-dir",
+        ])
+        .arg(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let progress = dir.join("progress.csv");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&progress).map_or(0, |t| t.lines().count()) < 3 {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "no iterations after 2 minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let out = child.wait_with_output().expect("the binary exits");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let rows = std::fs::read_to_string(&progress).unwrap();
+    let iterations = rows.lines().count() - 1;
+    assert!(iterations >= 2, "{rows}");
+    let last = rows.lines().last().unwrap();
+    assert!(
+        last.split(',').nth(17).is_some_and(|eval| !eval.is_empty()),
+        "the last iteration is evaluated: {last}"
+    );
+    let checkpoint = rl_core_checkpoint(&dir.join("policy.json"));
+    assert_eq!(checkpoint.iteration, iterations);
+    assert!(is_svg(&dir.join("curves.svg")));
+}
+
+#[cfg(unix)]
+fn rl_core_checkpoint(path: &Path) -> cassie_rl::core::checkpoint::PolicyCheckpoint {
+    cassie_rl::core::checkpoint::PolicyCheckpoint::load(path).expect("a loadable checkpoint")
+}

@@ -73,8 +73,8 @@ impl PolicyCheckpoint {
         }
     }
 
-    /// Writes to a temporary file beside `path`, then renames it over `path`: a crash never
-    /// leaves a half-written checkpoint, and an existing one stays intact until replaced.
+    /// Writes the file with [`write_atomically`]: a crash never leaves a half-written
+    /// checkpoint, and an existing one stays intact until replaced.
     ///
     /// # Errors
     /// [`RlError::Io`] naming the file.
@@ -85,9 +85,7 @@ impl PolicyCheckpoint {
             source,
         };
         let json = serde_json::to_vec_pretty(self).expect("a checkpoint serialises");
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, json).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        write_atomically(path, &json).map_err(io)
     }
 
     /// Reads and checks a checkpoint.
@@ -209,4 +207,36 @@ impl SavePolicy for GaussianMlpPolicy {
     ) -> Result<()> {
         PolicyCheckpoint::new(algorithm, self, iteration, total_env_steps).save(path)
     }
+}
+
+/// Writes `bytes` to `path` so that `path` holds either its old contents or all of the new
+/// ones, whatever happens (crash, power loss, a full disk): a temporary file beside it,
+/// written and flushed to disk (`fsync`), renamed over `path`, then the folder flushed so
+/// the rename itself is durable.
+///
+/// ```
+/// let path = std::env::temp_dir().join("doc-write-atomically.txt");
+/// rl_core::checkpoint::write_atomically(&path, b"all or nothing").unwrap();
+/// assert_eq!(std::fs::read(&path).unwrap(), b"all or nothing");
+/// ```
+///
+/// # Errors
+/// Any I/O error; `path` is then unchanged (a stale temporary file may remain).
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".tmp");
+    let tmp = path.with_file_name(name);
+    {
+        let mut file = std::fs::File::create(&tmp)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Ok(dir) = std::fs::File::open(dir.unwrap_or(Path::new("."))) {
+        // Not every platform can flush a folder; the file itself is already on disk.
+        let _ = dir.sync_all();
+    }
+    Ok(())
 }
