@@ -158,20 +158,21 @@ fn a_short_run_reports_every_iteration_and_evaluates_at_the_end() {
 }
 
 /// Smoke test of TRPO on `cassie-stand` through the runner, in both action spaces and on
-/// Menagerie's free-floating model (`--model`, read from `../shared`): small batches, two
+/// Menagerie's free-floating model (`--model`, read from `CASSIE_REFERENCE_DIR`, by default
+/// `../shared/reference/agility_cassie`; skipped when absent): small batches, two
 /// iterations, finite statistics and the KL bound kept. The learning runs are in
 /// `docs/cassie.md`.
 #[cfg(feature = "mujoco")]
 #[test]
 fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
     use cassie_rl::experiment::{ActionSpace, CassieOptions};
-    let menagerie = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/agility_cassie/cassie.xml");
-    let cases = [
+    let mut cases = vec![
         (ActionSpace::Torque, None),
         (ActionSpace::OperationalSpace, None),
-        (ActionSpace::OperationalSpace, Some(menagerie)),
     ];
+    if let Some(menagerie) = reference_file("cassie.xml") {
+        cases.push((ActionSpace::OperationalSpace, Some(menagerie)));
+    }
     for (action_space, model) in cases {
         let config = RunConfig::from_json_str(
             r#"{"trpo": {"batch_size": 1000, "max_path_length": 200}}"#,
@@ -200,6 +201,33 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
         }
         assert!(curve.last().unwrap().eval_return.is_finite());
     }
+}
+
+/// MuJoCo Menagerie's Cassie, reference data outside the repository: the folder
+/// `CASSIE_REFERENCE_DIR` names (absolute, or relative to the repository root), by default
+/// `../shared/reference/agility_cassie`. Absent: `None`, after saying the case is skipped;
+/// with `CASSIE_REFERENCE_REQUIRED` set (as `.ci/run` sets it), a failure.
+#[cfg(feature = "mujoco")]
+fn reference_file(name: &str) -> Option<std::path::PathBuf> {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::var_os("CASSIE_REFERENCE_DIR").map_or_else(
+        || root.join("../shared/reference/agility_cassie"),
+        |d| root.join(d),
+    );
+    let path = dir.join(name);
+    if path.is_file() {
+        return Some(path);
+    }
+    assert!(
+        std::env::var_os("CASSIE_REFERENCE_REQUIRED").is_none(),
+        "the reference model {} is required but absent",
+        path.display()
+    );
+    eprintln!(
+        "skipped the case on {}: absent (set CASSIE_REFERENCE_DIR)",
+        path.display()
+    );
+    None
 }
 
 #[test]

@@ -1,17 +1,11 @@
-//! Any Cassie MJCF with a free joint (MuJoCo Menagerie's, read from `../shared` at test
-//! time) made planar with `MjSpec`, and the standing task on it.
+//! Any Cassie MJCF with a free joint (MuJoCo Menagerie's, read from
+//! `CASSIE_REFERENCE_DIR` at test time, see `common`) made planar with `MjSpec`, and the standing task on it.
 #![cfg(feature = "mujoco")]
 
 use mujoco_rs::prelude::*;
 use rl_core::Env;
 use rl_envs::cassie::{CassieActionSpace, StandingCassie, load_planar_cassie};
-use std::path::PathBuf;
-
-fn reference_file(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference/agility_cassie")
-        .join(name)
-}
+mod common;
 
 /// Sizes, and every body's mass, gear and control range, as the reference planar derivative.
 fn assert_same_robot(planar: &MjModel, reference: &MjModel) {
@@ -57,11 +51,15 @@ fn fall_time(model: &MjModel, qpos: &[f64]) -> f64 {
 
 #[test]
 fn menagerie_cassie_with_its_free_joint_becomes_the_reference_planar_robot() {
-    let reference =
-        rl_envs::mujoco_model::load_model(reference_file("cassie_planar_scene_nomesh.xml"))
-            .unwrap();
+    let Some(path) = common::reference_file("cassie_planar_scene_nomesh.xml") else {
+        return;
+    };
+    let reference = rl_envs::mujoco_model::load_model(path).unwrap();
     for file in ["cassie.xml", "scene.xml"] {
-        let planar = load_planar_cassie(reference_file(file)).unwrap();
+        let Some(path) = common::reference_file(file) else {
+            return;
+        };
+        let planar = load_planar_cassie(path).unwrap();
         assert_same_robot(&planar, &reference);
         let planes = (0..planar.ffi().ngeom as usize)
             .filter(|&g| planar.geom_type()[g] == MjtGeomBase::mjGEOM_PLANE)
@@ -83,17 +81,21 @@ fn menagerie_cassie_with_its_free_joint_becomes_the_reference_planar_robot() {
 
 #[test]
 fn an_already_planar_model_is_kept_as_it_is() {
-    let reference =
-        rl_envs::mujoco_model::load_model(reference_file("cassie_planar_scene_nomesh.xml"))
-            .unwrap();
-    let planar = load_planar_cassie(reference_file("cassie_planar_scene_nomesh.xml")).unwrap();
+    let Some(path) = common::reference_file("cassie_planar_scene_nomesh.xml") else {
+        return;
+    };
+    let reference = rl_envs::mujoco_model::load_model(&path).unwrap();
+    let planar = load_planar_cassie(&path).unwrap();
     assert_same_robot(&planar, &reference);
     assert_eq!(planar.ffi().nkey, reference.ffi().nkey);
 }
 
 #[test]
 fn the_standing_task_runs_on_menagerie_cassie() {
-    let cassie = StandingCassie::from_file(reference_file("cassie.xml")).unwrap();
+    let Some(path) = common::reference_file("cassie.xml") else {
+        return;
+    };
+    let cassie = StandingCassie::from_file(path).unwrap();
     let height = cassie.standing_pose()[1];
     assert!((height - 0.965).abs() < 0.01, "stands at {height} m");
     let mut env = cassie.env(CassieActionSpace::OperationalSpace).unwrap();

@@ -1,14 +1,14 @@
 //! Fidelity of our planar Cassie model against the reference derivative of Agility Robotics'
-//! model (read from `../shared` at test time).
+//! model (read from `CASSIE_REFERENCE_DIR` at test time, see `common`).
 #![cfg(feature = "mujoco")]
 
 use mujoco_rs::prelude::*;
-use std::path::PathBuf;
+mod common;
 
-fn reference() -> MjModel {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference/agility_cassie/cassie_planar_scene_nomesh.xml");
-    rl_envs::mujoco_model::load_model(path).unwrap()
+/// The reference planar derivative, or `None` (the test skips) when it is absent.
+fn reference() -> Option<MjModel> {
+    let path = common::reference_file("cassie_planar_scene_nomesh.xml")?;
+    Some(rl_envs::mujoco_model::load_model(path).unwrap())
 }
 
 fn ours() -> MjModel {
@@ -30,7 +30,10 @@ fn body_masses(m: &MjModel) -> Vec<(String, f64)> {
 
 #[test]
 fn sizes_masses_gears_and_control_ranges_match_the_reference() {
-    let (r, o) = (reference(), ours());
+    let Some(r) = reference() else {
+        return;
+    };
+    let o = ours();
     assert_eq!(
         (o.ffi().nq, o.ffi().nv, o.ffi().nu, o.ffi().neq),
         (r.ffi().nq, r.ffi().nv, r.ffi().nu, r.ffi().neq)
@@ -83,7 +86,10 @@ fn time_to_fall(m: &MjModel, qpos: &[f64]) -> f64 {
 
 #[test]
 fn with_zero_control_it_falls_as_fast_as_the_reference() {
-    let (r, o) = (reference(), ours());
+    let Some(r) = reference() else {
+        return;
+    };
+    let o = ours();
     let key = r.name_to_id(MjtObjBase::mjOBJ_KEY, "stand").unwrap();
     let nq = r.ffi().nq as usize;
     let qpos = r.key_qpos()[key * nq..(key + 1) * nq].to_vec();
@@ -134,7 +140,10 @@ fn settled_height(m: &MjModel, qpos: &[f64]) -> f64 {
 /// spring-settled `stand` keyframe, the joint PD holds its joint angles for 2 s.
 #[test]
 fn held_standing_it_settles_at_the_reference_height() {
-    let (r, o) = (reference(), ours());
+    let Some(r) = reference() else {
+        return;
+    };
+    let o = ours();
     let key = r.name_to_id(MjtObjBase::mjOBJ_KEY, "stand").unwrap();
     let nq = r.ffi().nq as usize;
     let qpos = r.key_qpos()[key * nq..(key + 1) * nq].to_vec();
@@ -148,7 +157,10 @@ fn held_standing_it_settles_at_the_reference_height() {
 /// joint ranges, springs, damping, rotor inertias, collision geometry.
 #[test]
 fn every_compiled_figure_matches_the_reference() {
-    let (r, o) = (reference(), ours());
+    let Some(r) = reference() else {
+        return;
+    };
+    let o = ours();
     let mut mismatches = Vec::new();
     let mut cmp = |what: &str, a: Vec<f64>, b: Vec<f64>| {
         assert_eq!(a.len(), b.len(), "{what}: sizes differ");

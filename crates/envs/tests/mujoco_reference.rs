@@ -1,16 +1,10 @@
 //! MuJoCo is linked and behaves as the reference notes measured: the reference planar Cassie
-//! (read from `../shared` at test time) falls below 0.5 m in about 0.33 s with zero control.
+//! (read from `CASSIE_REFERENCE_DIR` at test time, see `common`) falls below 0.5 m in about 0.33 s with zero control.
 #![cfg(feature = "mujoco")]
 
 use mujoco_rs::prelude::*;
 use rl_envs::mujoco_model::{load_model, mujoco_version};
-use std::path::PathBuf;
-
-fn reference(file: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference/agility_cassie")
-        .join(file)
-}
+mod common;
 
 #[test]
 fn the_linked_library_is_mujoco_3_17_0() {
@@ -19,7 +13,10 @@ fn the_linked_library_is_mujoco_3_17_0() {
 
 #[test]
 fn reference_planar_cassie_falls_in_about_a_third_of_a_second_with_zero_control() {
-    let model = load_model(reference("cassie_planar_scene_nomesh.xml")).unwrap();
+    let Some(path) = common::reference_file("cassie_planar_scene_nomesh.xml") else {
+        return;
+    };
+    let model = load_model(path).unwrap();
     assert_eq!(
         (model.ffi().nq, model.ffi().nv, model.ffi().nu),
         (31, 29, 10)
