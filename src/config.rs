@@ -150,6 +150,59 @@ impl RunConfig {
         })
     }
 
+    /// Sets one field from the command line: `key` is a dotted path (`trpo.step_size`,
+    /// `baseline.epochs`, `steps`), `value` is JSON (`0.01`, `true`, `[64, 64]`) or else a
+    /// plain string (`operational-space`). Checked as the file's own fields are: an unknown
+    /// section here, an unknown field when the section is resolved.
+    ///
+    /// ```
+    /// let mut config = cassie_rl::config::RunConfig::default();
+    /// config.set("trpo.step_size", "0.01").unwrap();
+    /// config.set("trpo.policy.hidden_sizes", "[16, 16]").unwrap();
+    /// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::pendulum()).unwrap();
+    /// assert_eq!((trpo.step_size, trpo.policy.hidden_sizes), (0.01, vec![16, 16]));
+    /// assert!(config.set("tpro.step_size", "1").is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`RlError::InvalidConfig`] for a malformed key or an unknown section.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
+        let bad = |msg: String| RlError::InvalidConfig(format!("--set {key}={value}: {msg}"));
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(bad("the key is a dotted path such as trpo.step_size".into()));
+        }
+        if !SECTIONS.contains(&parts[0]) || parts[0] == "extends" {
+            return Err(bad(format!(
+                "unknown section \"{}\" (expected one of {})",
+                parts[0],
+                SECTIONS[1..].join(", ")
+            )));
+        }
+        let mut patch = serde_json::from_str::<Value>(value)
+            .unwrap_or_else(|_| Value::String(value.to_string()));
+        for part in parts[1..].iter().rev() {
+            patch = Value::Object(Map::from_iter([(part.to_string(), patch)]));
+        }
+        let mut merged = Value::Object(std::mem::take(&mut self.merged));
+        merge(
+            &mut merged,
+            Value::Object(Map::from_iter([(parts[0].to_string(), patch)])),
+        );
+        let Value::Object(merged) = merged else {
+            unreachable!("merging objects gives an object")
+        };
+        let source = if self.source.is_empty() {
+            "--set".to_string()
+        } else if self.source.ends_with("--set") {
+            self.source.clone()
+        } else {
+            format!("{} with --set", self.source)
+        };
+        *self = Self::from_merged(merged, &source)?;
+        Ok(())
+    }
+
     /// The file it was read from (or the name given to [`RunConfig::from_json_str`]).
     pub fn source(&self) -> &str {
         &self.source

@@ -10,6 +10,36 @@ use cassie_rl::experiment::{
 };
 use clap::{Args, Parser, Subcommand};
 
+/// Standard output that never panics: silent under `--quiet`, and once stdout is closed
+/// (`cassie-rl train | head`), later lines are dropped while the run goes on and saves
+/// everything; `say!` is `println!` through it.
+mod output {
+    use std::io::Write;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    static SILENT: AtomicBool = AtomicBool::new(false);
+
+    /// Stops all further output.
+    pub fn silence() {
+        SILENT.store(true, Ordering::Relaxed);
+    }
+
+    /// Writes one line, unless silenced or stdout is gone.
+    pub fn line(args: std::fmt::Arguments<'_>) {
+        if SILENT.load(Ordering::Relaxed) {
+            return;
+        }
+        let mut out = std::io::stdout().lock();
+        if writeln!(out, "{args}").and_then(|()| out.flush()).is_err() {
+            silence();
+        }
+    }
+}
+
+macro_rules! say {
+    ($($arg:tt)*) => { output::line(format_args!($($arg)*)) };
+}
+
 /// The main job's preset: what `train` runs when neither `--config` nor `--env` is given,
 /// built into the binary with the preset it extends.
 const DEFAULT_CONFIG: [(&str, &str); 2] = [
@@ -107,7 +137,7 @@ fn render(
         cassie.action_space, last.step, last.height
     );
     draw_filmstrip(&frames, &title, out)?;
-    println!("{title}\nfilmstrip written to {}", out.display());
+    say!("{title}\nfilmstrip written to {}", out.display());
     Ok(())
 }
 
@@ -136,6 +166,19 @@ fn load_policy(path: &std::path::Path) -> rl_core::Result<rl_core::GaussianMlpPo
 }
 
 /// The budget: `--steps`, else the config's `steps`, else 100000; zero is an error.
+/// Applies every `--set KEY=VALUE` to the config, in order.
+fn apply_sets(config: &mut RunConfig, sets: &[String]) -> rl_core::Result<()> {
+    for item in sets {
+        let (key, value) = item.split_once('=').ok_or_else(|| {
+            rl_core::RlError::InvalidConfig(format!(
+                "--set {item}: expected KEY=VALUE, e.g. trpo.step_size=0.01"
+            ))
+        })?;
+        config.set(key.trim(), value.trim())?;
+    }
+    Ok(())
+}
+
 /// Sampler threads: the flag, else the config's, else one per core.
 fn resolve_threads(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<usize> {
     match flag.map_or_else(|| config.threads(), |s| Ok(Some(s)))? {
@@ -172,6 +215,10 @@ fn load_config(path: Option<&std::path::Path>, builtin: bool) -> rl_core::Result
 #[derive(Parser)]
 #[command(version, about = "Policy-gradient RL (REINFORCE, TRPO) on burn")]
 struct Cli {
+    /// Print nothing on stdout but what was asked for (`--print-config`); errors still go to
+    /// stderr.
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -212,6 +259,10 @@ enum Command {
         /// same run, bit for bit.
         #[arg(long)]
         threads: Option<usize>,
+        /// Set one config field, e.g. `--set trpo.step_size=0.01` (repeatable; over the
+        /// config file's values).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Evaluate a saved policy with its mean action.
     Evaluate {
@@ -316,11 +367,18 @@ enum Command {
         /// same run, bit for bit.
         #[arg(long)]
         threads: Option<usize>,
+        /// Set one config field, e.g. `--set trpo.step_size=0.01` (repeatable; over the
+        /// config file's values).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
 }
 
 fn main() {
     let cli = Cli::parse();
+    if cli.quiet {
+        output::silence();
+    }
     let Some(command) = cli.command else {
         use clap::CommandFactory;
         Cli::command().print_help().expect("help prints");
@@ -354,8 +412,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             run_dir,
             force,
             threads,
+            set,
         } => {
-            let config = load_config(config.as_deref(), env.env.is_none())?;
+            let mut config = load_config(config.as_deref(), env.env.is_none())?;
+            apply_sets(&mut config, &set)?;
             let (env, cassie) = env.resolve(&config);
             let steps = resolve_steps(steps, &config)?;
             let threads = resolve_threads(threads, &config)?;
@@ -383,7 +443,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             )?;
             let progress_path = run_dir.join("progress.csv");
             let mut progress = ProgressCsv::create(&progress_path)?;
-            println!(
+            say!(
                 "config: {}",
                 if config.source().is_empty() {
                     "the env's defaults"
@@ -415,12 +475,12 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             if let Some(path) = &save {
                 ensure_writable(path)?;
             }
-            println!("training {algo:?} on {env:?}{variant}, seed {seed}, {steps} env steps");
+            say!("training {algo:?} on {env:?}{variant}, seed {seed}, {steps} env steps");
             let (curve, agent) = run(&spec, |p| {
                 progress.append(p);
-                println!("{}", p.stats);
+                say!("{}", p.stats);
                 if p.eval_return.is_finite() {
-                    println!(
+                    say!(
                         "     eval: mean deterministic return over 10 episodes {:.2}, full length {:.0}%{}",
                         p.eval_return,
                         100.0 * p.eval_full_length_fraction,
@@ -437,7 +497,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 }
             })?;
             let last = curve.last().expect("at least one iteration");
-            println!(
+            say!(
                 "{}: {} env steps in {:.1}s ({:.0} steps/s), final eval return {:.2}",
                 if cassie_rl::interrupt::requested() {
                     "interrupted"
@@ -454,7 +514,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             agent.save(&policy_path)?;
             if let Some(path) = save {
                 agent.save(&path)?;
-                println!("policy saved to {}", path.display());
+                say!("policy saved to {}", path.display());
             }
             cassie_rl::plot::plot_study_figures(
                 &curve,
@@ -479,7 +539,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     },
                 )?;
             }
-            println!("run directory: {}", run_dir.display());
+            say!("run directory: {}", run_dir.display());
         }
         Command::Evaluate {
             checkpoint,
@@ -492,9 +552,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let policy = load_policy(&checkpoint)?;
             let mut evaluator = Evaluator::new(env, &cassie, &perturbation.get())?;
             let summary = evaluator.evaluate(&policy, episodes, seed)?;
-            println!("episode  seed      return  length  height error (m)");
+            say!("episode  seed      return  length  height error (m)");
             for (i, e) in summary.episodes.iter().enumerate() {
-                println!(
+                say!(
                     "{i:>7}  {:>4}  {:>10.2}  {:>6}  {}",
                     seed + i as u64,
                     e.episode_return,
@@ -508,7 +568,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>()
                 / returns.len() as f64)
                 .sqrt();
-            println!(
+            say!(
                 "{episodes} episodes: mean return {mean:.2}, std {std:.2}, min {:.2}, max {:.2}; \
                  full length {:.0}%",
                 returns.iter().copied().fold(f64::INFINITY, f64::min),
@@ -516,7 +576,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 100.0 * summary.full_length_fraction(),
             );
             if let Some(h) = summary.mean_height_error() {
-                println!(
+                say!(
                     "mean height error {h:.4} m; stands (>= 90% full length, error <= 5 cm): {}",
                     if summary.stands() { "yes" } else { "no" }
                 );
@@ -531,14 +591,14 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let figures = out.with_extension("study.svg");
             if points.iter().any(|p| p.eval_return.is_finite()) {
                 cassie_rl::plot::plot_eval_curves(&points, &title, &out)?;
-                println!("evaluation curves written to {}", out.display());
+                say!("evaluation curves written to {}", out.display());
             }
             cassie_rl::plot::plot_study_figures(&points, &title, &figures)?;
-            println!("study figures written to {}", figures.display());
+            say!("study figures written to {}", figures.display());
             let table = cassie_rl::summary::markdown(&cassie_rl::summary::summarize(&points));
             let summary_path = out.with_extension("summary.md");
             write_file(&summary_path, table.as_bytes())?;
-            println!("{table}summary written to {}", summary_path.display());
+            say!("{table}summary written to {}", summary_path.display());
         }
         Command::Render {
             checkpoint,
@@ -579,7 +639,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     impulse_step,
                 },
             )?;
-            println!("{report}");
+            say!("{report}");
         }
         Command::Compare {
             env,
@@ -592,6 +652,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             save_dir,
             config,
             threads,
+            set,
         } => {
             if out.extension().is_none_or(|e| e != "csv") {
                 return Err(format!(
@@ -604,7 +665,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             if let Some(dir) = &save_dir {
                 ensure_writable(&dir.join("policy.json"))?;
             }
-            let config = load_config(config.as_deref(), false)?;
+            let mut config = load_config(config.as_deref(), false)?;
+            apply_sets(&mut config, &set)?;
             let (env, cassie) = env.resolve(&config);
             let steps = resolve_steps(steps, &config)?;
             let threads = resolve_threads(threads, &config)?;
@@ -624,7 +686,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     };
                     let (curve, agent) = run(&spec, |p| {
                         if p.eval_return.is_finite() {
-                            println!(
+                            say!(
                                 "{algorithm:?} seed {seed}: {:>7} steps {:>6.1}s train return {:>9.2} eval return {:>9.2} full length {:>3.0}%{}",
                                 p.stats.total_env_steps,
                                 p.stats.wall_time,
@@ -648,7 +710,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     }
                 }
                 if cassie_rl::interrupt::requested() {
-                    println!(
+                    say!(
                         "interrupted: the finished runs and this one so far are in {}",
                         out.display()
                     );
@@ -656,7 +718,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
             let table = cassie_rl::summary::markdown(&cassie_rl::summary::summarize(&points));
-            println!(
+            say!(
                 "\nsummary over seeds {seeds:?} ({steps} env steps; eval: {eval_episodes} mean-action episodes):\n{table}"
             );
             let summary_path = out.with_extension("summary.md");
@@ -664,8 +726,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 path: summary_path.display().to_string(),
                 source,
             })?;
-            println!("summary written to {}", summary_path.display());
-            println!("curves written to {}", out.display());
+            say!("summary written to {}", summary_path.display());
+            say!("curves written to {}", out.display());
             let svg = out.with_extension("svg");
             cassie_rl::plot::plot_eval_curves(
                 &points,
@@ -679,14 +741,14 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 ),
                 &svg,
             )?;
-            println!("plot written to {}", svg.display());
+            say!("plot written to {}", svg.display());
             let figures = out.with_extension("study.svg");
             cassie_rl::plot::plot_study_figures(
                 &points,
                 &format!("{env:?}: the study's figures over seeds {seeds:?}"),
                 &figures,
             )?;
-            println!("study figures written to {}", figures.display());
+            say!("study figures written to {}", figures.display());
         }
     }
     Ok(())

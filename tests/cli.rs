@@ -290,3 +290,69 @@ fn sigint_stops_train_cleanly_with_everything_saved() {
 fn rl_core_checkpoint(path: &Path) -> cassie_rl::core::checkpoint::PolicyCheckpoint {
     cassie_rl::core::checkpoint::PolicyCheckpoint::load(path).expect("a loadable checkpoint")
 }
+
+/// `--set` changes one field over the config (and names a bad key); `--quiet` prints
+/// nothing; a closed stdout (`| head`) neither panics nor stops the run from saving.
+#[test]
+fn set_quiet_and_a_closed_stdout() {
+    let (ok, out) = run(binary().args([
+        "train",
+        "--env",
+        "pendulum",
+        "--set",
+        "trpo.step_size=0.02",
+        "--set",
+        "trpo.policy.hidden_sizes=[16, 16]",
+        "--print-config",
+    ]));
+    assert!(ok, "{out}");
+    let config: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(config["trpo"]["step_size"], 0.02);
+    assert_eq!(config["trpo"]["policy"]["hidden_sizes"][0], 16);
+    for (bad, named) in [
+        ("trpo.stepsize=0.02", "stepsize"),
+        ("tpro.step_size=0.02", "tpro"),
+        ("trpo.step_size", "KEY=VALUE"),
+    ] {
+        let (ok, out) = run(binary().args(["train", "--env", "pendulum", "--set", bad]));
+        assert!(!ok && out.contains(named), "--set {bad}: {out}");
+        assert_eq!(out.trim().lines().count(), 1, "one line: {out}");
+    }
+
+    let dir = scratch("quiet");
+    let out = binary()
+        .args([
+            "train",
+            "--env",
+            "pendulum",
+            "--steps",
+            "1000",
+            "--quiet",
+            "--run-dir",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(dir.join("policy.json").is_file());
+
+    let dir = scratch("closed-stdout");
+    let mut child = binary()
+        .args(["train", "--env", "pendulum", "--steps", "3000", "--run-dir"])
+        .arg(&dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first line
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(dir.join("policy.json").is_file() && dir.join("curves.svg").is_file());
+}
