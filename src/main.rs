@@ -371,6 +371,11 @@ enum Command {
         /// config file's values).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Continue an interrupted compare: keep the runs of the existing --out CSV that
+        /// finished (same env, algorithm, seed and --steps) and run only the others. Runs are
+        /// deterministic, so the result is the one an uninterrupted compare writes.
+        #[arg(long)]
+        resume: bool,
     },
 }
 
@@ -653,6 +658,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             config,
             threads,
             set,
+            resume,
         } => {
             if out.extension().is_none_or(|e| e != "csv") {
                 return Err(format!(
@@ -671,8 +677,21 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let steps = resolve_steps(steps, &config)?;
             let threads = resolve_threads(threads, &config)?;
             let mut points: Vec<CurvePoint> = Vec::new();
+            if resume && out.is_file() {
+                points = finished_runs(read_csv(&out)?, env, steps);
+            }
             for &algorithm in &algos {
                 for &seed in &seeds {
+                    if points
+                        .iter()
+                        .any(|p| p.algorithm == algorithm && p.seed == seed)
+                    {
+                        say!(
+                            "{algorithm:?} seed {seed}: finished in {}, skipped",
+                            out.display()
+                        );
+                        continue;
+                    }
                     let spec = RunSpec {
                         algorithm,
                         env,
@@ -752,6 +771,32 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     Ok(())
+}
+
+/// The points of the runs in `points` that finished a budget of exactly `steps` env steps
+/// on `env` (their last iteration is the first to reach it, and was evaluated); an
+/// interrupted run's points are dropped, to be run again.
+fn finished_runs(points: Vec<CurvePoint>, env: EnvName, steps: usize) -> Vec<CurvePoint> {
+    let finished = |algorithm: Algorithm, seed: u64| {
+        let run: Vec<&CurvePoint> = points
+            .iter()
+            .filter(|p| p.env == env && p.algorithm == algorithm && p.seed == seed)
+            .collect();
+        match run.as_slice() {
+            [.., before, last] => {
+                last.stats.total_env_steps >= steps
+                    && before.stats.total_env_steps < steps
+                    && last.eval_return.is_finite()
+            }
+            [last] => last.stats.total_env_steps >= steps && last.eval_return.is_finite(),
+            [] => false,
+        }
+    };
+    points
+        .iter()
+        .filter(|p| p.env == env && finished(p.algorithm, p.seed))
+        .cloned()
+        .collect()
 }
 
 /// `runs/<env>-<algo>-seed<seed>-<unix time>`.

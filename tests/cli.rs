@@ -356,3 +356,66 @@ fn set_quiet_and_a_closed_stdout() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(dir.join("policy.json").is_file() && dir.join("curves.svg").is_file());
 }
+
+/// The CSV's rows without its timing columns: what two runs with the same seeds agree on.
+fn rows_without_times(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !header[i].contains("Time"))
+        .collect();
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| f[i]).collect::<Vec<_>>().join(",")
+        })
+        .collect()
+}
+
+/// `compare --resume` keeps the finished runs of its CSV, runs only the missing ones, and
+/// ends with the CSV an uninterrupted compare writes.
+#[test]
+fn compare_resume_skips_finished_runs_and_matches_an_uninterrupted_compare() {
+    let dir = scratch("resume");
+    let csv = dir.join("curves.csv");
+    let compare = |out: &Path, seeds: &str, resume: bool| {
+        let mut cmd = binary();
+        cmd.args([
+            "compare",
+            "--env",
+            "pendulum",
+            "--algos",
+            "trpo",
+            "--steps",
+            "2000",
+            "--seeds",
+            seeds,
+            "--eval-every",
+            "1",
+            "--eval-episodes",
+            "1",
+            "--out",
+        ])
+        .arg(out);
+        if resume {
+            cmd.arg("--resume");
+        }
+        run(&mut cmd)
+    };
+    let (ok, out) = compare(&csv, "0", false);
+    assert!(ok, "{out}");
+    let first = std::fs::read_to_string(&csv).unwrap();
+    let (ok, out) = compare(&csv, "0,1", true);
+    assert!(ok, "{out}");
+    assert!(out.contains("Trpo seed 0: finished"), "{out}");
+    let resumed = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        resumed.starts_with(&first),
+        "the finished run's rows are kept as they were"
+    );
+    let fresh = dir.join("fresh.csv");
+    let (ok, out) = compare(&fresh, "0,1", false);
+    assert!(ok, "{out}");
+    assert_eq!(rows_without_times(&csv), rows_without_times(&fresh));
+}
