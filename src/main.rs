@@ -19,6 +19,11 @@ mod output {
 
     static SILENT: AtomicBool = AtomicBool::new(false);
 
+    /// Whether output is off (`--quiet`, or stdout closed).
+    pub fn is_silent() -> bool {
+        SILENT.load(Ordering::Relaxed)
+    }
+
     /// Stops all further output.
     pub fn silence() {
         SILENT.store(true, Ordering::Relaxed);
@@ -166,6 +171,24 @@ fn load_policy(path: &std::path::Path) -> rl_core::Result<rl_core::GaussianMlpPo
 }
 
 /// The budget: `--steps`, else the config's `steps`, else 100000; zero is an error.
+/// A progress bar over `steps` env steps with the iteration, the step rate, the average
+/// return and the time left, drawn on stderr only when it is a terminal (and not under
+/// `--quiet`); otherwise it draws nothing.
+fn progress_bar(steps: usize) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if output::is_silent() || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(steps as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} env steps, ETA {eta} | {msg}",
+        )
+        .expect("a valid template"),
+    );
+    bar
+}
+
 /// Applies every `--set KEY=VALUE` to the config, in order.
 fn apply_sets(config: &mut RunConfig, sets: &[String]) -> rl_core::Result<()> {
     for item in sets {
@@ -481,11 +504,19 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 ensure_writable(path)?;
             }
             say!("training {algo:?} on {env:?}{variant}, seed {seed}, {steps} env steps");
+            let bar = progress_bar(steps);
             let (curve, agent) = run(&spec, |p| {
                 progress.append(p);
-                say!("{}", p.stats);
+                bar.set_position(p.stats.total_env_steps.min(steps) as u64);
+                bar.set_message(format!(
+                    "iter {} | {:.0} steps/s | AverageReturn {:.1}",
+                    p.stats.iteration,
+                    p.stats.total_env_steps as f64 / p.stats.wall_time.max(1e-9),
+                    p.stats.average_return
+                ));
+                bar.suspend(|| say!("{}", p.stats));
                 if p.eval_return.is_finite() {
-                    say!(
+                    bar.suspend(|| say!(
                         "     eval: mean deterministic return over 10 episodes {:.2}, full length {:.0}%{}",
                         p.eval_return,
                         100.0 * p.eval_full_length_fraction,
@@ -498,9 +529,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                         } else {
                             String::new()
                         }
-                    );
+                    ));
                 }
             })?;
+            bar.finish_and_clear();
             let last = curve.last().expect("at least one iteration");
             say!(
                 "{}: {} env steps in {:.1}s ({:.0} steps/s), final eval return {:.2}",

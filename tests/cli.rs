@@ -36,6 +36,10 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
         .args(["train", "--env", "pendulum", "--steps", "2000", "--run-dir"])
         .arg(&dir));
     assert!(ok, "{out}");
+    assert!(
+        !out.contains("ETA"),
+        "no progress bar without a terminal: {out}"
+    );
     for file in [
         "config.json",
         "command.txt",
