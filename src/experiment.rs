@@ -18,7 +18,8 @@ use crate::evaluation::{EvalSummary, Evaluator, Perturbation};
 pub type DynAgent = Box<dyn Agent<Policy = GaussianMlpPolicy>>;
 
 /// The algorithms the runner knows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// Trust Region Policy Optimization.
@@ -28,7 +29,8 @@ pub enum Algorithm {
 }
 
 /// The envs the runner knows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum EnvName {
     /// Gymnasium's Pendulum-v1.
@@ -40,7 +42,8 @@ pub enum EnvName {
 }
 
 /// The action space of `cassie-stand` (see `rl_envs::cassie::CassieActionSpace`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum ActionSpace {
     /// 6 motor torques.

@@ -13,6 +13,7 @@ static REQUESTED: AtomicBool = AtomicBool::new(false);
 ///
 /// # Errors
 /// If the platform refuses the handler.
+#[cfg(feature = "cli")]
 pub fn install() -> Result<(), String> {
     static INSTALLED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     INSTALLED
@@ -30,6 +31,12 @@ pub fn install() -> Result<(), String> {
             .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))
         })
         .clone()
+}
+
+/// Asks the training loop to stop after the current iteration, as the signal handler does
+/// (for a program that installs its own).
+pub fn request() {
+    REQUESTED.store(true, Ordering::SeqCst);
 }
 
 /// Whether a stop was requested.

@@ -21,8 +21,9 @@ pub mod config;
 pub mod evaluation;
 pub mod experiment;
 pub mod interrupt;
+#[cfg(feature = "cli")]
 pub mod plot;
-#[cfg(feature = "mujoco")]
+#[cfg(all(feature = "mujoco", feature = "cli"))]
 pub mod render;
 pub mod robustness;
 pub mod summary;

@@ -1,6 +1,8 @@
 //! The `cassie-rl` binary end to end on tiny budgets: the run directory of `train`, `plot`,
 //! `compare`'s outputs, and bad input as one-line errors.
 
+#![cfg(feature = "cli")]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -257,7 +257,7 @@ fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {
 
 /// The robustness sweep and the filmstrip on real MuJoCo, tiny: a fresh operational-space
 /// policy (whose small mean command the controller absorbs) and the scripted controller.
-#[cfg(feature = "mujoco")]
+#[cfg(all(feature = "mujoco", feature = "cli"))]
 #[test]
 fn robustness_sweep_and_filmstrip_on_cassie() {
     use cassie_rl::evaluation::Perturbation;
