@@ -12,9 +12,9 @@ use std::path::Path;
 /// ```
 pub fn load_model(path: impl AsRef<Path>) -> Result<MjModel> {
     let path = path.as_ref();
-    if !path.is_file() {
+    if let Some(problem) = not_a_file(path) {
         return Err(RlError::InvalidConfig(format!(
-            "model file {} does not exist",
+            "model file {}: {problem}",
             path.display()
         )));
     }
@@ -29,4 +29,21 @@ pub fn load_model(path: impl AsRef<Path>) -> Result<MjModel> {
 /// The version of the MuJoCo library loaded at run time, e.g. "3.17.0".
 pub fn mujoco_version() -> &'static str {
     mujoco_rs::mujoco_version()
+}
+
+/// Why `path` cannot be read as a model file (`None` when it is a file): it does not exist, or
+/// it is a folder.
+///
+/// ```
+/// assert_eq!(rl_envs::mujoco_model::not_a_file(std::path::Path::new("/")), Some("is a folder, not a model file"));
+/// assert_eq!(rl_envs::mujoco_model::not_a_file(std::path::Path::new("/no/such.xml")), Some("does not exist"));
+/// ```
+pub fn not_a_file(path: &Path) -> Option<&'static str> {
+    if path.is_dir() {
+        Some("is a folder, not a model file")
+    } else if !path.is_file() {
+        Some("does not exist")
+    } else {
+        None
+    }
 }

@@ -116,6 +116,10 @@ fn bad_model_files_give_errors_naming_the_file() {
 
     let dir = std::env::temp_dir().join(format!("cassie-rl-planarize-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    let folder = load_planar_cassie(&dir).err().unwrap().to_string();
+    assert!(folder.contains("is a folder"), "{folder}");
+    let folder = StandingCassie::from_file(&dir).err().unwrap().to_string();
+    assert!(folder.contains("is a folder"), "{folder}");
     let malformed = dir.join("malformed.xml");
     std::fs::write(&malformed, "<mujoco><worldbody><body></mujoco>").unwrap();
     let e = load_planar_cassie(&malformed).err().unwrap().to_string();

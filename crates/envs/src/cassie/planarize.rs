@@ -43,8 +43,8 @@ pub fn load_planar_cassie(path: impl AsRef<Path>) -> Result<MjModel> {
     let path = path.as_ref();
     let fail =
         |what: String| RlError::InvalidConfig(format!("model file {}: {what}", path.display()));
-    if !path.is_file() {
-        return Err(fail("does not exist".into()));
+    if let Some(problem) = crate::mujoco_model::not_a_file(path) {
+        return Err(fail(problem.into()));
     }
     let mut spec =
         MjSpec::from_xml(path).map_err(|e| fail(format!("MuJoCo could not parse it: {e}")))?;
