@@ -170,7 +170,6 @@ fn load_policy(path: &std::path::Path) -> rl_core::Result<rl_core::GaussianMlpPo
         })
 }
 
-/// The budget: `--steps`, else the config's `steps`, else 100000; zero is an error.
 /// A progress bar over `steps` env steps with the iteration, the step rate, the average
 /// return and the time left, drawn on stderr only when it is a terminal (and not under
 /// `--quiet`); otherwise it draws nothing.
@@ -213,6 +212,82 @@ fn resolve_threads(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<u
     }
 }
 
+/// The env a policy was trained on, as `train` and `compare` write it into checkpoints
+/// (`PolicyCheckpoint::env`), so `evaluate` and `robustness` need no `--env`.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct TrainedOn {
+    name: EnvName,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    action_space: Option<ActionSpace>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    model: Option<PathBuf>,
+    /// FNV-1a (64 bit) of the model file's bytes, to notice a file changed since.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    model_fnv1a: Option<String>,
+}
+
+/// FNV-1a, 64 bit, as 16 hex digits: a stable fingerprint of a model file (not a security
+/// hash).
+fn fnv1a(bytes: &[u8]) -> String {
+    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+/// Records in the checkpoint at `path` which env it was trained on.
+fn stamp_env(path: &std::path::Path, env: EnvName, cassie: &CassieOptions) -> rl_core::Result<()> {
+    let mut checkpoint = rl_core::checkpoint::PolicyCheckpoint::load(path)?;
+    let model_fnv1a = match &cassie.model {
+        Some(model) => Some(fnv1a(&std::fs::read(model).map_err(|source| {
+            rl_core::RlError::Io {
+                path: model.display().to_string(),
+                source,
+            }
+        })?)),
+        None => None,
+    };
+    let trained_on = TrainedOn {
+        name: env,
+        action_space: (env == EnvName::CassieStand).then_some(cassie.action_space),
+        model: cassie.model.clone(),
+        model_fnv1a,
+    };
+    checkpoint.env = Some(serde_json::to_value(trained_on).expect("serialises"));
+    checkpoint.save(path)
+}
+
+/// The env to evaluate `checkpoint` on: the flags where given, else what the checkpoint
+/// says it was trained on, else the defaults. Warns when the model file changed since.
+fn env_for_checkpoint(
+    flags: &EnvArgs,
+    checkpoint: &std::path::Path,
+) -> rl_core::Result<(EnvName, CassieOptions)> {
+    let trained_on: Option<TrainedOn> = rl_core::checkpoint::PolicyCheckpoint::load(checkpoint)?
+        .env
+        .and_then(|v| serde_json::from_value(v).ok());
+    let Some(t) = trained_on else {
+        return Ok(flags.resolve(&RunConfig::default()));
+    };
+    let env = flags.env.unwrap_or(t.name);
+    let cassie = CassieOptions {
+        action_space: flags.action_space.or(t.action_space).unwrap_or_default(),
+        model: flags.model.clone().or(t.model),
+    };
+    if let (Some(model), Some(expected)) = (&cassie.model, &t.model_fnv1a)
+        && flags.model.is_none()
+        && std::fs::read(model).is_ok_and(|bytes| fnv1a(&bytes) != *expected)
+    {
+        eprintln!(
+            "warning: {} changed since {} was trained on it",
+            model.display(),
+            checkpoint.display()
+        );
+    }
+    Ok((env, cassie))
+}
+
+/// The budget: `--steps`, else the config's `steps`, else 100000; zero is an error.
 fn resolve_steps(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<usize> {
     match flag.map_or_else(|| config.steps(), |s| Ok(Some(s)))? {
         Some(0) => Err(rl_core::RlError::InvalidConfig(
@@ -289,7 +364,8 @@ enum Command {
     },
     /// Evaluate a saved policy with its mean action.
     Evaluate {
-        /// The checkpoint written by `train --save`.
+        /// The checkpoint written by `train` (policy.json) or `train --save`; it records the env
+        /// it was trained on, so the env flags are needed only to evaluate it elsewhere.
         #[arg(long)]
         checkpoint: PathBuf,
         #[command(flatten)]
@@ -339,7 +415,8 @@ enum Command {
     /// Robustness of a saved Cassie policy: survival from resets with 1x, 10x and 100x the
     /// reset noise, and the largest push on the pelvis it survives in 9 of 10 episodes.
     Robustness {
-        /// The checkpoint written by `train --save`.
+        /// The checkpoint written by `train` (policy.json) or `train --save`; it records the env
+        /// it was trained on, so the env flags are needed only to evaluate it elsewhere.
         #[arg(long)]
         checkpoint: PathBuf,
         #[command(flatten)]
@@ -549,8 +626,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             progress.finish()?;
             let policy_path = run_dir.join("policy.json");
             agent.save(&policy_path)?;
+            stamp_env(&policy_path, env, &cassie)?;
             if let Some(path) = save {
                 agent.save(&path)?;
+                stamp_env(&path, env, &cassie)?;
                 say!("policy saved to {}", path.display());
             }
             cassie_rl::plot::plot_study_figures(
@@ -585,7 +664,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             seed,
             perturbation,
         } => {
-            let (env, cassie) = env.resolve(&RunConfig::default());
+            let (env, cassie) = env_for_checkpoint(&env, &checkpoint)?;
             let policy = load_policy(&checkpoint)?;
             let mut evaluator = Evaluator::new(env, &cassie, &perturbation.get())?;
             let summary = evaluator.evaluate(&policy, episodes, seed)?;
@@ -661,7 +740,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             max_impulse,
             impulse_step,
         } => {
-            let (env, cassie) = env.resolve(&RunConfig::default());
+            let (env, cassie) = env_for_checkpoint(&env, &checkpoint)?;
             let policy = load_policy(&checkpoint)?;
             let report = cassie_rl::robustness::measure(
                 env,
@@ -755,6 +834,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                             dir.join(format!("{algorithm:?}-seed{seed}.json").to_lowercase());
                         ensure_writable(&path)?;
                         agent.save(&path)?;
+                        stamp_env(&path, env, &cassie)?;
                     }
                     if cassie_rl::interrupt::requested() {
                         break;

@@ -425,3 +425,40 @@ fn compare_resume_skips_finished_runs_and_matches_an_uninterrupted_compare() {
     assert!(ok, "{out}");
     assert_eq!(rows_without_times(&csv), rows_without_times(&fresh));
 }
+
+/// A checkpoint from `train` records its env: `evaluate` needs no `--env`, and the flags
+/// still win.
+#[test]
+fn evaluate_finds_the_env_in_the_checkpoint() {
+    let dir = scratch("trained-on");
+    let (ok, out) = run(binary()
+        .args([
+            "train",
+            "--env",
+            "point-mass",
+            "--steps",
+            "1000",
+            "--run-dir",
+        ])
+        .arg(&dir));
+    assert!(ok, "{out}");
+    let policy = dir.join("policy.json");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&policy).unwrap()).unwrap();
+    assert_eq!(json["env"]["name"], "point-mass");
+    let (ok, out) = run(binary()
+        .args(["evaluate", "--episodes", "2", "--checkpoint"])
+        .arg(&policy));
+    assert!(ok, "evaluated on the recorded point mass: {out}");
+    let (ok, out) = run(binary()
+        .args([
+            "evaluate",
+            "--env",
+            "pendulum",
+            "--episodes",
+            "2",
+            "--checkpoint",
+        ])
+        .arg(&policy));
+    assert!(!ok && out.contains("observation"), "the flag wins: {out}");
+}

@@ -9,9 +9,9 @@ use crate::{Result, RlError};
 
 /// The tag that marks a file as one of ours.
 pub const FORMAT: &str = "cassie-rl/gaussian-mlp-policy";
-/// The current format version. Version 2 added `observation_normalizer`; version-1 files
-/// (which have none) still load.
-pub const VERSION: u32 = 2;
+/// The current format version. Version 2 added `observation_normalizer`, version 3 `env`;
+/// older files (which have neither) still load.
+pub const VERSION: u32 = 3;
 
 /// A saved [`GaussianMlpPolicy`] with where training stood.
 ///
@@ -45,6 +45,11 @@ pub struct PolicyCheckpoint {
     /// The policy's observation filter, when its config normalises observations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub observation_normalizer: Option<ObservationNormalizer>,
+    /// The env it was trained on, as the program that trained it describes it (the CLI: name,
+    /// action space, model file and a hash of the model's bytes), so that it can be evaluated
+    /// without naming the env again. Absent in files saved by the library alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub env: Option<serde_json::Value>,
     /// Iterations trained.
     pub iteration: usize,
     /// Env steps trained.
@@ -68,6 +73,7 @@ impl PolicyCheckpoint {
             policy_config: policy.config().clone(),
             parameters: policy.flat_params(),
             observation_normalizer: policy.normalizer().cloned(),
+            env: None,
             iteration,
             total_env_steps,
         }
