@@ -358,7 +358,10 @@ fn checkpoints_round_trip_and_bad_files_are_clear_errors() {
         ),
         (
             "version.json",
-            text.replace("\"version\": 2", "\"version\": 99"),
+            text.replace(
+                &format!("\"version\": {}", rl_core::checkpoint::VERSION),
+                "\"version\": 99",
+            ),
             "version 99",
         ),
         (
