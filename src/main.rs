@@ -162,7 +162,15 @@ fn render(
 
 /// A policy from a checkpoint, on the CPU.
 fn load_policy(path: &std::path::Path) -> rl_core::Result<rl_core::GaussianMlpPolicy> {
-    rl_core::checkpoint::PolicyCheckpoint::load(path)?
+    policy_of(&rl_core::checkpoint::PolicyCheckpoint::load(path)?, path)
+}
+
+/// The policy of a loaded checkpoint; errors name the file `path`.
+fn policy_of(
+    checkpoint: &rl_core::checkpoint::PolicyCheckpoint,
+    path: &std::path::Path,
+) -> rl_core::Result<rl_core::GaussianMlpPolicy> {
+    checkpoint
         .policy(&rl_core::tensor::cpu_device())
         .map_err(|e| rl_core::RlError::Checkpoint {
             path: path.display().to_string(),
@@ -257,17 +265,19 @@ fn stamp_env(path: &std::path::Path, env: EnvName, cassie: &CassieOptions) -> rl
     checkpoint.save(path)
 }
 
-/// The env to evaluate `checkpoint` on: the flags where given, else what the checkpoint
-/// says it was trained on, else the defaults. Warns when the model file changed since.
-fn env_for_checkpoint(
+/// The policy of the checkpoint at `checkpoint` and the env to evaluate it on: the flags
+/// where given, else what the checkpoint says it was trained on, else the defaults. Warns
+/// when the model file changed since.
+fn policy_and_env(
     flags: &EnvArgs,
     checkpoint: &std::path::Path,
-) -> rl_core::Result<(EnvName, CassieOptions)> {
-    let trained_on: Option<TrainedOn> = rl_core::checkpoint::PolicyCheckpoint::load(checkpoint)?
-        .env
-        .and_then(|v| serde_json::from_value(v).ok());
+) -> rl_core::Result<(rl_core::GaussianMlpPolicy, EnvName, CassieOptions)> {
+    let saved = rl_core::checkpoint::PolicyCheckpoint::load(checkpoint)?;
+    let policy = policy_of(&saved, checkpoint)?;
+    let trained_on: Option<TrainedOn> = saved.env.and_then(|v| serde_json::from_value(v).ok());
     let Some(t) = trained_on else {
-        return Ok(flags.resolve(&RunConfig::default()));
+        let (env, cassie) = flags.resolve(&RunConfig::default());
+        return Ok((policy, env, cassie));
     };
     let env = flags.env.unwrap_or(t.name);
     let cassie = CassieOptions {
@@ -284,7 +294,7 @@ fn env_for_checkpoint(
             checkpoint.display()
         );
     }
-    Ok((env, cassie))
+    Ok((policy, env, cassie))
 }
 
 /// The budget: `--steps`, else the config's `steps`, else 100000; zero is an error.
@@ -664,8 +674,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             seed,
             perturbation,
         } => {
-            let (env, cassie) = env_for_checkpoint(&env, &checkpoint)?;
-            let policy = load_policy(&checkpoint)?;
+            let (policy, env, cassie) = policy_and_env(&env, &checkpoint)?;
             let mut evaluator = Evaluator::new(env, &cassie, &perturbation.get())?;
             let summary = evaluator.evaluate(&policy, episodes, seed)?;
             say!("episode  seed      return  length  height error (m)");
@@ -740,8 +749,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             max_impulse,
             impulse_step,
         } => {
-            let (env, cassie) = env_for_checkpoint(&env, &checkpoint)?;
-            let policy = load_policy(&checkpoint)?;
+            let (policy, env, cassie) = policy_and_env(&env, &checkpoint)?;
             let report = cassie_rl::robustness::measure(
                 env,
                 &cassie,

@@ -170,7 +170,7 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
         (ActionSpace::Torque, None),
         (ActionSpace::OperationalSpace, None),
     ];
-    if let Some(menagerie) = reference_file("cassie.xml") {
+    if let Some(menagerie) = common::reference_file("cassie.xml") {
         cases.push((ActionSpace::OperationalSpace, Some(menagerie)));
     }
     for (action_space, model) in cases {
@@ -203,32 +203,10 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
     }
 }
 
-/// MuJoCo Menagerie's Cassie, reference data outside the repository: the folder
-/// `CASSIE_REFERENCE_DIR` names (absolute, or relative to the repository root), by default
-/// `../shared/reference/agility_cassie`. Absent: `None`, after saying the case is skipped;
-/// with `CASSIE_REFERENCE_REQUIRED` set (as `.ci/run` sets it), a failure.
+/// Where the reference models are found (`CASSIE_REFERENCE_DIR`), shared with the envs' tests.
 #[cfg(feature = "mujoco")]
-fn reference_file(name: &str) -> Option<std::path::PathBuf> {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::var_os("CASSIE_REFERENCE_DIR").map_or_else(
-        || root.join("../shared/reference/agility_cassie"),
-        |d| root.join(d),
-    );
-    let path = dir.join(name);
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        std::env::var_os("CASSIE_REFERENCE_REQUIRED").is_none(),
-        "the reference model {} is required but absent",
-        path.display()
-    );
-    eprintln!(
-        "skipped the case on {}: absent (set CASSIE_REFERENCE_DIR)",
-        path.display()
-    );
-    None
-}
+#[path = "../crates/envs/tests/common/mod.rs"]
+mod common;
 
 #[test]
 fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {

@@ -48,11 +48,22 @@ pub(crate) fn gaussian_mlp_for<F: EnvFactory>(
 }
 
 impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
-    /// The core of an agent training `policy` on the factory's env.
+    /// The core of an agent training `policy` on the factory's env, with a sampler whose
+    /// paths are at most `sampler_max_path_length` long where the config says
+    /// `max_path_length`.
     ///
     /// # Errors
-    /// If the policy does not fit the env's spaces.
-    pub fn new(factory: F, policy: P) -> Result<Self> {
+    /// If the policy does not fit the env's spaces, or the two path lengths differ.
+    pub fn new(
+        factory: F,
+        policy: P,
+        sampler_max_path_length: usize,
+        max_path_length: usize,
+    ) -> Result<Self> {
+        rl_core::error::require(
+            sampler_max_path_length == max_path_length,
+            "the sampler's max_path_length differs from the config's",
+        )?;
         let env = factory.make();
         let (od, ad) = (env.observation_space().dim(), env.action_space().dim());
         if policy.observation_dim() != od || policy.action_dim() != ad {
@@ -97,12 +108,7 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
         baseline.fit(&batch, &samples.value_targets)?;
         self.times.time_baseline = start.elapsed().as_secs_f64();
-        let observations: Vec<f32> = batch
-            .paths
-            .iter()
-            .flat_map(|p| p.observations.iter().copied())
-            .collect();
-        self.policy.observe_batch(&observations);
+        self.policy.observe_batch(&batch);
         Ok((batch, samples))
     }
 

@@ -240,12 +240,13 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustReg
         config: TrpoConfig,
     ) -> Result<Self> {
         config.validate()?;
-        require(
-            sampler.max_path_length() == config.max_path_length,
-            "the sampler's max_path_length differs from the config's",
-        )?;
         Ok(Self {
-            core: AgentCore::new(factory, policy)?,
+            core: AgentCore::new(
+                factory,
+                policy,
+                sampler.max_path_length(),
+                config.max_path_length,
+            )?,
             baseline,
             sampler,
             optimizer,

@@ -40,16 +40,26 @@ pub trait Actor: Send + Sync {
     /// Samples one action: `mean + exp(log_std) * noise`, noise standard normal from `rng`.
     fn sample_action<R: Rng + ?Sized>(&self, observation: &[f32], rng: &mut R) -> Vec<f32> {
         let (mean, log_std) = self.mean_and_log_std(observation);
-        mean.iter()
-            .zip(&log_std)
-            .map(|(m, s)| m + s.exp() * rng.sample::<f32, _>(StandardNormal))
-            .collect()
+        gaussian_sample(&mean, &log_std, rng)
     }
 
     /// The distribution's mean: the action used for evaluation.
     fn deterministic_action(&self, observation: &[f32]) -> Vec<f32> {
         self.mean_and_log_std(observation).0
     }
+}
+
+/// `mean + exp(log_std) * noise`, one standard-normal draw from `rng` per dimension: the
+/// sampling rule of [`Actor::sample_action`] and [`Policy::sample_action`](super::Policy::sample_action).
+pub(crate) fn gaussian_sample<R: Rng + ?Sized>(
+    mean: &[f32],
+    log_std: &[f32],
+    rng: &mut R,
+) -> Vec<f32> {
+    mean.iter()
+        .zip(log_std)
+        .map(|(m, s)| m + s.exp() * rng.sample::<f32, _>(StandardNormal))
+        .collect()
 }
 
 /// One affine layer of an [`MlpActor`]: `y = x W + b`, `W` row-major `[fan_in, fan_out]`.

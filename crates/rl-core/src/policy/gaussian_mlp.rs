@@ -249,8 +249,15 @@ impl Policy for GaussianMlpPolicy {
         )
     }
 
-    fn observe_batch(&mut self, observations: &[f32]) {
-        self.update_normalizer(observations);
+    fn observe_batch(&mut self, batch: &crate::Batch) {
+        if self.normalizer.is_some() {
+            let observations: Vec<f32> = batch
+                .paths
+                .iter()
+                .flat_map(|p| p.observations.iter().copied())
+                .collect();
+            self.update_normalizer(&observations);
+        }
     }
 
     fn with_flat_params(self, params: &[f64]) -> Result<Self> {

@@ -13,7 +13,6 @@ pub use mlp::Mlp;
 use burn::module::Module;
 use burn::prelude::*;
 use rand::Rng;
-use rand_distr::StandardNormal;
 
 use crate::Result;
 use crate::tensor::{matrix, to_vec_f32};
@@ -44,11 +43,11 @@ pub trait Policy: Module + Clone {
     /// The action distribution for a `[N, observation_dim]` batch of observations.
     fn distribution(&self, observations: Tensor<2>) -> DiagGaussian;
 
-    /// Sees the observations of a new batch (row-major), once per batch and before the
-    /// update: where a policy adapts to its data outside its parameters, e.g. the running
-    /// observation filter of [`GaussianMlpPolicy`]. Nothing by default.
-    fn observe_batch(&mut self, observations: &[f32]) {
-        let _ = observations;
+    /// Sees each new batch once, before the update: where a policy adapts to its data
+    /// outside its parameters, e.g. the running observation filter of [`GaussianMlpPolicy`].
+    /// Nothing by default.
+    fn observe_batch(&mut self, batch: &crate::Batch) {
+        let _ = batch;
     }
 
     /// The parameters, flattened (see [`crate::flat`]).
@@ -80,10 +79,7 @@ pub trait Policy: Module + Clone {
     /// Samples one action for one observation.
     fn sample_action<R: Rng + ?Sized>(&self, observation: &[f32], rng: &mut R) -> Vec<f32> {
         let (mean, log_std) = self.mean_and_log_std(observation);
-        mean.iter()
-            .zip(&log_std)
-            .map(|(m, s)| m + s.exp() * rng.sample::<f32, _>(StandardNormal))
-            .collect()
+        actor::gaussian_sample(&mean, &log_std, rng)
     }
 
     /// The distribution's mean for one observation: the action used for evaluation.

@@ -78,11 +78,6 @@ impl<E: Env + Send> ParallelSampler<E> {
     pub fn threads(&self) -> usize {
         self.envs.len()
     }
-
-    /// Continues the path count from `paths_started` (e.g. after a resume).
-    pub fn set_paths_started(&mut self, paths_started: u64) {
-        self.paths_started = paths_started;
-    }
 }
 
 /// What the workers of one batch share.
