@@ -137,6 +137,26 @@ macro_rules! impl_agent {
             }
         }
 
+        impl<F, B, S, P, O> crate::ResumableAgent for crate::$ty<F, B, S, P, O>
+        where
+            F: rl_core::EnvFactory,
+            B: rl_core::Baseline + rl_core::resume::Resumable,
+            S: rl_core::Sampler + rl_core::resume::Resumable,
+            P: $policy + rl_core::checkpoint::SavePolicy + rl_core::resume::Resumable,
+            O: $optimizer + rl_core::resume::Resumable,
+        {
+            fn training_state(&self) -> Result<crate::TrainingState> {
+                let (core, parts) = self.parts();
+                core.training_state($name, self.config(), parts)
+            }
+
+            fn restore(&mut self, state: &crate::TrainingState) -> Result<()> {
+                let config = self.config().clone();
+                let (core, parts) = self.parts_mut();
+                core.restore(state, $name, &config, parts)
+            }
+        }
+
         impl<F, B, S, P, O> Agent for crate::$ty<F, B, S, P, O>
         where
             F: rl_core::EnvFactory,

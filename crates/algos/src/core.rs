@@ -13,6 +13,8 @@ use rl_core::{
 };
 
 use crate::stats::{IterationStats, IterationTimes, UpdateSummary};
+use crate::training_state::TrainingState;
+use rl_core::resume::{Resumable, encode};
 
 /// The shared state of [`Trpo`](crate::Trpo) and [`Reinforce`](crate::Reinforce).
 pub(crate) struct AgentCore<F, P> {
@@ -21,6 +23,8 @@ pub(crate) struct AgentCore<F, P> {
     pub iteration: usize,
     pub total_env_steps: usize,
     pub wall_time: f64,
+    /// Seconds trained before this process (by the run this one resumes).
+    wall_time_before: f64,
     /// When the first iteration began: the run's one clock (wall time includes whatever the
     /// caller does between iterations, such as evaluations).
     clock: Option<Instant>,
@@ -79,6 +83,7 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
             iteration: 0,
             total_env_steps: 0,
             wall_time: 0.0,
+            wall_time_before: 0.0,
             clock: None,
             times: IterationTimes::default(),
         })
@@ -141,7 +146,8 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
     ) -> IterationStats {
         self.total_env_steps += batch.num_steps();
         let elapsed = start.elapsed().as_secs_f64();
-        self.wall_time = self.clock.get_or_insert(start).elapsed().as_secs_f64();
+        self.wall_time =
+            self.wall_time_before + self.clock.get_or_insert(start).elapsed().as_secs_f64();
         let times = IterationTimes {
             time_update: (elapsed - self.times.time_sampling - self.times.time_baseline).max(0.0),
             itr_time: elapsed,
@@ -160,4 +166,78 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         self.iteration += 1;
         stats
     }
+}
+
+impl<F: EnvFactory, P: Policy + Resumable> AgentCore<F, P> {
+    /// The agent's [`TrainingState`], from its parts.
+    pub fn training_state<C: serde::Serialize>(
+        &self,
+        algorithm: &str,
+        config: &C,
+        parts: Parts<'_>,
+    ) -> Result<TrainingState> {
+        Ok(TrainingState {
+            algorithm: algorithm.into(),
+            config: encode(config, "config")?,
+            iteration: self.iteration,
+            total_env_steps: self.total_env_steps,
+            wall_time: self.wall_time,
+            policy: self.policy.state()?,
+            baseline: parts.baseline.state()?,
+            sampler: parts.sampler.state()?,
+            optimizer: parts.optimizer.state()?,
+            rng: parts
+                .rng
+                .map_or(Ok(serde_json::Value::Null), Resumable::state)?,
+        })
+    }
+
+    /// Restores `state` (saved by `algorithm` with `config`) into the core and `parts`.
+    pub fn restore<C: serde::Serialize>(
+        &mut self,
+        state: &TrainingState,
+        algorithm: &str,
+        config: &C,
+        parts: PartsMut<'_>,
+    ) -> Result<()> {
+        state.ensure_matches(algorithm, &encode(config, "config")?)?;
+        rl_core::resume::ensure(
+            state.wall_time.is_finite() && state.wall_time >= 0.0,
+            || format!("wall time {} is not a duration", state.wall_time),
+        )?;
+        let mut policy = self.policy.clone();
+        policy.restore(&state.policy)?;
+        parts.sampler.restore(&state.sampler)?;
+        parts.baseline.restore(&state.baseline)?;
+        parts.optimizer.restore(&state.optimizer)?;
+        match parts.rng {
+            Some(rng) => rng.restore(&state.rng)?,
+            None => rl_core::resume::ensure(state.rng.is_null(), || {
+                format!("{algorithm} keeps no random generator, the state has one")
+            })?,
+        }
+        self.policy = policy;
+        self.iteration = state.iteration;
+        self.total_env_steps = state.total_env_steps;
+        self.wall_time = state.wall_time;
+        self.wall_time_before = state.wall_time;
+        self.clock = None;
+        Ok(())
+    }
+}
+
+/// An algorithm's parts besides the policy, for [`AgentCore::training_state`].
+pub(crate) struct Parts<'a> {
+    pub baseline: &'a dyn Resumable,
+    pub sampler: &'a dyn Resumable,
+    pub optimizer: &'a dyn Resumable,
+    pub rng: Option<&'a dyn Resumable>,
+}
+
+/// An algorithm's parts besides the policy, for [`AgentCore::restore`].
+pub(crate) struct PartsMut<'a> {
+    pub baseline: &'a mut dyn Resumable,
+    pub sampler: &'a mut dyn Resumable,
+    pub optimizer: &'a mut dyn Resumable,
+    pub rng: Option<&'a mut dyn Resumable>,
 }

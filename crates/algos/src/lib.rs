@@ -8,10 +8,12 @@ mod core;
 pub mod reinforce;
 pub mod stats;
 pub mod surrogate;
+pub mod training_state;
 pub mod trpo;
 
 pub use agent::{Agent, IterationCallback};
 pub use reinforce::{Reinforce, ReinforceConfig};
 pub use stats::{IterationStats, IterationTimes};
 pub use surrogate::SurrogateProblem;
+pub use training_state::{ResumableAgent, TrainingState};
 pub use trpo::{Trpo, TrpoConfig};

@@ -31,6 +31,10 @@ pub enum RlError {
     /// Dimensions that must agree do not.
     #[error("dimension mismatch: {0}")]
     Dimension(String),
+    /// A saved training state does not fit the part it is restored into (another
+    /// architecture, another seed) or is malformed.
+    #[error("training state: {0}")]
+    State(String),
     /// A checkpoint could not be read or written.
     #[error("checkpoint {path}: {reason}")]
     Checkpoint {

@@ -22,6 +22,7 @@ pub mod flat;
 pub mod normalizer;
 pub mod optimizer;
 pub mod policy;
+pub mod resume;
 pub mod sampler;
 mod space;
 pub mod tensor;

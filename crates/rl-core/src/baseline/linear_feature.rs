@@ -3,6 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::Baseline;
+use crate::resume::{Resumable, decode, encode, ensure};
 use crate::sampler::{Batch, Path};
 use crate::{Result, RlError, error::ensure_finite};
 
@@ -111,5 +112,50 @@ impl Baseline for LinearFeatureBaseline {
         Err(RlError::NonFinite {
             what: "linear baseline fit (singular even with ridge 1e-1)".into(),
         })
+    }
+}
+
+/// The state of a [`LinearFeatureBaseline`]: its last fit.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LinearFeatureState {
+    observation_dim: usize,
+    coefficients: Option<Vec<f64>>,
+}
+
+impl Resumable for LinearFeatureBaseline {
+    fn state(&self) -> Result<serde_json::Value> {
+        encode(
+            &LinearFeatureState {
+                observation_dim: self.observation_dim,
+                coefficients: self
+                    .coefficients
+                    .as_ref()
+                    .map(|w| w.iter().copied().collect()),
+            },
+            "linear feature baseline",
+        )
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        let state: LinearFeatureState = decode(state, "linear feature baseline")?;
+        ensure(state.observation_dim == self.observation_dim, || {
+            format!(
+                "linear feature baseline: saved for {} observations, this one has {}",
+                state.observation_dim, self.observation_dim
+            )
+        })?;
+        if let Some(w) = &state.coefficients {
+            ensure(w.len() == self.feature_dim(), || {
+                format!(
+                    "linear feature baseline: {} coefficients for {} features",
+                    w.len(),
+                    self.feature_dim()
+                )
+            })?;
+            ensure_finite(w.iter().copied(), "the saved linear baseline coefficients")?;
+        }
+        self.coefficients = state.coefficients.map(DVector::from_vec);
+        Ok(())
     }
 }

@@ -197,3 +197,68 @@ fn mean_std(values: &[f64]) -> (f64, f64) {
     let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
     (mean, var.sqrt().max(1e-6))
 }
+
+/// What an [`MlpBaseline`] carries between fits: the network (with the parameter ids Adam's
+/// moments refer to), Adam, the minibatch shuffler and the input and output scalings.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MlpBaselineState {
+    network: crate::flat::ModuleState,
+    optimizer: serde_json::Value,
+    rng: crate::resume::RngState,
+    input_shift: Vec<f32>,
+    input_scale: Vec<f32>,
+    output_mean: f64,
+    output_std: f64,
+}
+
+impl crate::resume::Resumable for MlpBaseline {
+    fn state(&self) -> Result<serde_json::Value> {
+        crate::resume::encode(
+            &MlpBaselineState {
+                network: crate::flat::ModuleState::of(&self.network),
+                optimizer: self.optimizer.state()?,
+                rng: crate::resume::RngState::of(&self.rng),
+                input_shift: self.input_shift.clone(),
+                input_scale: self.input_scale.clone(),
+                output_mean: self.output_mean,
+                output_std: self.output_std,
+            },
+            "MLP baseline",
+        )
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        let state: MlpBaselineState = crate::resume::decode(state, "MLP baseline")?;
+        let d = self.input_shift.len();
+        crate::resume::ensure(
+            state.input_shift.len() == d && state.input_scale.len() == d,
+            || {
+                format!(
+                    "MLP baseline: saved for {} observations, this one has {d}",
+                    state.input_shift.len()
+                )
+            },
+        )?;
+        ensure_finite(
+            state
+                .input_shift
+                .iter()
+                .chain(&state.input_scale)
+                .map(|&x| f64::from(x))
+                .chain([state.output_mean, state.output_std]),
+            "the saved MLP baseline's scalings",
+        )?;
+        let network = state
+            .network
+            .apply(self.network.clone())
+            .map_err(|e| crate::RlError::State(format!("MLP baseline: {e}")))?;
+        let rng = state.rng.try_generator()?;
+        let mut optimizer = self.optimizer.clone();
+        optimizer.restore(&state.optimizer)?;
+        (self.network, self.optimizer, self.rng) = (network, optimizer, rng);
+        (self.input_shift, self.input_scale) = (state.input_shift, state.input_scale);
+        (self.output_mean, self.output_std) = (state.output_mean, state.output_std);
+        Ok(())
+    }
+}

@@ -41,3 +41,15 @@ impl Baseline for ZeroBaseline {
         Ok(())
     }
 }
+
+impl crate::resume::Resumable for ZeroBaseline {
+    fn state(&self) -> Result<serde_json::Value> {
+        Ok(serde_json::Value::Null)
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        crate::resume::ensure(state.is_null(), || {
+            format!("the zero baseline has no state, the checkpoint holds {state}")
+        })
+    }
+}

@@ -197,3 +197,16 @@ impl ConjugateGradientOptimizer {
         Ok(report)
     }
 }
+
+/// The conjugate-gradient optimizer keeps nothing between updates.
+impl crate::resume::Resumable for ConjugateGradientOptimizer {
+    fn state(&self) -> Result<serde_json::Value> {
+        Ok(serde_json::Value::Null)
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        crate::resume::ensure(state.is_null(), || {
+            format!("the conjugate-gradient optimizer has no state, the checkpoint holds {state}")
+        })
+    }
+}

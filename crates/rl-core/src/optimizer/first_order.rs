@@ -1,7 +1,7 @@
 //! Gradient descent with burn's Adam.
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer, OptimizerRecord};
 use burn::prelude::*;
 
 /// Minimises a loss by Adam steps on a burn module (REINFORCE's policy, value networks).
@@ -43,5 +43,67 @@ impl FirstOrderOptimizer {
     pub fn step<M: Module>(&mut self, module: M, loss: Tensor<1>) -> M {
         let grads = GradientsParams::from_grads(loss.backward(), &module);
         self.inner.step(self.learning_rate, module, grads)
+    }
+}
+
+/// Adam's moments and step counts, keyed by the ids of the parameters they belong to (burn's
+/// record, as base64): restore the module with the same ids
+/// ([`ModuleState`](crate::flat::ModuleState)) for the moments to attach.
+///
+/// ```
+/// use burn::module::Param;
+/// use burn::prelude::*;
+/// use rl_core::FirstOrderOptimizer;
+/// use rl_core::flat::ModuleState;
+/// use rl_core::resume::Resumable;
+/// let device = rl_core::tensor::autodiff_device();
+/// let loss = |x: &Param<Tensor<1>>| x.val().powi_scalar(2).sum();
+/// let mut x: Param<Tensor<1>> = Param::from_tensor(Tensor::from_floats([3.0], &device));
+/// let mut adam = FirstOrderOptimizer::adam(0.1);
+/// for _ in 0..5 { x = adam.step(x.clone(), loss(&x)); }
+/// // Save, restore into fresh parts, and continue: the same steps as without the break.
+/// let (saved_x, saved_adam) = (ModuleState::of(&x), adam.state().unwrap());
+/// let mut y: Param<Tensor<1>> = Param::from_tensor(Tensor::from_floats([0.0], &device));
+/// y = saved_x.apply(y).unwrap();
+/// let mut resumed = FirstOrderOptimizer::adam(0.1);
+/// resumed.restore(&saved_adam).unwrap();
+/// for _ in 0..5 {
+///     x = adam.step(x.clone(), loss(&x));
+///     y = resumed.step(y.clone(), loss(&y));
+/// }
+/// assert_eq!(rl_core::flat::flat_params(&x), rl_core::flat::flat_params(&y));
+/// ```
+impl crate::resume::Resumable for FirstOrderOptimizer {
+    fn state(&self) -> crate::Result<serde_json::Value> {
+        let bytes = self
+            .inner
+            .to_record()
+            .into_bytes()
+            .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
+        Ok(serde_json::json!({
+            "learning_rate": self.learning_rate,
+            "record": crate::resume::to_base64(&bytes),
+        }))
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> crate::Result<()> {
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Saved {
+            learning_rate: f64,
+            record: String,
+        }
+        let saved: Saved = crate::resume::decode(state, "Adam")?;
+        crate::resume::ensure(saved.learning_rate == self.learning_rate, || {
+            format!(
+                "Adam: saved with learning rate {}, this run has {}",
+                saved.learning_rate, self.learning_rate
+            )
+        })?;
+        let bytes = crate::resume::from_base64(&saved.record, "Adam's record")?;
+        let record = OptimizerRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes))
+            .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
+        self.inner = self.inner.clone().load_record(record);
+        Ok(())
     }
 }

@@ -306,3 +306,45 @@ impl super::FisherVectorProduct for GaussianMlpPolicy {
         fv
     }
 }
+
+/// The trained state of a [`GaussianMlpPolicy`]: parameters with their ids (which a
+/// first-order optimizer's saved moments refer to) and the observation filter.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaussianMlpState {
+    module: crate::flat::ModuleState,
+    normalizer: Option<ObservationNormalizer>,
+}
+
+impl crate::resume::Resumable for GaussianMlpPolicy {
+    fn state(&self) -> Result<serde_json::Value> {
+        crate::resume::encode(
+            &GaussianMlpState {
+                module: crate::flat::ModuleState::of(self),
+                normalizer: self.normalizer.clone(),
+            },
+            "policy",
+        )
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        let state: GaussianMlpState = crate::resume::decode(state, "policy")?;
+        crate::resume::ensure(
+            state.normalizer.is_some() == self.normalizer.is_some(),
+            || "policy: the saved and this policy differ in normalising observations".into(),
+        )?;
+        if let Some(n) = &state.normalizer {
+            n.validate(self.observation_dim())?;
+        }
+        let config = self.config.clone();
+        let mut policy = self
+            .clone()
+            .with_flat_params(&state.module.parameters)
+            .map_err(|e| RlError::State(format!("policy: {e}")))?;
+        policy = crate::flat::with_param_ids(policy, &state.module.param_ids)?;
+        policy.config = config;
+        policy.normalizer = state.normalizer;
+        *self = policy;
+        Ok(())
+    }
+}

@@ -38,6 +38,41 @@ pub trait Sampler {
     fn paths_started(&self) -> u64;
 }
 
+/// What a sampler carries from batch to batch: its seed (checked) and the index of the next
+/// path. Envs are reset from each path's seed, so nothing else survives a batch.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SamplerState {
+    pub seed: u64,
+    pub max_path_length: usize,
+    pub paths_started: u64,
+}
+
+impl SamplerState {
+    pub fn encode(self) -> Result<serde_json::Value> {
+        crate::resume::encode(&self, "sampler")
+    }
+
+    /// The saved path counter, if the saved sampler had this one's seed and path length.
+    pub fn paths_started(
+        state: &serde_json::Value,
+        seed: u64,
+        max_path_length: usize,
+    ) -> Result<u64> {
+        let saved: Self = crate::resume::decode(state, "sampler")?;
+        crate::resume::ensure(
+            saved.seed == seed && saved.max_path_length == max_path_length,
+            || {
+                format!(
+                    "sampler: saved with seed {} and paths of {} steps, this one has seed {seed} and {max_path_length}",
+                    saved.seed, saved.max_path_length
+                )
+            },
+        )?;
+        Ok(saved.paths_started)
+    }
+}
+
 /// The seed of path `k` for a sampler seeded with `seed` (SplitMix64 of the pair).
 ///
 /// ```

@@ -210,3 +210,20 @@ fn worker<E: Env, A: Actor>(
         }
     }
 }
+
+impl<E: Env + Send> crate::resume::Resumable for ParallelSampler<E> {
+    fn state(&self) -> Result<serde_json::Value> {
+        super::SamplerState {
+            seed: self.seed,
+            max_path_length: self.max_path_length,
+            paths_started: self.paths_started,
+        }
+        .encode()
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        self.paths_started =
+            super::SamplerState::paths_started(state, self.seed, self.max_path_length)?;
+        Ok(())
+    }
+}

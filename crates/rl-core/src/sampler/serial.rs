@@ -89,3 +89,20 @@ impl<E: Env> Sampler for SerialSampler<E> {
         self.paths_started
     }
 }
+
+impl<E: Env> crate::resume::Resumable for SerialSampler<E> {
+    fn state(&self) -> Result<serde_json::Value> {
+        super::SamplerState {
+            seed: self.seed,
+            max_path_length: self.max_path_length,
+            paths_started: self.paths_started,
+        }
+        .encode()
+    }
+
+    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        self.paths_started =
+            super::SamplerState::paths_started(state, self.seed, self.max_path_length)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,190 @@
+//! A run stopped at any iteration, saved to JSON and restored into a fresh agent continues
+//! exactly as the uninterrupted run: the same statistics and parameters, bit for bit.
+
+use rl_algos::{IterationStats, Reinforce, ReinforceConfig, ResumableAgent, Trpo, TrpoConfig};
+use rl_core::{
+    GaussianMlpConfig, MlpBaseline, MlpBaselineConfig, ParallelSampler, Policy, RlError,
+};
+use rl_envs::Pendulum;
+
+/// `iterations` iterations of `make()`'s agent; the statistics (timings aside) and the final
+/// parameters as bits.
+fn uninterrupted<A: ResumableAgent>(
+    make: &dyn Fn() -> A,
+    iterations: usize,
+) -> (Vec<IterationStats>, Vec<u64>) {
+    let mut agent = make();
+    let stats = (0..iterations)
+        .map(|_| agent.train_iteration().unwrap().without_times())
+        .collect();
+    (stats, bits(&agent.policy().flat_params()))
+}
+
+/// The same, stopped after `stop_at` iterations: the state goes through JSON text (as in a
+/// checkpoint file) into an agent made by `make_resumed`, which does the rest.
+fn interrupted<A: ResumableAgent, R: ResumableAgent>(
+    make: &dyn Fn() -> A,
+    make_resumed: &dyn Fn() -> R,
+    iterations: usize,
+    stop_at: usize,
+) -> (Vec<IterationStats>, Vec<u64>) {
+    let mut agent = make();
+    let mut stats: Vec<_> = (0..stop_at)
+        .map(|_| agent.train_iteration().unwrap().without_times())
+        .collect();
+    let text = serde_json::to_string(&agent.training_state().unwrap()).unwrap();
+    drop(agent);
+    let mut resumed = make_resumed();
+    resumed
+        .restore(&serde_json::from_str(&text).unwrap())
+        .unwrap();
+    assert_eq!(
+        resumed.total_env_steps(),
+        stats.last().unwrap().total_env_steps
+    );
+    stats.extend((stop_at..iterations).map(|_| resumed.train_iteration().unwrap().without_times()));
+    (stats, bits(&resumed.policy().flat_params()))
+}
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Everything that carries state: a normalising policy, an MLP baseline with normalised
+/// inputs and outputs (Adam, its shuffler), Fisher subsampling (TRPO's generator).
+fn policy_config() -> GaussianMlpConfig {
+    GaussianMlpConfig {
+        hidden_sizes: vec![16, 16],
+        normalize_observations: true,
+        ..GaussianMlpConfig::default()
+    }
+}
+
+fn mlp_baseline(seed: u64) -> MlpBaseline {
+    let config = MlpBaselineConfig {
+        hidden_sizes: vec![16],
+        epochs: 3,
+        normalize_inputs: true,
+        normalize_outputs: true,
+        ..MlpBaselineConfig::default()
+    };
+    MlpBaseline::new(3, config, seed)
+}
+
+fn trpo_config() -> TrpoConfig {
+    TrpoConfig {
+        batch_size: 300,
+        seed: 9,
+        fisher_subsample: 0.5,
+        policy: policy_config(),
+        ..TrpoConfig::pendulum()
+    }
+}
+
+fn reinforce_config() -> ReinforceConfig {
+    ReinforceConfig {
+        batch_size: 300,
+        seed: 4,
+        policy: policy_config(),
+        ..ReinforceConfig::pendulum()
+    }
+}
+
+#[test]
+fn trpo_resumed_at_any_iteration_matches_the_uninterrupted_run() {
+    let make = || Trpo::with_baseline(Pendulum::new, mlp_baseline(9), trpo_config()).unwrap();
+    let expected = uninterrupted(&make, 5);
+    for stop_at in [1, 3] {
+        assert_eq!(
+            interrupted(&make, &make, 5, stop_at),
+            expected,
+            "stopped at {stop_at}"
+        );
+    }
+}
+
+#[test]
+fn reinforce_resumed_at_any_iteration_matches_the_uninterrupted_run() {
+    // REINFORCE's own Adam moments are part of the state.
+    let make =
+        || Reinforce::with_baseline(Pendulum::new, mlp_baseline(4), reinforce_config()).unwrap();
+    let expected = uninterrupted(&make, 5);
+    for stop_at in [2, 4] {
+        assert_eq!(
+            interrupted(&make, &make, 5, stop_at),
+            expected,
+            "stopped at {stop_at}"
+        );
+    }
+}
+
+#[test]
+fn a_run_may_resume_on_another_number_of_threads() {
+    let parallel = |threads: usize| {
+        move || {
+            let config = reinforce_config();
+            let sampler =
+                ParallelSampler::new(&Pendulum::new, threads, config.max_path_length, config.seed)
+                    .unwrap();
+            Reinforce::with_sampler(Pendulum::new, mlp_baseline(4), sampler, config).unwrap()
+        }
+    };
+    let serial =
+        || Reinforce::with_baseline(Pendulum::new, mlp_baseline(4), reinforce_config()).unwrap();
+    let expected = uninterrupted(&serial, 4);
+    assert_eq!(interrupted(&parallel(2), &parallel(3), 4, 2), expected);
+}
+
+#[test]
+fn a_state_restores_only_into_the_algorithm_and_config_that_saved_it() {
+    let mut agent = Trpo::with_baseline(Pendulum::new, mlp_baseline(9), trpo_config()).unwrap();
+    agent.train_iteration().unwrap();
+    let state = agent.training_state().unwrap();
+
+    let other_step = TrpoConfig {
+        step_size: 0.02,
+        ..trpo_config()
+    };
+    let mut other = Trpo::with_baseline(Pendulum::new, mlp_baseline(9), other_step).unwrap();
+    let err = other.restore(&state).unwrap_err();
+    assert!(matches!(err, RlError::State(_)), "{err}");
+    assert!(
+        err.to_string().contains("trpo.step_size was 0.01, is 0.02"),
+        "{err}"
+    );
+
+    let mut reinforce =
+        Reinforce::with_baseline(Pendulum::new, mlp_baseline(4), reinforce_config()).unwrap();
+    let err = reinforce.restore(&state).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("saved by trpo, restored into reinforce"),
+        "{err}"
+    );
+
+    // A baseline of another shape: named, and the agent keeps its own policy.
+    let mut small = Trpo::with_baseline(
+        Pendulum::new,
+        MlpBaseline::new(
+            3,
+            MlpBaselineConfig {
+                hidden_sizes: vec![8],
+                ..MlpBaselineConfig::default()
+            },
+            9,
+        ),
+        trpo_config(),
+    )
+    .unwrap();
+    let before = small.policy().flat_params();
+    let err = small.restore(&state).unwrap_err();
+    assert!(err.to_string().contains("MLP baseline"), "{err}");
+    assert_eq!(small.policy().flat_params(), before);
+
+    // A corrupted field is an error, not a panic.
+    let mut broken = state.clone();
+    broken.rng = serde_json::json!({"seed": "zz", "stream": 0, "word_pos": "0"});
+    let mut fresh = Trpo::with_baseline(Pendulum::new, mlp_baseline(9), trpo_config()).unwrap();
+    let err = fresh.restore(&broken).unwrap_err();
+    assert!(err.to_string().contains("random generator"), "{err}");
+}
