@@ -3,7 +3,9 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use rl_algos::{Agent, IterationStats, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
+use rl_algos::{
+    IterationStats, Reinforce, ReinforceConfig, ResumableAgent, TrainingState, Trpo, TrpoConfig,
+};
 use rl_core::{
     Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ParallelSampler,
     Result, ZeroBaseline,
@@ -14,11 +16,12 @@ use serde::{Deserialize, Serialize};
 use crate::config::{BaselineConfig, RunConfig};
 use crate::evaluation::{EvalSummary, Evaluator, Perturbation};
 
-/// An agent picked at run time: any algorithm training a [`GaussianMlpPolicy`].
-pub type DynAgent = Box<dyn Agent<Policy = GaussianMlpPolicy>>;
+/// An agent picked at run time: any algorithm training a [`GaussianMlpPolicy`], with a
+/// training state to checkpoint and resume.
+pub type DynAgent = Box<dyn ResumableAgent<Policy = GaussianMlpPolicy>>;
 
 /// The algorithms the runner knows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {
@@ -109,6 +112,8 @@ pub struct RunSpec {
     pub cassie: CassieOptions,
     /// Sampler threads (any number gives the same run, bit for bit).
     pub threads: usize,
+    /// Checkpoint every this many iterations (0: only at the end and when stopped).
+    pub checkpoint_every: usize,
 }
 
 /// The sampler threads to use when neither the command line nor the config says: one per
@@ -162,15 +167,22 @@ pub fn env_defaults(env: EnvName) -> EnvDefaults {
     }
 }
 
-/// Runs `spec`, calling `on_point` after every iteration; returns the curve and the agent.
+/// Runs `spec`, calling `on_point` after every iteration and `on_checkpoint` with the
+/// agent's training state every `spec.checkpoint_every` iterations, after the last one and
+/// when stopped; returns the new points of the curve and the agent. With `resume`, the
+/// agent continues from that state (saved by a run of the same spec).
+///
 /// A stop requested through [`crate::interrupt`] ends the run after the current iteration
-/// (evaluated, as the last one is): check [`crate::interrupt::requested`] afterwards.
+/// (evaluated and checkpointed, as the last one is): check [`crate::interrupt::requested`]
+/// afterwards.
 ///
 /// # Errors
-/// As the agent's.
+/// As the agent's, or `on_checkpoint`'s; a state that does not fit the spec's agent.
 pub fn run(
     spec: &RunSpec,
+    resume: Option<&TrainingState>,
     mut on_point: impl FnMut(&CurvePoint),
+    mut on_checkpoint: impl FnMut(&TrainingState) -> Result<()>,
 ) -> Result<(Vec<CurvePoint>, DynAgent)> {
     if spec.eval_episodes == 0 {
         return Err(rl_core::RlError::InvalidConfig(
@@ -178,45 +190,57 @@ pub fn run(
         ));
     }
     let mut agent = make_agent(spec)?;
+    if let Some(state) = resume {
+        agent.restore(state)?;
+    }
     let mut evaluator = Evaluator::new(spec.env, &spec.cassie, &Perturbation::default())?;
     let mut curve = Vec::new();
-    let mut iteration = 0;
     let total = spec.total_env_steps;
-    agent.learn_with(total, &mut |stats, policy| {
-        iteration += 1;
-        // A requested stop (Ctrl-C, SIGTERM) ends the run here, evaluated as at the end.
-        let interrupted = crate::interrupt::requested();
-        let last = stats.total_env_steps >= total || interrupted;
-        let eval_start = Instant::now();
-        let eval = if last || (spec.eval_every > 0 && iteration % spec.eval_every == 0) {
-            Some(evaluator.evaluate(policy, spec.eval_episodes, 1_000_000 + spec.seed * 1000)?)
-        } else {
-            None
-        };
-        let point = CurvePoint {
-            algorithm: spec.algorithm,
-            env: spec.env,
-            seed: spec.seed,
-            stats: stats.clone(),
-            eval_return: eval.as_ref().map_or(f64::NAN, EvalSummary::mean_return),
-            time_evaluation: eval_start.elapsed().as_secs_f64(),
-            eval_full_length_fraction: eval
-                .as_ref()
-                .map_or(f64::NAN, EvalSummary::full_length_fraction),
-            eval_height_error: eval
-                .as_ref()
-                .and_then(EvalSummary::mean_height_error)
-                .unwrap_or(f64::NAN),
-            eval_stands: eval.as_ref().is_some_and(EvalSummary::stands),
-        };
-        on_point(&point);
-        curve.push(point);
-        Ok(if interrupted {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        })
-    })?;
+    let mut interrupted = false;
+    while !interrupted && agent.total_env_steps() < total {
+        // Iterations until the next checkpoint is due.
+        agent.learn_with(total, &mut |stats, policy| {
+            // A requested stop (Ctrl-C, SIGTERM) ends the run here, evaluated as at the end.
+            interrupted = crate::interrupt::requested();
+            let last = stats.total_env_steps >= total || interrupted;
+            let number = stats.iteration + 1;
+            let eval_start = Instant::now();
+            let eval = if last || (spec.eval_every > 0 && number % spec.eval_every == 0) {
+                Some(evaluator.evaluate(
+                    policy,
+                    spec.eval_episodes,
+                    1_000_000 + spec.seed * 1000,
+                )?)
+            } else {
+                None
+            };
+            let point = CurvePoint {
+                algorithm: spec.algorithm,
+                env: spec.env,
+                seed: spec.seed,
+                stats: stats.clone(),
+                eval_return: eval.as_ref().map_or(f64::NAN, EvalSummary::mean_return),
+                time_evaluation: eval_start.elapsed().as_secs_f64(),
+                eval_full_length_fraction: eval
+                    .as_ref()
+                    .map_or(f64::NAN, EvalSummary::full_length_fraction),
+                eval_height_error: eval
+                    .as_ref()
+                    .and_then(EvalSummary::mean_height_error)
+                    .unwrap_or(f64::NAN),
+                eval_stands: eval.as_ref().is_some_and(EvalSummary::stands),
+            };
+            on_point(&point);
+            curve.push(point);
+            let checkpoint_due = spec.checkpoint_every > 0 && number % spec.checkpoint_every == 0;
+            Ok(if last || checkpoint_due {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            })
+        })?;
+        on_checkpoint(&agent.training_state()?)?;
+    }
     Ok((curve, agent))
 }
 
@@ -277,7 +301,10 @@ fn agent_with<E: Env + Send + 'static>(
     }
 }
 
-fn algorithm_with<E: Env + Send + 'static, B: rl_core::Baseline + 'static>(
+fn algorithm_with<
+    E: Env + Send + 'static,
+    B: rl_core::Baseline + rl_core::resume::Resumable + 'static,
+>(
     factory: impl Fn() -> E + Send + Sync + 'static,
     baseline: B,
     spec: &RunSpec,

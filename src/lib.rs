@@ -23,7 +23,10 @@ pub mod experiment;
 pub mod interrupt;
 #[cfg(feature = "cli")]
 pub mod plot;
+pub mod progress;
 #[cfg(all(feature = "mujoco", feature = "cli"))]
 pub mod render;
 pub mod robustness;
+pub mod run_checkpoint;
 pub mod summary;
+pub mod trained_on;

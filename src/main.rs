@@ -8,6 +8,9 @@ use cassie_rl::evaluation::{Evaluator, Perturbation};
 use cassie_rl::experiment::{
     ActionSpace, Algorithm, CassieOptions, CurvePoint, EnvName, RunSpec, run,
 };
+use cassie_rl::progress::{ProgressCsv, read_csv, write_csv};
+use cassie_rl::run_checkpoint::RunCheckpoint;
+use cassie_rl::trained_on::TrainedOn;
 use clap::{Args, Parser, Subcommand};
 
 /// Standard output that never panics: silent under `--quiet`, and once stdout is closed
@@ -220,47 +223,9 @@ fn resolve_threads(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<u
     }
 }
 
-/// The env a policy was trained on, as `train` and `compare` write it into checkpoints
-/// (`PolicyCheckpoint::env`), so `evaluate` and `robustness` need no `--env`.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct TrainedOn {
-    name: EnvName,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    action_space: Option<ActionSpace>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    model: Option<PathBuf>,
-    /// FNV-1a (64 bit) of the model file's bytes, to notice a file changed since.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    model_fnv1a: Option<String>,
-}
-
-/// FNV-1a, 64 bit, as 16 hex digits: a stable fingerprint of a model file (not a security
-/// hash).
-fn fnv1a(bytes: &[u8]) -> String {
-    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    });
-    format!("{hash:016x}")
-}
-
 /// Records in the checkpoint at `path` which env it was trained on.
-fn stamp_env(path: &std::path::Path, env: EnvName, cassie: &CassieOptions) -> rl_core::Result<()> {
+fn stamp_env(path: &std::path::Path, trained_on: &TrainedOn) -> rl_core::Result<()> {
     let mut checkpoint = rl_core::checkpoint::PolicyCheckpoint::load(path)?;
-    let model_fnv1a = match &cassie.model {
-        Some(model) => Some(fnv1a(&std::fs::read(model).map_err(|source| {
-            rl_core::RlError::Io {
-                path: model.display().to_string(),
-                source,
-            }
-        })?)),
-        None => None,
-    };
-    let trained_on = TrainedOn {
-        name: env,
-        action_space: (env == EnvName::CassieStand).then_some(cassie.action_space),
-        model: cassie.model.clone(),
-        model_fnv1a,
-    };
     checkpoint.env = Some(serde_json::to_value(trained_on).expect("serialises"));
     checkpoint.save(path)
 }
@@ -279,18 +244,16 @@ fn policy_and_env(
         let (env, cassie) = flags.resolve(&RunConfig::default());
         return Ok((policy, env, cassie));
     };
+    let changed = t.model_changed();
     let env = flags.env.unwrap_or(t.name);
     let cassie = CassieOptions {
         action_space: flags.action_space.or(t.action_space).unwrap_or_default(),
         model: flags.model.clone().or(t.model),
     };
-    if let (Some(model), Some(expected)) = (&cassie.model, &t.model_fnv1a)
-        && flags.model.is_none()
-        && std::fs::read(model).is_ok_and(|bytes| fnv1a(&bytes) != *expected)
-    {
+    if flags.model.is_none() && changed {
         eprintln!(
             "warning: {} changed since {} was trained on it",
-            model.display(),
+            cassie.model.as_ref().expect("a model file").display(),
             checkpoint.display()
         );
     }
@@ -331,47 +294,66 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// `train`'s flags.
+#[derive(Args)]
+struct TrainArgs {
+    #[arg(long, value_enum, default_value = "trpo")]
+    algo: Algorithm,
+    #[command(flatten)]
+    env: EnvArgs,
+    /// Env-step budget [default: the config's, else 100000]; with --resume, a new budget
+    /// for the resumed run (e.g. to train a finished run for longer).
+    #[arg(long)]
+    steps: Option<usize>,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Where to save the trained policy (JSON), besides the run directory's policy.json.
+    #[arg(long)]
+    save: Option<PathBuf>,
+    /// A config file (see configs/): env, baseline and algorithm settings over the env's
+    /// defaults. Without it and without --env: the built-in main-job preset
+    /// (configs/cassie-operational-space-tuned.json).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Print the resolved configuration (env, baseline, both algorithms) as JSON and exit.
+    #[arg(long)]
+    print_config: bool,
+    /// The run directory: config.json, command.txt, progress.csv (one row per iteration,
+    /// written as it goes), checkpoint.json (to resume from), policy.json, curves.svg and for
+    /// Cassie stance.svg [default: runs/<env>-<algo>-seed<seed>-<unix time>].
+    #[arg(long)]
+    run_dir: Option<PathBuf>,
+    /// Write into an existing, non-empty run directory (its files are replaced).
+    #[arg(long)]
+    force: bool,
+    /// Sampler threads [default: the config's, else one per core]; any number gives the
+    /// same run, bit for bit.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Set one config field, e.g. `--set trpo.step_size=0.01` (repeatable; over the
+    /// config file's values).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Write checkpoint.json every this many iterations (0: only at the end and when
+    /// stopped by Ctrl-C or SIGTERM, which it always is).
+    #[arg(long, default_value_t = 10)]
+    checkpoint_every: usize,
+    /// Continue the run in RUN_DIR from its checkpoint.json, with its config, algorithm,
+    /// seed and env: the rows it adds to progress.csv are those the uninterrupted run would
+    /// have written, bit for bit (wall times aside). Only --steps, --threads, --save and
+    /// --checkpoint-every may be given with it.
+    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = [
+        "algo", "env", "action_space", "model", "seed", "config", "print_config", "run_dir",
+        "force", "set",
+    ])]
+    resume: Option<PathBuf>,
+}
+
 #[derive(Subcommand)]
 enum Command {
-    /// Train one agent and print rllab-style statistics per iteration.
-    Train {
-        #[arg(long, value_enum, default_value = "trpo")]
-        algo: Algorithm,
-        #[command(flatten)]
-        env: EnvArgs,
-        /// Env-step budget [default: the config's, else 100000].
-        #[arg(long)]
-        steps: Option<usize>,
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Where to save the trained policy (JSON).
-        #[arg(long)]
-        save: Option<PathBuf>,
-        /// A config file (see configs/): env, baseline and algorithm settings over the env's
-        /// defaults. Without it and without --env: the built-in main-job preset
-        /// (configs/cassie-operational-space-tuned.json).
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Print the resolved configuration (env, baseline, both algorithms) as JSON and exit.
-        #[arg(long)]
-        print_config: bool,
-        /// The run directory: config.json, command.txt, progress.csv (one row per iteration,
-        /// written as it goes), policy.json, curves.svg and for Cassie stance.svg
-        /// [default: runs/<env>-<algo>-seed<seed>-<unix time>].
-        #[arg(long)]
-        run_dir: Option<PathBuf>,
-        /// Write into an existing, non-empty run directory (its files are replaced).
-        #[arg(long)]
-        force: bool,
-        /// Sampler threads [default: the config's, else one per core]; any number gives the
-        /// same run, bit for bit.
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Set one config field, e.g. `--set trpo.step_size=0.01` (repeatable; over the
-        /// config file's values).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-    },
+    /// Train one agent and print rllab-style statistics per iteration, into a run directory
+    /// (checkpointed as it goes; `--resume RUN_DIR` continues a stopped run).
+    Train(TrainArgs),
     /// Evaluate a saved policy with its mean action.
     Evaluate {
         /// The checkpoint written by `train` (policy.json) or `train --save`; it records the env
@@ -499,7 +481,7 @@ fn main() {
         Cli::command().print_help().expect("help prints");
         return;
     };
-    if matches!(command, Command::Train { .. } | Command::Compare { .. })
+    if matches!(command, Command::Train(_) | Command::Compare { .. })
         && let Err(e) = cassie_rl::interrupt::install()
     {
         eprintln!("warning: {e}");
@@ -516,157 +498,7 @@ fn main() {
 
 fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
-        Command::Train {
-            algo,
-            env,
-            steps,
-            seed,
-            save,
-            config,
-            print_config,
-            run_dir,
-            force,
-            threads,
-            set,
-        } => {
-            let mut config = load_config(config.as_deref(), env.env.is_none())?;
-            apply_sets(&mut config, &set)?;
-            let (env, cassie) = env.resolve(&config);
-            let steps = resolve_steps(steps, &config)?;
-            let threads = resolve_threads(threads, &config)?;
-            let d = cassie_rl::experiment::env_defaults(env);
-            let mut resolved = config.resolved_json(d.trpo, d.reinforce, d.baseline)?;
-            resolved["env"] = serde_json::json!({
-                "name": env,
-                "action_space": cassie.action_space,
-                "model": cassie.model,
-            });
-            resolved["steps"] = steps.into();
-            resolved["threads"] = threads.into();
-            let resolved = serde_json::to_string_pretty(&resolved).expect("JSON prints");
-            if print_config {
-                println!("{resolved}");
-                return Ok(());
-            }
-            let run_dir = run_dir.unwrap_or_else(|| default_run_dir(env, algo, seed));
-            prepare_run_dir(&run_dir, force)?;
-            write_file(&run_dir.join("config.json"), resolved.as_bytes())?;
-            let command_line: Vec<String> = std::env::args().collect();
-            write_file(
-                &run_dir.join("command.txt"),
-                format!("{}\n", command_line.join(" ")).as_bytes(),
-            )?;
-            let progress_path = run_dir.join("progress.csv");
-            let mut progress = ProgressCsv::create(&progress_path)?;
-            say!(
-                "config: {}",
-                if config.source().is_empty() {
-                    "the env's defaults"
-                } else {
-                    config.source()
-                }
-            );
-            let spec = RunSpec {
-                algorithm: algo,
-                env,
-                seed,
-                total_env_steps: steps,
-                eval_every: 10,
-                eval_episodes: 10,
-                config,
-                cassie: cassie.clone(),
-                threads,
-            };
-            let variant = match (&spec.env, &spec.cassie.model) {
-                (EnvName::CassieStand, model) => format!(
-                    " ({:?} actions, {})",
-                    spec.cassie.action_space,
-                    model
-                        .as_ref()
-                        .map_or("built-in model".into(), |p| p.display().to_string())
-                ),
-                _ => String::new(),
-            };
-            if let Some(path) = &save {
-                ensure_writable(path)?;
-            }
-            say!("training {algo:?} on {env:?}{variant}, seed {seed}, {steps} env steps");
-            let bar = progress_bar(steps);
-            let (curve, agent) = run(&spec, |p| {
-                progress.append(p);
-                bar.set_position(p.stats.total_env_steps.min(steps) as u64);
-                bar.set_message(format!(
-                    "iter {} | {:.0} steps/s | AverageReturn {:.1}",
-                    p.stats.iteration,
-                    p.stats.total_env_steps as f64 / p.stats.wall_time.max(1e-9),
-                    p.stats.average_return
-                ));
-                bar.suspend(|| say!("{}", p.stats));
-                if p.eval_return.is_finite() {
-                    bar.suspend(|| say!(
-                        "     eval: mean deterministic return over 10 episodes {:.2}, full length {:.0}%{}",
-                        p.eval_return,
-                        100.0 * p.eval_full_length_fraction,
-                        if p.eval_height_error.is_finite() {
-                            format!(
-                                ", height error {:.4} m, stands: {}",
-                                p.eval_height_error,
-                                if p.eval_stands { "yes" } else { "no" }
-                            )
-                        } else {
-                            String::new()
-                        }
-                    ));
-                }
-            })?;
-            bar.finish_and_clear();
-            let last = curve.last().expect("at least one iteration");
-            say!(
-                "{}: {} env steps in {:.1}s ({:.0} steps/s), final eval return {:.2}",
-                if cassie_rl::interrupt::requested() {
-                    "interrupted"
-                } else {
-                    "done"
-                },
-                last.stats.total_env_steps,
-                last.stats.wall_time,
-                last.stats.total_env_steps as f64 / last.stats.wall_time,
-                last.eval_return
-            );
-            progress.finish()?;
-            let policy_path = run_dir.join("policy.json");
-            agent.save(&policy_path)?;
-            stamp_env(&policy_path, env, &cassie)?;
-            if let Some(path) = save {
-                agent.save(&path)?;
-                stamp_env(&path, env, &cassie)?;
-                say!("policy saved to {}", path.display());
-            }
-            cassie_rl::plot::plot_study_figures(
-                &curve,
-                &format!("{env:?}, {algo:?}, seed {seed}"),
-                &run_dir.join("curves.svg"),
-            )?;
-            if env == EnvName::CassieStand {
-                render(
-                    Some(&policy_path),
-                    &EnvArgs {
-                        env: Some(env),
-                        action_space: Some(cassie.action_space),
-                        model: cassie.model.clone(),
-                    },
-                    0,
-                    100,
-                    &run_dir.join("stance.svg"),
-                    &PerturbationArgs {
-                        reset_noise_scale: 1.0,
-                        push_impulse: None,
-                        push_step: 200,
-                    },
-                )?;
-            }
-            say!("run directory: {}", run_dir.display());
-        }
+        Command::Train(args) => train(args)?,
         Command::Evaluate {
             checkpoint,
             env,
@@ -821,8 +653,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                         config: config.clone(),
                         cassie: cassie.clone(),
                         threads,
+                        checkpoint_every: 0,
                     };
-                    let (curve, agent) = run(&spec, |p| {
+                    let on_point = |p: &CurvePoint| {
                         if p.eval_return.is_finite() {
                             say!(
                                 "{algorithm:?} seed {seed}: {:>7} steps {:>6.1}s train return {:>9.2} eval return {:>9.2} full length {:>3.0}%{}",
@@ -834,7 +667,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                                 if p.eval_stands { " STANDS" } else { "" }
                             );
                         }
-                    })?;
+                    };
+                    // compare keeps finished runs, not checkpoints (`--resume` reruns the rest).
+                    let (curve, agent) = run(&spec, None, on_point, |_| Ok(()))?;
                     points.extend(curve);
                     write_csv(&out, &points)?;
                     if let Some(dir) = &save_dir {
@@ -842,7 +677,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                             dir.join(format!("{algorithm:?}-seed{seed}.json").to_lowercase());
                         ensure_writable(&path)?;
                         agent.save(&path)?;
-                        stamp_env(&path, env, &cassie)?;
+                        stamp_env(&path, &TrainedOn::of(env, &cassie)?)?;
                     }
                     if cassie_rl::interrupt::requested() {
                         break;
@@ -964,196 +799,6 @@ fn write_file(path: &std::path::Path, bytes: &[u8]) -> rl_core::Result<()> {
     rl_core::checkpoint::write_atomically(path, bytes).map_err(io)
 }
 
-/// `progress.csv`, one row per iteration, flushed as it goes (an interrupted run keeps the
-/// rows it finished). The first write error is kept and reported by `finish`.
-struct ProgressCsv {
-    path: PathBuf,
-    file: std::io::BufWriter<std::fs::File>,
-    error: Option<std::io::Error>,
-}
-
-impl ProgressCsv {
-    fn create(path: &std::path::Path) -> rl_core::Result<Self> {
-        use std::io::Write;
-        let io = |source| rl_core::RlError::Io {
-            path: path.display().to_string(),
-            source,
-        };
-        let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-        file.write_all(CSV_HEADER.as_bytes()).map_err(io)?;
-        file.flush().map_err(io)?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            file,
-            error: None,
-        })
-    }
-
-    fn append(&mut self, point: &CurvePoint) {
-        use std::io::Write;
-        if self.error.is_none()
-            && let Err(e) = self
-                .file
-                .write_all(csv_line(point).as_bytes())
-                .and_then(|()| self.file.flush())
-        {
-            self.error = Some(e);
-        }
-    }
-
-    fn finish(self) -> rl_core::Result<()> {
-        match self.error {
-            Some(source) => Err(rl_core::RlError::Io {
-                path: self.path.display().to_string(),
-                source,
-            }),
-            None => Ok(()),
-        }
-    }
-}
-
-/// The columns of `progress.csv` and of `compare`'s curves: rllab's names for the iteration
-/// statistics, then the evaluation's.
-const CSV_HEADER: &str = "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,MaxReturn,MinReturn,NumTrajs,AveragePolicyStd,Entropy,MeanKL,ExplainedVariance,LineSearchSteps,StepAccepted,EvalReturn,EvalFullLength,EvalHeightError,EvalStands,TimeSampling,TimeBaseline,TimeUpdate,TimeEvaluation,ItrTime\n";
-
-fn csv_line(p: &CurvePoint) -> String {
-    let s = &p.stats;
-    format!(
-        "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.6},{:.4},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
-        p.algorithm,
-        p.env,
-        p.seed,
-        s.iteration,
-        s.total_env_steps,
-        s.wall_time,
-        s.average_return,
-        s.std_return,
-        s.max_return,
-        s.min_return,
-        s.num_trajs,
-        s.average_policy_std,
-        s.entropy,
-        s.mean_kl,
-        s.explained_variance,
-        s.line_search_steps,
-        s.step_accepted,
-        optional(p.eval_return),
-        optional(p.eval_full_length_fraction),
-        optional(p.eval_height_error),
-        if p.eval_return.is_finite() {
-            p.eval_stands.to_string()
-        } else {
-            String::new()
-        },
-        s.times.time_sampling,
-        s.times.time_baseline,
-        s.times.time_update,
-        p.time_evaluation,
-        s.times.itr_time,
-    )
-}
-
-/// Reads the rows of a CSV written by [`write_csv`] or `progress.csv` (the columns are found
-/// by name, so files from before a column was added still read).
-fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
-    let name = path.display().to_string();
-    let bad = |msg: String| rl_core::RlError::InvalidConfig(format!("{name}: {msg}"));
-    let text = std::fs::read_to_string(path).map_err(|source| rl_core::RlError::Io {
-        path: name.clone(),
-        source,
-    })?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .ok_or_else(|| bad("empty file".into()))?
-        .split(',')
-        .collect();
-    let col = |n: &str| header.iter().position(|h| *h == n);
-    let need = |n: &str| col(n).ok_or_else(|| bad(format!("no column {n}")));
-    let (algo, env_c, seed_c, it, steps, wall, ret) = (
-        need("algorithm")?,
-        need("env")?,
-        need("seed")?,
-        need("Iteration")?,
-        need("TotalEnvSteps")?,
-        need("WallTime")?,
-        need("AverageReturn")?,
-    );
-    let mut points = Vec::new();
-    for (n, line) in lines.enumerate() {
-        let f: Vec<&str> = line.split(',').collect();
-        let get = |c: Option<usize>| -> f64 {
-            c.and_then(|c| f.get(c))
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(f64::NAN)
-        };
-        let row = |msg: &str| bad(format!("row {}: {msg}", n + 2));
-        let algorithm = match f.get(algo).copied() {
-            Some("Trpo") => Algorithm::Trpo,
-            Some("Reinforce") => Algorithm::Reinforce,
-            _ => return Err(row("unknown algorithm")),
-        };
-        let env = match f.get(env_c).copied() {
-            Some("Pendulum") => EnvName::Pendulum,
-            Some("PointMass") => EnvName::PointMass,
-            Some("CassieStand") => EnvName::CassieStand,
-            _ => return Err(row("unknown env")),
-        };
-        let int = |c: usize| {
-            f.get(c)
-                .and_then(|v| v.parse::<usize>().ok())
-                .ok_or_else(|| row("not a number"))
-        };
-        let stats = cassie_rl::algos::IterationStats {
-            iteration: int(it)?,
-            average_return: get(Some(ret)),
-            std_return: get(col("StdReturn")),
-            max_return: get(col("MaxReturn")),
-            min_return: get(col("MinReturn")),
-            average_discounted_return: f64::NAN,
-            num_trajs: col("NumTrajs").map_or(Ok(0), int)?,
-            average_policy_std: get(col("AveragePolicyStd")),
-            entropy: get(col("Entropy")),
-            mean_kl: get(col("MeanKL")),
-            explained_variance: get(col("ExplainedVariance")),
-            line_search_steps: col("LineSearchSteps").map_or(Ok(0), int)?,
-            step_accepted: col("StepAccepted").and_then(|c| f.get(c)) == Some(&"true"),
-            total_env_steps: int(steps)?,
-            wall_time: get(Some(wall)),
-            times: cassie_rl::algos::IterationTimes {
-                time_sampling: get(col("TimeSampling")),
-                time_baseline: get(col("TimeBaseline")),
-                time_update: get(col("TimeUpdate")),
-                itr_time: get(col("ItrTime")),
-            },
-        };
-        points.push(CurvePoint {
-            algorithm,
-            env,
-            seed: int(seed_c)? as u64,
-            stats,
-            eval_return: get(col("EvalReturn")),
-            time_evaluation: get(col("TimeEvaluation")),
-            eval_full_length_fraction: get(col("EvalFullLength")),
-            eval_height_error: get(col("EvalHeightError")),
-            eval_stands: col("EvalStands").and_then(|c| f.get(c)) == Some(&"true"),
-        });
-    }
-    Ok(points)
-}
-
-/// Writes every point to `path`, atomically (a temporary file renamed over it).
-fn write_csv(path: &std::path::Path, points: &[CurvePoint]) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let mut text = String::from(CSV_HEADER);
-    for p in points {
-        text.push_str(&csv_line(p));
-    }
-    rl_core::checkpoint::write_atomically(path, text.as_bytes())
-}
-
 /// Creates the parent folder of `path` and checks that a file can be written there, before
 /// any training: a bad output path is an error naming it, not lost hours.
 fn ensure_writable(path: &std::path::Path) -> rl_core::Result<()> {
@@ -1172,11 +817,297 @@ fn ensure_writable(path: &std::path::Path) -> rl_core::Result<()> {
     std::fs::remove_file(&probe).map_err(io)
 }
 
-/// A value for the CSV: empty when NaN (not measured).
-fn optional(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.4}")
+/// `train`: a fresh run into a new run directory, or `--resume` of a stopped one.
+fn train(args: TrainArgs) -> Result<(), Box<dyn std::error::Error>> {
+    if let Some(dir) = &args.resume {
+        return resume(dir, &args);
+    }
+    let mut config = load_config(args.config.as_deref(), args.env.env.is_none())?;
+    apply_sets(&mut config, &args.set)?;
+    let (env, cassie) = args.env.resolve(&config);
+    let steps = resolve_steps(args.steps, &config)?;
+    let threads = resolve_threads(args.threads, &config)?;
+    let resolved = resolved_config(&config, env, &cassie, steps, threads)?;
+    if args.print_config {
+        println!("{resolved}");
+        return Ok(());
+    }
+    let (algo, seed) = (args.algo, args.seed);
+    let run_dir = args
+        .run_dir
+        .clone()
+        .unwrap_or_else(|| default_run_dir(env, algo, seed));
+    prepare_run_dir(&run_dir, args.force)?;
+    if let Some(path) = &args.save {
+        ensure_writable(path)?;
+    }
+    write_file(&run_dir.join("config.json"), resolved.as_bytes())?;
+    record_command(&run_dir, false)?;
+    let progress = ProgressCsv::create(&run_dir.join("progress.csv"))?;
+    say!(
+        "config: {}",
+        if config.source().is_empty() {
+            "the env's defaults"
+        } else {
+            config.source()
+        }
+    );
+    let spec = RunSpec {
+        algorithm: algo,
+        env,
+        seed,
+        total_env_steps: steps,
+        eval_every: 10,
+        eval_episodes: 10,
+        config,
+        cassie: cassie.clone(),
+        threads,
+        checkpoint_every: args.checkpoint_every,
+    };
+    let run = TrainingRun {
+        trained_on: TrainedOn::of(env, &cassie)?,
+        spec,
+        run_dir,
+        progress,
+        earlier: Vec::new(),
+    };
+    run.execute(None, args.save.as_deref())
+}
+
+/// `train --resume RUN_DIR`: the run's own config, algorithm, seed and env, from its
+/// checkpoint; the flags that may differ (budget, threads) from the command line.
+fn resume(dir: &std::path::Path, args: &TrainArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let checkpoint_path = dir.join("checkpoint.json");
+    let checkpoint = RunCheckpoint::load(&checkpoint_path)?;
+    let config = RunConfig::load(&dir.join("config.json"))?;
+    let trained_on = checkpoint.trained_on.clone();
+    let cassie = trained_on.cassie_options();
+    if trained_on.model_changed() {
+        return Err(format!(
+            "{}: the model file {} changed since the run started; a resumed run would not be the same run",
+            checkpoint_path.display(),
+            cassie.model.as_ref().expect("a model file").display()
+        )
+        .into());
+    }
+    let steps = args.steps.unwrap_or(checkpoint.steps);
+    if steps <= checkpoint.training.total_env_steps {
+        return Err(format!(
+            "{}: the run has taken {} env steps of its budget of {steps}; give a larger --steps to train it further",
+            checkpoint_path.display(),
+            checkpoint.training.total_env_steps
+        )
+        .into());
+    }
+    let threads = resolve_threads(args.threads, &config)?;
+    if steps != checkpoint.steps {
+        let resolved = resolved_config(&config, trained_on.name, &cassie, steps, threads)?;
+        write_file(&dir.join("config.json"), resolved.as_bytes())?;
+    }
+    if let Some(path) = &args.save {
+        ensure_writable(path)?;
+    }
+    record_command(dir, true)?;
+    let (progress, earlier) =
+        ProgressCsv::resume(&dir.join("progress.csv"), checkpoint.training.iteration)?;
+    say!(
+        "resuming {} from iteration {} ({} env steps)",
+        dir.display(),
+        checkpoint.training.iteration,
+        checkpoint.training.total_env_steps
+    );
+    let spec = RunSpec {
+        algorithm: checkpoint.algorithm,
+        env: trained_on.name,
+        seed: checkpoint.seed,
+        total_env_steps: steps,
+        eval_every: checkpoint.eval_every,
+        eval_episodes: checkpoint.eval_episodes,
+        config,
+        cassie,
+        threads,
+        checkpoint_every: args.checkpoint_every,
+    };
+    let run = TrainingRun {
+        trained_on,
+        spec,
+        run_dir: dir.to_path_buf(),
+        progress,
+        earlier,
+    };
+    run.execute(Some(&checkpoint.training), args.save.as_deref())
+}
+
+/// The resolved config as `config.json` holds it: the config file's settings over the env's
+/// defaults, with the env, budget and threads.
+fn resolved_config(
+    config: &RunConfig,
+    env: EnvName,
+    cassie: &CassieOptions,
+    steps: usize,
+    threads: usize,
+) -> rl_core::Result<String> {
+    let d = cassie_rl::experiment::env_defaults(env);
+    let mut resolved = config.resolved_json(d.trpo, d.reinforce, d.baseline)?;
+    resolved["env"] = serde_json::json!({
+        "name": env,
+        "action_space": cassie.action_space,
+        "model": cassie.model,
+    });
+    resolved["steps"] = steps.into();
+    resolved["threads"] = threads.into();
+    Ok(serde_json::to_string_pretty(&resolved).expect("JSON prints"))
+}
+
+/// Records the command line in the run directory's command.txt (appended on a resume).
+fn record_command(run_dir: &std::path::Path, append: bool) -> rl_core::Result<()> {
+    let path = run_dir.join("command.txt");
+    let mut text = if append {
+        std::fs::read_to_string(&path).unwrap_or_default()
     } else {
         String::new()
+    };
+    let command_line: Vec<String> = std::env::args().collect();
+    text.push_str(&command_line.join(" "));
+    text.push('\n');
+    write_file(&path, text.as_bytes())
+}
+
+/// A run being trained into its run directory.
+struct TrainingRun {
+    spec: RunSpec,
+    trained_on: TrainedOn,
+    run_dir: PathBuf,
+    progress: ProgressCsv,
+    /// The rows of progress.csv from before a resume.
+    earlier: Vec<CurvePoint>,
+}
+
+impl TrainingRun {
+    /// Trains (from `resume` if given), writing progress.csv as it goes and checkpoint.json
+    /// every `checkpoint_every` iterations, at the end and when stopped; then the policy,
+    /// the plots and for Cassie the stance filmstrip.
+    fn execute(
+        self,
+        resume: Option<&rl_algos::TrainingState>,
+        save: Option<&std::path::Path>,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let Self {
+            spec,
+            trained_on,
+            run_dir,
+            mut progress,
+            earlier,
+        } = self;
+        let (algo, env, seed, steps) = (spec.algorithm, spec.env, spec.seed, spec.total_env_steps);
+        let variant = match (&spec.env, &spec.cassie.model) {
+            (EnvName::CassieStand, model) => format!(
+                " ({:?} actions, {})",
+                spec.cassie.action_space,
+                model
+                    .as_ref()
+                    .map_or("built-in model".into(), |p| p.display().to_string())
+            ),
+            _ => String::new(),
+        };
+        say!("training {algo:?} on {env:?}{variant}, seed {seed}, {steps} env steps");
+        let checkpoint_path = run_dir.join("checkpoint.json");
+        let bar = progress_bar(steps);
+        let on_point = |p: &CurvePoint| {
+            progress.append(p);
+            bar.set_position(p.stats.total_env_steps.min(steps) as u64);
+            bar.set_message(format!(
+                "iter {} | {:.0} steps/s | AverageReturn {:.1}",
+                p.stats.iteration,
+                p.stats.total_env_steps as f64 / p.stats.wall_time.max(1e-9),
+                p.stats.average_return
+            ));
+            bar.suspend(|| say!("{}", p.stats));
+            if p.eval_return.is_finite() {
+                bar.suspend(|| say!("     eval: {}", eval_line(p)));
+            }
+        };
+        let on_checkpoint = |state: &rl_algos::TrainingState| {
+            RunCheckpoint {
+                format: cassie_rl::run_checkpoint::FORMAT.into(),
+                version: cassie_rl::run_checkpoint::VERSION,
+                algorithm: algo,
+                seed,
+                steps,
+                eval_every: spec.eval_every,
+                eval_episodes: spec.eval_episodes,
+                trained_on: trained_on.clone(),
+                training: state.clone(),
+            }
+            .save(&checkpoint_path)
+        };
+        let (new, agent) = run(&spec, resume, on_point, on_checkpoint)?;
+        bar.finish_and_clear();
+        progress.finish()?;
+        let curve: Vec<CurvePoint> = earlier.into_iter().chain(new).collect();
+        let last = curve.last().expect("at least one iteration");
+        say!(
+            "{}: {} env steps in {:.1}s ({:.0} steps/s), final eval return {:.2}",
+            if cassie_rl::interrupt::requested() {
+                "interrupted (resume with --resume)"
+            } else {
+                "done"
+            },
+            last.stats.total_env_steps,
+            last.stats.wall_time,
+            last.stats.total_env_steps as f64 / last.stats.wall_time,
+            last.eval_return
+        );
+        let policy_path = run_dir.join("policy.json");
+        agent.save(&policy_path)?;
+        stamp_env(&policy_path, &trained_on)?;
+        if let Some(path) = save {
+            agent.save(path)?;
+            stamp_env(path, &trained_on)?;
+            say!("policy saved to {}", path.display());
+        }
+        cassie_rl::plot::plot_study_figures(
+            &curve,
+            &format!("{env:?}, {algo:?}, seed {seed}"),
+            &run_dir.join("curves.svg"),
+        )?;
+        if env == EnvName::CassieStand {
+            render(
+                Some(&policy_path),
+                &EnvArgs {
+                    env: Some(env),
+                    action_space: Some(spec.cassie.action_space),
+                    model: spec.cassie.model.clone(),
+                },
+                0,
+                100,
+                &run_dir.join("stance.svg"),
+                &PerturbationArgs {
+                    reset_noise_scale: 1.0,
+                    push_impulse: None,
+                    push_step: 200,
+                },
+            )?;
+        }
+        say!("run directory: {}", run_dir.display());
+        Ok(())
     }
+}
+
+/// An evaluation's console line.
+fn eval_line(p: &CurvePoint) -> String {
+    format!(
+        "mean deterministic return over 10 episodes {:.2}, full length {:.0}%{}",
+        p.eval_return,
+        100.0 * p.eval_full_length_fraction,
+        if p.eval_height_error.is_finite() {
+            format!(
+                ", height error {:.4} m, stands: {}",
+                p.eval_height_error,
+                if p.eval_stands { "yes" } else { "no" }
+            )
+        } else {
+            String::new()
+        }
+    )
 }

@@ -3,33 +3,12 @@
 
 #![cfg(feature = "cli")]
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-fn binary() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cassie-rl"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cassie-rl-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn run(cmd: &mut Command) -> (bool, String) {
-    let out = cmd.output().expect("the binary runs");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    (out.status.success(), text)
-}
-
-fn is_svg(path: &Path) -> bool {
-    std::fs::read_to_string(path)
-        .is_ok_and(|s| s.contains("<svg") && s.trim_end().ends_with("</svg>"))
-}
+mod support;
+use support::{binary, is_svg, rows_without_times, run, scratch};
+#[cfg(unix)]
+use support::{signal, wait_for_rows};
 
 #[test]
 fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
@@ -262,19 +241,8 @@ fn sigint_stops_train_cleanly_with_everything_saved() {
         .spawn()
         .expect("the binary starts");
     let progress = dir.join("progress.csv");
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(&progress).map_or(0, |t| t.lines().count()) < 3 {
-        assert!(
-            started.elapsed().as_secs() < 120,
-            "no iterations after 2 minutes"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(killed.success());
+    wait_for_rows(&progress, 2);
+    signal(child.id(), "INT");
     let out = child.wait_with_output().expect("the binary exits");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{stderr}");
@@ -361,22 +329,6 @@ fn set_quiet_and_a_closed_stdout() {
     assert!(out.status.success(), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(dir.join("policy.json").is_file() && dir.join("curves.svg").is_file());
-}
-
-/// The CSV's rows without its timing columns: what two runs with the same seeds agree on.
-fn rows_without_times(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !header[i].contains("Time"))
-        .collect();
-    lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            keep.iter().map(|&i| f[i]).collect::<Vec<_>>().join(",")
-        })
-        .collect()
 }
 
 /// `compare --resume` keeps the finished runs of its CSV, runs only the missing ones, and

@@ -129,8 +129,9 @@ fn an_out_of_range_setting_is_rejected_before_training() {
         config,
         cassie: Default::default(),
         threads: 2,
+        checkpoint_every: 0,
     };
-    let err = run(&spec, |_| {})
+    let err = run(&spec, None, |_| {}, |_| Ok(()))
         .err()
         .expect("negative KL radius must be rejected")
         .to_string();
@@ -149,8 +150,9 @@ fn a_short_run_reports_every_iteration_and_evaluates_at_the_end() {
         config: RunConfig::default(),
         cassie: Default::default(),
         threads: 2,
+        checkpoint_every: 0,
     };
-    let (curve, agent) = run(&spec, |_| {}).unwrap();
+    let (curve, agent) = run(&spec, None, |_| {}, |_| Ok(())).unwrap();
     assert_eq!(curve.len(), 3);
     assert!(curve[..2].iter().all(|p| p.eval_return.is_nan()));
     assert!(curve[2].eval_return.is_finite());
@@ -192,14 +194,98 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
                 model: model.clone(),
             },
             threads: 2,
+            checkpoint_every: 0,
         };
-        let (curve, _) = run(&spec, |_| {}).unwrap();
+        let (curve, _) = run(&spec, None, |_| {}, |_| Ok(())).unwrap();
         assert_eq!(curve.len(), 2, "{action_space:?} {model:?}");
         for p in &curve {
             assert!(p.stats.average_return.is_finite());
             assert!(p.stats.mean_kl <= 0.005, "KL {}", p.stats.mean_kl);
         }
         assert!(curve.last().unwrap().eval_return.is_finite());
+    }
+}
+
+/// A run stopped after any iteration and resumed from the checkpoint the runner handed out
+/// then gives the rows of the uninterrupted run, bit for bit (timings aside): TRPO with the
+/// tuned torque preset (normalised observations, an MLP baseline with Adam) and REINFORCE in
+/// operational space, each resumed on another number of threads.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cassie_runs_resumed_from_a_checkpoint_match_uninterrupted_runs() {
+    use cassie_rl::experiment::{ActionSpace, CassieOptions};
+    let cases = [
+        (
+            Algorithm::Trpo,
+            ActionSpace::Torque,
+            "configs/cassie-torque-tuned.json",
+        ),
+        (
+            Algorithm::Reinforce,
+            ActionSpace::OperationalSpace,
+            "configs/cassie-operational-space-study.json",
+        ),
+    ];
+    for (algorithm, action_space, preset) in cases {
+        let mut config = RunConfig::load(std::path::Path::new(preset)).unwrap();
+        for section in ["trpo", "reinforce"] {
+            config.set(&format!("{section}.batch_size"), "600").unwrap();
+            config
+                .set(&format!("{section}.max_path_length"), "150")
+                .unwrap();
+        }
+        let spec = |threads| RunSpec {
+            algorithm,
+            env: EnvName::CassieStand,
+            seed: 3,
+            total_env_steps: 2400,
+            eval_every: 2,
+            eval_episodes: 1,
+            config: config.clone(),
+            cassie: CassieOptions {
+                action_space,
+                model: None,
+            },
+            threads,
+            checkpoint_every: 1,
+        };
+        let rows = |curve: &[cassie_rl::experiment::CurvePoint]| -> Vec<_> {
+            curve.iter().map(|p| p.stats.without_times()).collect()
+        };
+        let mut states = Vec::new();
+        let (whole, _) = run(
+            &spec(1),
+            None,
+            |_| {},
+            |s| {
+                states.push(serde_json::to_string(s).unwrap());
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert!(
+            whole.len() >= 4,
+            "{algorithm:?}: {} iterations",
+            whole.len()
+        );
+        assert_eq!(states.len(), whole.len());
+        for stop_after in [1, whole.len() - 2] {
+            let state = serde_json::from_str(&states[stop_after - 1]).unwrap();
+            let (rest, agent) = run(&spec(2), Some(&state), |_| {}, |_| Ok(())).unwrap();
+            assert_eq!(
+                rows(&rest),
+                rows(&whole[stop_after..]),
+                "{algorithm:?} resumed after {stop_after}"
+            );
+            assert_eq!(
+                agent.total_env_steps(),
+                whole.last().unwrap().stats.total_env_steps
+            );
+            // The evaluations (every 2nd iteration) fall on the same iterations.
+            for (a, b) in rest.iter().zip(&whole[stop_after..]) {
+                assert_eq!(a.eval_return.to_bits(), b.eval_return.to_bits());
+            }
+        }
     }
 }
 
