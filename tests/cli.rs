@@ -6,7 +6,7 @@
 use std::path::Path;
 
 mod support;
-use support::{binary, is_svg, rows_without_times, run, scratch};
+use support::{binary, is_png, is_svg, rows_without_times, run, scratch};
 #[cfg(unix)]
 use support::{signal, wait_for_rows};
 
@@ -39,6 +39,10 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
     );
     assert!(progress.contains("NumTrajs") && progress.contains("LineSearchSteps"));
     assert!(is_svg(&dir.join("curves.svg")));
+    assert!(
+        is_png(&dir.join("curves.png"), 1000),
+        "the figures as PNG too"
+    );
     let config: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
     assert_eq!(config["env"]["name"], "pendulum");
@@ -98,7 +102,10 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
         .arg(&plot));
     assert!(ok, "{out}");
     assert!(
-        is_svg(&plot) && is_svg(&plot.with_extension("study.svg")),
+        is_svg(&plot)
+            && is_svg(&plot.with_extension("study.svg"))
+            && is_png(&plot.with_extension("png"), 1000)
+            && is_png(&plot.with_extension("study.png"), 1000),
         "{out}"
     );
     assert!(plot.with_extension("summary.md").is_file());
@@ -130,6 +137,7 @@ fn compare_writes_curves_summary_and_figures() {
         csv.is_file()
             && is_svg(&csv.with_extension("svg"))
             && is_svg(&csv.with_extension("study.svg"))
+            && is_png(&csv.with_extension("study.png"), 1000)
     );
     let summary = std::fs::read_to_string(csv.with_extension("summary.md")).unwrap();
     assert!(

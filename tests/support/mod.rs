@@ -34,6 +34,24 @@ pub fn is_svg(path: &Path) -> bool {
         .is_ok_and(|s| s.contains("<svg") && s.trim_end().ends_with("</svg>"))
 }
 
+/// Whether `path` holds a PNG that decodes, at least `min_width` px wide, with drawing on it
+/// (not one colour all over).
+pub fn is_png(path: &Path, min_width: u32) -> bool {
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let Ok(mut reader) = png::Decoder::new(std::io::BufReader::new(file)).read_info() else {
+        return false;
+    };
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let Ok(info) = reader.next_frame(&mut pixels) else {
+        return false;
+    };
+    let pixels = &pixels[..info.buffer_size()];
+    let first = &pixels[..4.min(pixels.len())];
+    info.width >= min_width && pixels.chunks(first.len().max(1)).any(|p| p != first)
+}
+
 /// The CSV's rows without its timing columns: what two runs with the same seeds agree on.
 pub fn rows_without_times(path: &Path) -> Vec<String> {
     rows_with_columns(path, |name| !name.contains("Time"))
