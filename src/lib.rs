@@ -24,7 +24,7 @@ pub mod interrupt;
 #[cfg(feature = "cli")]
 pub mod plot;
 pub mod progress;
-#[cfg(all(feature = "mujoco", feature = "cli"))]
+#[cfg(feature = "cli")]
 pub mod render;
 pub mod robustness;
 pub mod run_checkpoint;

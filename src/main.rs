@@ -112,7 +112,9 @@ impl PerturbationArgs {
     }
 }
 
-#[cfg(feature = "mujoco")]
+/// `render`: one episode of a checkpoint (on the env it was trained on, unless the flags say
+/// otherwise) or of Cassie's scripted controller, as a filmstrip (`out`, SVG, and PNG beside
+/// it) and an animation (`.anim.svg` beside it).
 fn render(
     checkpoint: Option<&std::path::Path>,
     env: &EnvArgs,
@@ -121,51 +123,96 @@ fn render(
     out: &std::path::Path,
     perturbation: &PerturbationArgs,
 ) -> rl_core::Result<()> {
-    use cassie_rl::render::{Driver, cassie_episode, draw_filmstrip};
-    let (name, cassie) = env.resolve(&RunConfig::default());
-    if name != EnvName::CassieStand && env.env.is_some() {
-        return Err(rl_core::RlError::InvalidConfig(
-            "render draws cassie-stand only".into(),
-        ));
-    }
+    use cassie_rl::render::{draw_filmstrip, write_animation};
     ensure_writable(out)?;
-    let policy = checkpoint.map(load_policy).transpose()?;
-    let (driver, who) = match &policy {
-        Some(p) => {
-            let file = checkpoint.expect("a policy comes from a checkpoint");
-            let name = file.file_name().map_or(file, std::path::Path::new);
-            (Driver::Policy(p), format!("policy {}", name.display()))
+    let (policy, name, cassie) = match checkpoint {
+        Some(path) => {
+            let (policy, name, cassie) = policy_and_env(env, path)?;
+            (Some(policy), name, cassie)
         }
-        None => (Driver::Scripted, "scripted standing controller".to_string()),
+        None => {
+            let (name, cassie) = env.resolve(&RunConfig::default());
+            let name = if env.env.is_none() {
+                EnvName::CassieStand
+            } else {
+                name
+            };
+            (None, name, cassie)
+        }
     };
-    let frames = cassie_episode(&cassie, &driver, &perturbation.get(), seed, every)?;
-    let last = frames.last().expect("at least the first frame");
+    let who = match checkpoint {
+        Some(file) => format!(
+            "policy {}",
+            file.file_name()
+                .map_or(file, std::path::Path::new)
+                .display()
+        ),
+        None => "scripted standing controller".to_string(),
+    };
+    // Every 10th step for the animation (20 frames a second for Cassie's 200 Hz control).
+    let (film, what) = match (name, &policy) {
+        (EnvName::Pendulum, Some(policy)) => (
+            cassie_rl::render::pendulum_episode(policy, seed, 1)?,
+            "pendulum".to_string(),
+        ),
+        (EnvName::Pendulum, None) => {
+            return Err(rl_core::RlError::InvalidConfig(
+                "the pendulum has no scripted controller: give --checkpoint".into(),
+            ));
+        }
+        (EnvName::CassieStand, policy) => (
+            cassie_film(&cassie, policy.as_ref(), &perturbation.get(), seed)?,
+            format!("cassie-stand ({:?} actions)", cassie.action_space),
+        ),
+        (other, _) => {
+            return Err(rl_core::RlError::InvalidConfig(format!(
+                "render draws cassie-stand and pendulum, not {other:?}"
+            )));
+        }
+    };
+    let last = film.frames.last().expect("at least the first frame");
     let title = format!(
-        "cassie-stand ({:?} actions), {who}: {} steps, final pelvis height {:.3} m",
-        cassie.action_space, last.step, last.height
+        "{what}, {who}: {} steps, final height {:.3} m",
+        last.step, last.height
     );
-    draw_filmstrip(&frames, &title, out)?;
-    say!("{title}\nfilmstrip written to {}", out.display());
+    draw_filmstrip(&film.every(every), &title, out)?;
+    let animation = out.with_extension("anim.svg");
+    write_animation(
+        &film.every(if name == EnvName::Pendulum { 1 } else { 10 }),
+        &title,
+        &animation,
+    )?;
+    say!(
+        "{title}\nfilmstrip written to {} (and .png), animation to {}",
+        out.display(),
+        animation.display()
+    );
     Ok(())
 }
 
-#[cfg(not(feature = "mujoco"))]
-fn render(
-    _checkpoint: Option<&std::path::Path>,
-    _env: &EnvArgs,
-    _seed: u64,
-    _every: usize,
-    _out: &std::path::Path,
-    _perturbation: &PerturbationArgs,
-) -> rl_core::Result<()> {
-    Err(rl_core::RlError::InvalidConfig(
-        "render needs MuJoCo: build with --features mujoco (cargo xtask render does)".into(),
-    ))
+/// Every step of a cassie-stand episode.
+#[cfg(feature = "mujoco")]
+fn cassie_film(
+    cassie: &CassieOptions,
+    policy: Option<&rl_core::GaussianMlpPolicy>,
+    perturbation: &Perturbation,
+    seed: u64,
+) -> rl_core::Result<cassie_rl::render::Film> {
+    use cassie_rl::render::Driver;
+    let driver = policy.map_or(Driver::Scripted, Driver::Policy);
+    cassie_rl::render::cassie_episode(cassie, &driver, perturbation, seed, 1)
 }
 
-/// A policy from a checkpoint, on the CPU.
-fn load_policy(path: &std::path::Path) -> rl_core::Result<rl_core::GaussianMlpPolicy> {
-    policy_of(&rl_core::checkpoint::PolicyCheckpoint::load(path)?, path)
+#[cfg(not(feature = "mujoco"))]
+fn cassie_film(
+    _cassie: &CassieOptions,
+    _policy: Option<&rl_core::GaussianMlpPolicy>,
+    _perturbation: &Perturbation,
+    _seed: u64,
+) -> rl_core::Result<cassie_rl::render::Film> {
+    Err(rl_core::RlError::InvalidConfig(
+        "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask does)".into(),
+    ))
 }
 
 /// The policy of a loaded checkpoint; errors name the file `path`.
@@ -370,10 +417,13 @@ enum Command {
         #[command(flatten)]
         perturbation: PerturbationArgs,
     },
-    /// Draw one episode of cassie-stand as a stick-figure filmstrip (SVG): a saved policy's
-    /// mean action, or the scripted standing controller without --checkpoint.
+    /// Draw one episode as a stick figure: a saved policy's mean action on the env it was
+    /// trained on (cassie-stand or pendulum), or Cassie's scripted standing controller
+    /// without --checkpoint. Writes a filmstrip (OUT, SVG, and OUT with .png) and an animation
+    /// (OUT with .anim.svg, which a browser plays).
     Render {
-        /// The checkpoint written by `train --save` (omit for the scripted controller).
+        /// The policy (a run's policy.json or `train --save`'s file); it records its env.
+        /// Omit for Cassie's scripted controller.
         #[arg(long)]
         checkpoint: Option<PathBuf>,
         #[command(flatten)]
@@ -381,10 +431,10 @@ enum Command {
         /// Seed of the episode's reset.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// A frame every this many control steps (5 ms each).
+        /// A filmstrip frame every this many control steps (Cassie: 5 ms each; pendulum: 50 ms).
         #[arg(long, default_value_t = 100)]
         every: usize,
-        /// The SVG file to write.
+        /// The filmstrip to write (SVG; the PNG and the animation go beside it).
         #[arg(long, default_value = "results/stance.svg")]
         out: PathBuf,
         #[command(flatten)]

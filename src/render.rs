@@ -1,19 +1,24 @@
 //! Drawing an episode for a person: the planar Cassie as a stick figure from MuJoCo's body
-//! positions, as a filmstrip of frames (SVG).
+//! positions, or the pendulum as its rod, as a filmstrip (SVG and PNG) and as an animation
+//! (an animated SVG that any browser plays).
 
+use std::fmt::Write as _;
 use std::path::Path;
 
 use plotters::prelude::*;
-use rl_core::{GaussianMlpPolicy, Result, RlError};
+use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
 
+#[cfg(feature = "mujoco")]
 use crate::evaluation::Perturbation;
+#[cfg(feature = "mujoco")]
 use crate::experiment::CassieOptions;
 
 /// What drives the robot in a rendered episode.
 pub enum Driver<'a> {
     /// A policy's mean action.
     Policy(&'a GaussianMlpPolicy),
-    /// The scripted task-space standing controller (`CassieStand::standing_action`).
+    /// The scripted task-space standing controller (`CassieStand::standing_action`; Cassie
+    /// only).
     Scripted,
 }
 
@@ -22,10 +27,48 @@ pub enum Driver<'a> {
 pub struct Frame {
     /// Control step.
     pub step: usize,
-    /// Pelvis height (m).
+    /// Pelvis height (m) for Cassie; the rod tip's height (m) for the pendulum.
     pub height: f64,
-    /// The stick figure (see `CassieStand::skeleton`).
+    /// The stick figure: segments `[from, to]` in metres (see `CassieStand::skeleton`).
     pub segments: Vec<[[f64; 2]; 2]>,
+    /// Whether the robot has fallen (drawn red).
+    pub fallen: bool,
+    /// The caption under the frame.
+    pub label: String,
+}
+
+/// An episode as frames: every `every`-th control step and the last one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    /// The frames, in order.
+    pub frames: Vec<Frame>,
+    /// Seconds between two control steps.
+    pub step_seconds: f64,
+    /// Draw a floor at height 0.
+    pub floor: bool,
+    /// How far from its first segment's start (the pivot) any frame can reach, when known
+    /// (the pendulum's rod length): the drawing then shows that whole circle.
+    pub reach: Option<f64>,
+}
+
+impl Film {
+    /// Every frame whose step is a multiple of `every`, and the last.
+    pub fn every(&self, every: usize) -> Film {
+        let last = self.frames.last().map(|f| f.step);
+        Film {
+            frames: self
+                .frames
+                .iter()
+                .filter(|f| f.step % every.max(1) == 0 || Some(f.step) == last)
+                .cloned()
+                .collect(),
+            ..self.clone()
+        }
+    }
+}
+
+fn check_every(every: usize) -> Result<()> {
+    rl_core::error::require(every > 0, "the frame interval must be positive")
 }
 
 /// Runs one episode of cassie-stand (reset seeded `seed`) and keeps a frame every `every`
@@ -40,32 +83,31 @@ pub fn cassie_episode(
     perturbation: &Perturbation,
     seed: u64,
     every: usize,
-) -> Result<Vec<Frame>> {
-    use burn::module::Module;
-    use rl_core::{Env, Policy};
-    if every == 0 {
-        return Err(RlError::InvalidConfig(
-            "the frame interval must be positive".into(),
-        ));
-    }
+) -> Result<Film> {
+    check_every(every)?;
     let mut env = crate::evaluation::perturbed_cassie(cassie, perturbation)?;
     let policy = match driver {
         Driver::Policy(p) => {
             crate::evaluation::ensure_policy_fits(&env, p)?;
-            Some(p.valid())
+            Some(p.actor())
         }
         Driver::Scripted => None,
     };
-    let mut observation = env.reset(Some(seed));
-    let frame = |env: &rl_envs::cassie::CassieStand, step| Frame {
-        step,
-        height: env.pelvis_height(),
-        segments: env.skeleton(),
+    let frame = |env: &rl_envs::cassie::CassieStand, step: usize| {
+        let height = env.pelvis_height();
+        Frame {
+            step,
+            height,
+            segments: env.skeleton(),
+            fallen: height < rl_envs::cassie::FALL_HEIGHT,
+            label: format!("t {:.2} s, h {height:.3} m", step as f64 * 0.005),
+        }
     };
+    let mut observation = env.reset(Some(seed));
     let mut frames = vec![frame(&env, 0)];
     for step in 1..=env.max_episode_steps() {
         let action = match &policy {
-            Some(p) => p.deterministic_action(&observation),
+            Some(p) => rl_core::Actor::deterministic_action(p, &observation),
             None => env.standing_action()?,
         };
         let result = env.step(&action)?;
@@ -78,41 +120,148 @@ pub fn cassie_episode(
             break;
         }
     }
-    Ok(frames)
+    Ok(Film {
+        frames,
+        step_seconds: 0.005,
+        floor: true,
+        reach: None,
+    })
 }
 
-/// Draws `frames` side by side (each shifted 0.9 m further right), with the floor and each
-/// frame's time and pelvis height, into an SVG file.
+/// Runs one episode of Pendulum-v1 (reset seeded `seed`) with `policy`'s mean action and
+/// keeps a frame every `every` steps (and the last): the 1 m rod from its pivot.
+///
+/// ```
+/// use rl_core::{GaussianMlpConfig, GaussianMlpPolicy};
+/// let policy = GaussianMlpPolicy::new(3, 1, &GaussianMlpConfig::default(), 0, &rl_core::tensor::cpu_device()).unwrap();
+/// let film = cassie_rl::render::pendulum_episode(&policy, 0, 50).unwrap();
+/// assert_eq!(film.frames.iter().map(|f| f.step).collect::<Vec<_>>(), vec![0, 50, 100, 150, 200]);
+/// ```
 ///
 /// # Errors
-/// If there are no frames or the file cannot be written.
-pub fn draw_filmstrip(frames: &[Frame], title: &str, path: &Path) -> Result<()> {
-    let draw = || -> std::result::Result<(), Box<dyn std::error::Error>> {
-        if frames.is_empty() {
-            return Err("no frames to draw".into());
+/// If the policy does not fit the pendulum or `every` is zero.
+pub fn pendulum_episode(policy: &GaussianMlpPolicy, seed: u64, every: usize) -> Result<Film> {
+    check_every(every)?;
+    let mut env = rl_envs::Pendulum::new();
+    crate::evaluation::ensure_policy_fits(&env, policy)?;
+    let actor = policy.actor();
+    let frame = |env: &rl_envs::Pendulum, step: usize| {
+        let theta = env.state[0];
+        Frame {
+            step,
+            height: theta.cos(),
+            segments: vec![[[0.0, 0.0], [theta.sin(), theta.cos()]]],
+            fallen: false,
+            label: format!(
+                "t {:.2} s, {:.0} deg from upright",
+                step as f64 * 0.05,
+                wrapped_degrees(theta)
+            ),
         }
-        let spacing = 0.9;
-        let width = spacing * frames.len() as f64;
-        let root =
-            SVGBackend::new(path, ((260 * frames.len()).max(400) as u32, 420)).into_drawing_area();
+    };
+    let mut observation = env.reset(Some(seed));
+    let mut frames = vec![frame(&env, 0)];
+    for step in 1..=env.max_episode_steps() {
+        let result = env.step(&rl_core::Actor::deterministic_action(&actor, &observation))?;
+        observation = result.observation;
+        let done = result.terminated || result.truncated;
+        if step % every == 0 || done {
+            frames.push(frame(&env, step));
+        }
+        if done {
+            break;
+        }
+    }
+    Ok(Film {
+        frames,
+        step_seconds: 0.05,
+        floor: false,
+        reach: Some(1.0),
+    })
+}
+
+/// `theta` (rad) as degrees in (-180, 180].
+fn wrapped_degrees(theta: f64) -> f64 {
+    let d = theta.to_degrees().rem_euclid(360.0);
+    if d > 180.0 { d - 360.0 } else { d }
+}
+
+/// Where a film's frames are drawn: each frame centred on its first segment's start (the
+/// pelvis, the pivot), `spacing` metres apart, in a `y` range that holds every frame.
+struct Layout {
+    spacing: f64,
+    half_width: f64,
+    y: (f64, f64),
+}
+
+impl Layout {
+    fn of(film: &Film) -> Self {
+        let (mut half_width, mut lo, mut hi) = (0.3_f64, f64::INFINITY, f64::NEG_INFINITY);
+        for f in &film.frames {
+            let centre = f.segments.first().map_or(0.0, |s| s[0][0]);
+            for p in f.segments.iter().flatten() {
+                half_width = half_width.max((p[0] - centre).abs());
+                (lo, hi) = (lo.min(p[1]), hi.max(p[1]));
+            }
+        }
+        if film.floor {
+            lo = lo.min(0.0);
+        }
+        if let Some(r) = film.reach {
+            (half_width, lo, hi) = (half_width.max(r), lo.min(-r), hi.max(r));
+        }
+        let margin = 0.1 * (hi - lo).max(0.5);
+        Self {
+            spacing: 2.0 * half_width + 0.15,
+            half_width: half_width + 0.05,
+            y: (lo - 1.2 * margin, hi + margin),
+        }
+    }
+
+    /// How far to move frame `i` (centred on `centre`) along x.
+    fn shift(&self, i: usize, centre: f64) -> f64 {
+        i as f64 * self.spacing - centre
+    }
+}
+
+/// Draws the film's frames side by side, with the floor (for Cassie) and each frame's
+/// caption, into an SVG file at `path` and the same filmstrip as PNG beside it.
+///
+/// # Errors
+/// If there are no frames or a file cannot be written.
+pub fn draw_filmstrip(film: &Film, title: &str, path: &Path) -> Result<()> {
+    let io = |e: Box<dyn std::error::Error>| RlError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::other(e.to_string()),
+    };
+    if film.frames.is_empty() {
+        return Err(io("no frames to draw".into()));
+    }
+    let layout = Layout::of(film);
+    let n = film.frames.len();
+    let width_m = layout.spacing * n as f64;
+    let px_per_m = 260.0 / layout.spacing;
+    let height_px = ((layout.y.1 - layout.y.0) * px_per_m) as u32 + 70;
+    let mut svg = String::new();
+    let draw = |svg: &mut String| -> std::result::Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::with_string(svg, ((260 * n).max(420) as u32, height_px))
+            .into_drawing_area();
         root.fill(&WHITE)?;
+        let left = -layout.half_width;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(10)
-            .build_cartesian_2d(-0.45..(width - 0.45), -0.15..1.3)?;
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(-0.45, 0.0), (width - 0.45, 0.0)],
-            BLACK.stroke_width(2),
-        )))?;
-        for (i, f) in frames.iter().enumerate() {
-            // Centre each frame on its pelvis's horizontal position.
-            let centre = f.segments.first().map_or(0.0, |s| s[0][0]);
-            let shift = i as f64 * spacing - centre;
-            let color = if f.height < rl_envs::cassie::FALL_HEIGHT {
-                RED
-            } else {
-                BLUE
-            };
+            .build_cartesian_2d(left..(width_m + left), layout.y.0..layout.y.1)?;
+        if film.floor {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(left, 0.0), (width_m + left, 0.0)],
+                BLACK.stroke_width(2),
+            )))?;
+        }
+        let caption_y = layout.y.0 + 0.06 * (layout.y.1 - layout.y.0);
+        for (i, f) in film.frames.iter().enumerate() {
+            let shift = layout.shift(i, f.segments.first().map_or(0.0, |s| s[0][0]));
+            let color = if f.fallen { RED } else { BLUE };
             chart.draw_series(f.segments.iter().map(|s| {
                 PathElement::new(
                     vec![(s[0][0] + shift, s[0][1]), (s[1][0] + shift, s[1][1])],
@@ -120,16 +269,99 @@ pub fn draw_filmstrip(frames: &[Frame], title: &str, path: &Path) -> Result<()> 
                 )
             }))?;
             chart.draw_series(std::iter::once(Text::new(
-                format!("t {:.2} s, h {:.3} m", f.step as f64 * 0.005, f.height),
-                (i as f64 * spacing - 0.4, -0.08),
+                f.label.clone(),
+                (i as f64 * layout.spacing + left + 0.03, caption_y),
                 ("sans-serif", 13),
             )))?;
         }
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| RlError::Io {
+    draw(&mut svg).map_err(io)?;
+    rl_core::checkpoint::write_atomically(path, svg.as_bytes()).map_err(|source| RlError::Io {
         path: path.display().to_string(),
-        source: std::io::Error::other(e.to_string()),
+        source,
+    })?;
+    crate::plot::write_png(&svg, &path.with_extension("png")).map_err(io)
+}
+
+/// Writes the film as an animated SVG at `path`: one frame after another at the episode's
+/// own pace (looping), with the time and height as a caption; browsers play it as it is.
+///
+/// # Errors
+/// If there are no frames or the file cannot be written.
+pub fn write_animation(film: &Film, title: &str, path: &Path) -> Result<()> {
+    let frames = &film.frames;
+    let (Some(first), Some(last)) = (frames.first(), frames.last()) else {
+        return Err(RlError::InvalidConfig("no frames to animate".into()));
+    };
+    let layout = Layout::of(film);
+    let scale = 300.0; // px per metre
+    let (w, h) = (
+        (2.0 * layout.half_width * scale).max(360.0),
+        (layout.y.1 - layout.y.0) * scale + 50.0,
+    );
+    let to_px = |p: [f64; 2], centre: f64| {
+        (
+            w / 2.0 + (p[0] - centre) * scale,
+            30.0 + (layout.y.1 - p[1]) * scale,
+        )
+    };
+    let total = ((last.step - first.step) as f64 * film.step_seconds).max(film.step_seconds);
+    let mut svg = String::new();
+    let _ = writeln!(
+        svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}">"#
+    );
+    let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        svg,
+        r#"<text x="8" y="18" font-family="sans-serif" font-size="14">{}</text>"#,
+        escape(title)
+    );
+    if film.floor {
+        let (_, y) = to_px([0.0, 0.0], 0.0);
+        let _ = writeln!(
+            svg,
+            r#"<line x1="0" y1="{y:.1}" x2="{w:.0}" y2="{y:.1}" stroke="black" stroke-width="2"/>"#
+        );
+    }
+    for (i, f) in frames.iter().enumerate() {
+        // Visible from this frame's time to the next one's (discrete keyTimes in [0, 1]).
+        let start = (f.step - first.step) as f64 * film.step_seconds / total;
+        let end = frames.get(i + 1).map_or(1.0, |n| {
+            (n.step - first.step) as f64 * film.step_seconds / total
+        });
+        let centre = f.segments.first().map_or(0.0, |s| s[0][0]);
+        let color = if f.fallen { "red" } else { "blue" };
+        let _ = write!(svg, r#"<g opacity="0">"#);
+        let _ = write!(
+            svg,
+            r#"<animate attributeName="opacity" calcMode="discrete" dur="{total:.3}s" repeatCount="indefinite" values="0;1;0;0" keyTimes="0;{start:.5};{end:.5};1"/>"#
+        );
+        for s in &f.segments {
+            let ((x1, y1), (x2, y2)) = (to_px(s[0], centre), to_px(s[1], centre));
+            let _ = write!(
+                svg,
+                r#"<line x1="{x1:.1}" y1="{y1:.1}" x2="{x2:.1}" y2="{y2:.1}" stroke="{color}" stroke-width="4" stroke-linecap="round"/>"#
+            );
+        }
+        let _ = writeln!(
+            svg,
+            r#"<text x="8" y="{:.0}" font-family="sans-serif" font-size="13">{}</text></g>"#,
+            h - 8.0,
+            escape(&f.label)
+        );
+    }
+    svg.push_str("</svg>\n");
+    rl_core::checkpoint::write_atomically(path, svg.as_bytes()).map_err(|source| RlError::Io {
+        path: path.display().to_string(),
+        source,
     })
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }

@@ -94,6 +94,25 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
         .arg(&dir));
     assert!(ok, "{out}");
 
+    // The policy knows its env: render draws the pendulum without --env.
+    let film = dir.join("film.svg");
+    let (ok, out) = run(binary()
+        .args(["render", "--every", "50", "--checkpoint"])
+        .arg(dir.join("policy.json"))
+        .arg("--out")
+        .arg(&film));
+    assert!(ok && out.contains("pendulum"), "{out}");
+    assert!(
+        is_svg(&film) && is_png(&film.with_extension("png"), 400),
+        "{out}"
+    );
+    let animation = std::fs::read_to_string(film.with_extension("anim.svg")).unwrap();
+    assert_eq!(
+        animation.matches("<animate ").count(),
+        201,
+        "every step of the episode"
+    );
+
     let plot = dir.join("again.svg");
     let (ok, out) = run(binary()
         .args(["plot", "--csv"])

@@ -358,7 +358,7 @@ fn robustness_sweep_and_filmstrip_on_cassie() {
     assert_eq!(report.largest_forward_impulse, 0.0);
     assert!(cassie_rl::robustness::measure(EnvName::Pendulum, &cassie, &policy, &sweep).is_err());
 
-    let frames = cassie_rl::render::cassie_episode(
+    let film = cassie_rl::render::cassie_episode(
         &cassie,
         &cassie_rl::render::Driver::Scripted,
         &Perturbation::default(),
@@ -367,16 +367,28 @@ fn robustness_sweep_and_filmstrip_on_cassie() {
     )
     .unwrap();
     assert_eq!(
-        frames.iter().map(|f| f.step).collect::<Vec<_>>(),
+        film.frames.iter().map(|f| f.step).collect::<Vec<_>>(),
         vec![0, 250, 500, 750, 1000]
     );
     assert!(
-        frames
+        film.frames
             .iter()
-            .all(|f| f.height > 0.9 && f.segments.len() > 10)
+            .all(|f| f.height > 0.9 && f.segments.len() > 10 && !f.fallen)
     );
+    assert_eq!(film.every(500).frames.len(), 3);
     let svg = std::env::temp_dir().join(format!("cassie-rl-film-{}.svg", std::process::id()));
-    cassie_rl::render::draw_filmstrip(&frames, "scripted", &svg).unwrap();
+    cassie_rl::render::draw_filmstrip(&film, "scripted", &svg).unwrap();
     assert!(std::fs::read_to_string(&svg).unwrap().contains("</svg>"));
-    std::fs::remove_file(svg).unwrap();
+    assert!(std::fs::metadata(svg.with_extension("png")).unwrap().len() > 1000);
+    let animation = svg.with_extension("anim.svg");
+    cassie_rl::render::write_animation(&film, "scripted", &animation).unwrap();
+    let text = std::fs::read_to_string(&animation).unwrap();
+    assert_eq!(
+        text.matches("<animate ").count(),
+        5,
+        "one animated group per frame"
+    );
+    for file in [svg.clone(), svg.with_extension("png"), animation] {
+        std::fs::remove_file(file).unwrap();
+    }
 }
