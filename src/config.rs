@@ -208,6 +208,11 @@ impl RunConfig {
         &self.source
     }
 
+    /// Whether the file (or one it extends) has the section `key` (e.g. `"reinforce"`).
+    pub fn has_section(&self, key: &str) -> bool {
+        self.merged.contains_key(key)
+    }
+
     /// The `env` section.
     pub fn env(&self) -> &EnvSection {
         &self.env

@@ -495,12 +495,21 @@ enum Command {
         /// Episodes per evaluation.
         #[arg(long, default_value_t = 10)]
         eval_episodes: usize,
-        /// The CSV file to write (rewritten after every finished run).
-        #[arg(long, default_value = "results/curves.csv")]
-        out: PathBuf,
-        /// Save each run's final policy as DIR/<algo>-seed<seed>.json.
+        /// The CSV file to write (rewritten after every finished run); the figures and the
+        /// summary go beside it [default: results/curves.csv, or RUN_DIR/curves.csv].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Save each run's final policy as DIR/<algo>-seed<seed>.json [default with
+        /// --run-dir: RUN_DIR/policies].
         #[arg(long)]
         save_dir: Option<PathBuf>,
+        /// A run directory for the whole comparison: config.json (resolved), command.txt,
+        /// curves.csv with its figures (SVG and PNG) and summary, policies/.
+        #[arg(long, conflicts_with = "out")]
+        run_dir: Option<PathBuf>,
+        /// Write into an existing, non-empty --run-dir (without --resume).
+        #[arg(long, requires = "run_dir")]
+        force: bool,
         /// A config file (see configs/): env, baseline and algorithm settings over the env's
         /// defaults.
         #[arg(long)]
@@ -656,11 +665,24 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             eval_episodes,
             out,
             save_dir,
+            run_dir,
+            force,
             config,
             threads,
             set,
             resume,
         } => {
+            let out = match (&run_dir, out) {
+                (Some(dir), _) => dir.join("curves.csv"),
+                (None, Some(out)) => out,
+                (None, None) => PathBuf::from("results/curves.csv"),
+            };
+            let save_dir = save_dir.or_else(|| run_dir.as_ref().map(|d| d.join("policies")));
+            if let Some(dir) = &run_dir
+                && !resume
+            {
+                prepare_run_dir(dir, force)?;
+            }
             if out.extension().is_none_or(|e| e != "csv") {
                 return Err(format!(
                     "--out {}: give a .csv file (the plot goes beside it as .svg)",
@@ -677,6 +699,11 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let (env, cassie) = env.resolve(&config);
             let steps = resolve_steps(steps, &config)?;
             let threads = resolve_threads(threads, &config)?;
+            if let Some(dir) = &run_dir {
+                let resolved = resolved_config(&config, env, &cassie, steps, threads)?;
+                write_file(&dir.join("config.json"), resolved.as_bytes())?;
+                record_command(dir, resume)?;
+            }
             let mut points: Vec<CurvePoint> = Vec::new();
             if resume && out.is_file() {
                 points = finished_runs(read_csv(&out)?, env, steps);
@@ -883,6 +910,16 @@ fn train(args: TrainArgs) -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     let (algo, seed) = (args.algo, args.seed);
+    let unused = match algo {
+        Algorithm::Trpo => "reinforce",
+        Algorithm::Reinforce => "trpo",
+    };
+    if config.has_section(unused) {
+        eprintln!(
+            "note: {}'s {unused} section does not apply to a {algo:?} run (it is kept for compare)",
+            config.source()
+        );
+    }
     let run_dir = args
         .run_dir
         .clone()

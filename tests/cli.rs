@@ -167,6 +167,47 @@ fn compare_writes_curves_summary_and_figures() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `compare --run-dir`: the whole comparison in one folder, refused when it is not empty.
+#[test]
+fn compare_into_a_run_directory() {
+    let dir = scratch("compare-run-dir");
+    let compare = |extra: &[&str]| {
+        run(binary()
+            .args([
+                "compare",
+                "--env",
+                "point-mass",
+                "--seeds",
+                "0,1",
+                "--steps",
+                "1000",
+            ])
+            .args(["--eval-episodes", "2", "--run-dir"])
+            .arg(&dir)
+            .args(extra))
+    };
+    let (ok, out) = compare(&[]);
+    assert!(ok, "{out}");
+    for file in [
+        "config.json",
+        "command.txt",
+        "curves.csv",
+        "curves.summary.md",
+    ] {
+        assert!(dir.join(file).is_file(), "{file}: {out}");
+    }
+    assert!(is_png(&dir.join("curves.png"), 1000) && is_png(&dir.join("curves.study.png"), 1000));
+    assert!(
+        dir.join("policies/trpo-seed1.json").is_file()
+            && dir.join("policies/reinforce-seed0.json").is_file()
+    );
+    let (ok, out) = compare(&[]);
+    assert!(!ok && out.contains("not empty"), "{out}");
+    let (ok, out) = compare(&["--resume"]);
+    assert!(ok && out.contains("skipped"), "{out}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn bad_input_is_a_one_line_error_naming_what_was_wrong() {
     let dir = scratch("bad");
