@@ -168,6 +168,21 @@ fn a_killed_cassie_run_resumes_from_its_last_checkpoint() {
         rows_with_columns(&whole.join("progress.csv"), |c| !c.contains("Time")),
     );
     assert_eq!(a, b);
+    // The whole run directory of a Cassie run, drawings included.
+    for file in [
+        "config.json",
+        "command.txt",
+        "checkpoint.json",
+        "policy.json",
+        "curves.svg",
+        "stance.svg",
+        "stance.anim.svg",
+    ] {
+        assert!(killed.join(file).is_file(), "{file}");
+    }
+    assert!(support::is_png(&killed.join("curves.png"), 1000));
+    assert!(support::is_png(&killed.join("stance.png"), 400));
+    cassie_rl::run_checkpoint::RunCheckpoint::load(&killed.join("checkpoint.json")).unwrap();
     std::fs::remove_dir_all(&whole).unwrap();
     std::fs::remove_dir_all(&killed).unwrap();
 }
