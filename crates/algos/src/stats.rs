@@ -1,7 +1,7 @@
 //! Per-iteration statistics under rllab's names.
 
 use burn::prelude::Tensor;
-use rl_core::tensor::{cpu_device, scalar, to_vec_f64};
+use rl_core::tensor::{scalar, to_vec_f64};
 use rl_core::{Batch, Policy, ProcessedSamples};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -106,7 +106,10 @@ impl IterationStats {
     ) -> Self {
         let (average_return, std_return, max_return, min_return) = return_summary(batch);
         // The std is state-independent, so one (any) observation gives the entropy.
-        let one = Tensor::<2>::zeros([1, policy.observation_dim()], &cpu_device());
+        let one = Tensor::<2>::zeros(
+            [1, policy.observation_dim()],
+            &policy.device().without_autodiff(),
+        );
         let distribution = policy.valid().distribution(one);
         let stds: Vec<f64> = to_vec_f64(distribution.log_std.clone())
             .into_iter()

@@ -99,5 +99,74 @@ fn updates(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, updates);
+/// The same updates on burn's ndarray and flex CPU backends: the policy and the baseline
+/// built on each device, the algorithm unchanged (it computes on its policy's device).
+#[cfg(feature = "flex")]
+fn backends(c: &mut Criterion) {
+    use rl_core::tensor::{flex_device, ndarray_device};
+    let devices = [("ndarray", ndarray_device()), ("flex", flex_device())];
+
+    let mut group = c.benchmark_group("backend_trpo_update_batch_15000_cassie_dims");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(15_000));
+    for (name, device) in &devices {
+        group.bench_function(*name, |b| {
+            let baseline = LinearFeatureBaseline::new(18);
+            let mut agent = trpo_on(
+                FreeEnv::new as fn() -> FreeEnv,
+                (18, 7),
+                TrpoConfig::default(),
+                baseline,
+                device,
+            );
+            b.iter(|| std::hint::black_box(agent.train_iteration().unwrap()))
+        });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("backend_pendulum_trpo_iteration_batch_1000");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(1000));
+    for (name, device) in &devices {
+        group.bench_function(*name, |b| {
+            let baseline = MlpBaseline::on_device(
+                3,
+                MlpBaselineConfig::default(),
+                0,
+                &device.clone().autodiff(),
+            );
+            let mut agent = trpo_on(
+                Pendulum::new as fn() -> Pendulum,
+                (3, 1),
+                TrpoConfig::pendulum(),
+                baseline,
+                device,
+            );
+            b.iter(|| std::hint::black_box(agent.train_iteration().unwrap()))
+        });
+    }
+    group.finish();
+}
+
+#[cfg(not(feature = "flex"))]
+fn backends(_: &mut Criterion) {}
+
+/// TRPO with a fresh policy on `device` (plain; the policy lives on its autodiff twin).
+#[cfg(feature = "flex")]
+fn trpo_on<E: Env, B: rl_core::Baseline>(
+    factory: fn() -> E,
+    (od, ad): (usize, usize),
+    config: TrpoConfig,
+    baseline: B,
+    device: &burn::prelude::Device,
+) -> Trpo<fn() -> E, B> {
+    use rl_core::{ConjugateGradientOptimizer, GaussianMlpPolicy, SerialSampler};
+    let autodiff = device.clone().autodiff();
+    let policy = GaussianMlpPolicy::new(od, ad, &config.policy, config.seed, &autodiff).unwrap();
+    let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed).unwrap();
+    let optimizer = ConjugateGradientOptimizer::new(config.optimizer.clone());
+    Trpo::with_parts(factory, policy, baseline, sampler, optimizer, config).unwrap()
+}
+
+criterion_group!(benches, updates, backends);
 criterion_main!(benches);

@@ -7,10 +7,28 @@
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
-/// The default device for plain (non-differentiable) computation: burn's ndarray CPU backend.
+/// The default device for plain (non-differentiable) computation: burn's ndarray CPU backend,
+/// or burn's flex CPU backend with the cargo feature `flex-default`. Every default part
+/// (policies, baselines) is built on it; the algorithms compute on their policy's device.
 #[allow(deprecated)] // ndarray is the backend this project targets; flex is its successor
 pub fn cpu_device() -> Device {
+    #[cfg(feature = "flex-default")]
+    return Device::flex();
+    #[cfg(not(feature = "flex-default"))]
     Device::ndarray()
+}
+
+/// burn's ndarray CPU backend (the default device unless `flex-default`).
+#[allow(deprecated)]
+pub fn ndarray_device() -> Device {
+    Device::ndarray()
+}
+
+/// burn's flex CPU backend (cargo feature `flex`), e.g. to build a policy and baseline on it
+/// and compare (`crates/bench/benches/backends.rs`).
+#[cfg(feature = "flex")]
+pub fn flex_device() -> Device {
+    Device::flex()
 }
 
 /// [`cpu_device`] with autodiff enabled, for losses that are differentiated.

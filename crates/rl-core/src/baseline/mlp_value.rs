@@ -69,9 +69,21 @@ pub struct MlpBaseline {
 }
 
 impl MlpBaseline {
-    /// An untrained value network for observations of length `observation_dim`.
+    /// An untrained value network for observations of length `observation_dim`, on the
+    /// default CPU device.
     pub fn new(observation_dim: usize, config: MlpBaselineConfig, seed: u64) -> Self {
-        let device = autodiff_device();
+        Self::on_device(observation_dim, config, seed, &autodiff_device())
+    }
+
+    /// [`MlpBaseline::new`] on `device` (an autodiff device: it is trained), e.g. another
+    /// burn backend's.
+    pub fn on_device(
+        observation_dim: usize,
+        config: MlpBaselineConfig,
+        seed: u64,
+        device: &Device,
+    ) -> Self {
+        let device = device.clone();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut sizes = vec![observation_dim];
         sizes.extend(&config.hidden_sizes);
@@ -113,7 +125,7 @@ impl MlpBaseline {
             &self.inputs(observations),
             rows,
             observations.len() / rows.max(1),
-            &crate::tensor::cpu_device(),
+            &self.device.clone().without_autodiff(),
         );
         to_vec_f64(net.forward(obs))
             .into_iter()
