@@ -86,7 +86,7 @@ fn a_run_stopped_by_ctrl_c_resumes_to_the_uninterrupted_rows() {
     assert_eq!(status.code(), Some(130));
     let done_before = training_rows(&stopped).len();
     assert!(
-        done_before >= 4 && done_before < 24,
+        (4..24).contains(&done_before),
         "stopped after {done_before} iterations"
     );
     let out = resume(&stopped, &["--threads", "1"]);
@@ -159,7 +159,7 @@ fn a_killed_cassie_run_resumes_from_its_last_checkpoint() {
         serde_json::from_slice(&std::fs::read(killed.join("checkpoint.json")).unwrap()).unwrap();
     let checkpointed = checkpoint["training"]["iteration"].as_u64().unwrap() as usize;
     assert!(
-        checkpointed % 4 == 0 && checkpointed <= rows_at_kill,
+        checkpointed.is_multiple_of(4) && checkpointed <= rows_at_kill,
         "{checkpointed} of {rows_at_kill}"
     );
     resume(&killed, &[]);

@@ -89,9 +89,12 @@ struct Group {
     seeds: Vec<Vec<(f64, f64)>>,
 }
 
+/// A seed's curve while it is being gathered.
+type SeedCurve = (u64, Vec<(f64, f64)>);
+
 /// `points` split by algorithm (in order of appearance) and seed, as `(x, y)` by `xy`.
 fn by_algorithm(points: &[&CurvePoint], xy: impl Fn(&CurvePoint) -> (f64, f64)) -> Vec<Group> {
-    let mut groups: Vec<(Algorithm, Vec<(u64, Vec<(f64, f64)>)>)> = Vec::new();
+    let mut groups: Vec<(Algorithm, Vec<SeedCurve>)> = Vec::new();
     for p in points {
         let i = match groups.iter().position(|(a, _)| *a == p.algorithm) {
             Some(i) => i,
