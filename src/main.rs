@@ -270,9 +270,22 @@ fn resolve_threads(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<u
     }
 }
 
-/// Records in the checkpoint at `path` which env it was trained on.
-fn stamp_env(path: &std::path::Path, trained_on: &TrainedOn) -> rl_core::Result<()> {
-    let mut checkpoint = rl_core::checkpoint::PolicyCheckpoint::load(path)?;
+/// Saves the agent's policy at `path` (one atomic write), recording which env it was
+/// trained on.
+fn save_policy(
+    agent: &cassie_rl::experiment::DynAgent,
+    algorithm: Algorithm,
+    trained_on: &TrainedOn,
+    path: &std::path::Path,
+) -> rl_core::Result<()> {
+    let state = agent.training_state()?;
+    let name = serde_json::to_value(algorithm).expect("an algorithm name serialises");
+    let mut checkpoint = rl_core::checkpoint::PolicyCheckpoint::new(
+        name.as_str().unwrap_or_default(),
+        agent.policy(),
+        state.iteration,
+        state.total_env_steps,
+    );
     checkpoint.env = Some(serde_json::to_value(trained_on).expect("serialises"));
     checkpoint.save(path)
 }
@@ -753,8 +766,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                         let path =
                             dir.join(format!("{algorithm:?}-seed{seed}.json").to_lowercase());
                         ensure_writable(&path)?;
-                        agent.save(&path)?;
-                        stamp_env(&path, &TrainedOn::of(env, &cassie)?)?;
+                        save_policy(&agent, algorithm, &TrainedOn::of(env, &cassie)?, &path)?;
                     }
                     if cassie_rl::interrupt::requested() {
                         break;
@@ -1146,11 +1158,9 @@ impl TrainingRun {
             last.eval_return
         );
         let policy_path = run_dir.join("policy.json");
-        agent.save(&policy_path)?;
-        stamp_env(&policy_path, &trained_on)?;
+        save_policy(&agent, algo, &trained_on, &policy_path)?;
         if let Some(path) = save {
-            agent.save(path)?;
-            stamp_env(path, &trained_on)?;
+            save_policy(&agent, algo, &trained_on, path)?;
             say!("policy saved to {}", path.display());
         }
         cassie_rl::plot::plot_study_figures(
