@@ -509,7 +509,7 @@ enum Command {
         #[arg(long, default_value_t = 10)]
         eval_episodes: usize,
         /// The CSV file to write (rewritten after every finished run); the figures and the
-        /// summary go beside it [default: results/curves.csv, or RUN_DIR/curves.csv].
+        /// summary go beside it [default: RUN_DIR/curves.csv].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Save each run's final policy as DIR/<algo>-seed<seed>.json [default with
@@ -517,7 +517,8 @@ enum Command {
         #[arg(long)]
         save_dir: Option<PathBuf>,
         /// A run directory for the whole comparison: config.json (resolved), command.txt,
-        /// curves.csv with its figures (SVG and PNG) and summary, policies/.
+        /// curves.csv with its figures (SVG and PNG) and summary, policies/ [default without
+        /// --out: runs/compare-<env>-<unix time>].
         #[arg(long, conflicts_with = "out")]
         run_dir: Option<PathBuf>,
         /// Write into an existing, non-empty --run-dir (without --resume).
@@ -685,10 +686,20 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             set,
             resume,
         } => {
+            let mut config = load_config(config.as_deref(), false)?;
+            apply_sets(&mut config, &set)?;
+            let (env, cassie) = env.resolve(&config);
+            let steps = resolve_steps(steps, &config)?;
+            let threads = resolve_threads(threads, &config)?;
+            // Without --out, the comparison gets a run directory (by default a new one).
+            let run_dir = match (&out, run_dir) {
+                (None, None) => Some(default_compare_dir(env)),
+                (_, dir) => dir,
+            };
             let out = match (&run_dir, out) {
                 (Some(dir), _) => dir.join("curves.csv"),
                 (None, Some(out)) => out,
-                (None, None) => PathBuf::from("results/curves.csv"),
+                (None, None) => unreachable!("a run directory when there is no --out"),
             };
             let save_dir = save_dir.or_else(|| run_dir.as_ref().map(|d| d.join("policies")));
             if let Some(dir) = &run_dir
@@ -707,11 +718,6 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             if let Some(dir) = &save_dir {
                 ensure_writable(&dir.join("policy.json"))?;
             }
-            let mut config = load_config(config.as_deref(), false)?;
-            apply_sets(&mut config, &set)?;
-            let (env, cassie) = env.resolve(&config);
-            let steps = resolve_steps(steps, &config)?;
-            let threads = resolve_threads(threads, &config)?;
             if let Some(dir) = &run_dir {
                 let resolved = resolved_config(&config, env, &cassie, steps, threads)?;
                 write_file(&dir.join("config.json"), resolved.as_bytes())?;
@@ -841,6 +847,18 @@ fn finished_runs(points: Vec<CurvePoint>, env: EnvName, steps: usize) -> Vec<Cur
         .filter(|p| p.env == env && finished(p.algorithm, p.seed))
         .cloned()
         .collect()
+}
+
+/// `runs/compare-<env>-<unix time>`; `--env` alone names it (the config's env is read later).
+fn default_compare_dir(env: EnvName) -> PathBuf {
+    let time = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let env = serde_json::to_value(env).expect("an env name serialises");
+    PathBuf::from("runs").join(format!(
+        "compare-{}-{time}",
+        env.as_str().unwrap_or_default()
+    ))
 }
 
 /// `runs/<env>-<algo>-seed<seed>-<unix time>`.
