@@ -3,9 +3,9 @@
 
 use burn::module::Module;
 use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
-use rl_envs::{Pendulum, PointMass};
 use serde::Serialize;
 
+use crate::env_catalog::EvaluationEnv;
 use crate::experiment::{CassieOptions, EnvName};
 
 /// A policy stands when it holds on for the full episode in at least this fraction of the
@@ -91,14 +91,7 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
 
 /// An env kept for repeated evaluations (so Cassie's stance search runs once).
 pub struct Evaluator {
-    env: EvalEnv,
-}
-
-enum EvalEnv {
-    Pendulum(Pendulum),
-    PointMass(PointMass),
-    #[cfg(feature = "mujoco")]
-    Cassie(Box<rl_envs::cassie::CassieStand>),
+    env: Box<dyn EvaluationEnv>,
 }
 
 impl Evaluator {
@@ -108,12 +101,9 @@ impl Evaluator {
     /// # Errors
     /// If the env cannot be built, or a perturbation is invalid.
     pub fn new(env: EnvName, cassie: &CassieOptions, perturbation: &Perturbation) -> Result<Self> {
-        let env = match env {
-            EnvName::Pendulum => EvalEnv::Pendulum(Pendulum::new()),
-            EnvName::PointMass => EvalEnv::PointMass(PointMass::new()),
-            EnvName::CassieStand => cassie_env(cassie, perturbation)?,
-        };
-        Ok(Self { env })
+        Ok(Self {
+            env: env.entry().evaluation_env(cassie, perturbation)?,
+        })
     }
 
     /// `episodes` mean-action episodes from resets seeded `seed, seed + 1, ...`.
@@ -131,24 +121,8 @@ impl Evaluator {
                 "the number of evaluation episodes must be positive".into(),
             ));
         }
-        let policy = policy.valid();
-        match &mut self.env {
-            EvalEnv::Pendulum(env) => run_episodes(env, &policy, episodes, seed, |_| None),
-            EvalEnv::PointMass(env) => run_episodes(env, &policy, episodes, seed, |_| None),
-            #[cfg(feature = "mujoco")]
-            EvalEnv::Cassie(env) => run_episodes(env.as_mut(), &policy, episodes, seed, |e| {
-                Some((e.pelvis_height() - e.target_height()).abs())
-            }),
-        }
+        run_episodes(self.env.as_mut(), &policy.valid(), episodes, seed)
     }
-}
-
-#[cfg(feature = "mujoco")]
-fn cassie_env(cassie: &CassieOptions, perturbation: &Perturbation) -> Result<EvalEnv> {
-    Ok(EvalEnv::Cassie(Box::new(perturbed_cassie(
-        cassie,
-        perturbation,
-    )?)))
 }
 
 /// A `cassie-stand` env of the variant `cassie`, with `perturbation`'s reset noise and push.
@@ -177,19 +151,15 @@ pub(crate) fn perturbed_cassie(
     Ok(env)
 }
 
-#[cfg(not(feature = "mujoco"))]
-fn cassie_env(_cassie: &CassieOptions, _perturbation: &Perturbation) -> Result<EvalEnv> {
-    Err(RlError::InvalidConfig(
-        "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask does)".into(),
-    ))
-}
-
 /// A policy trained on another env (or Cassie action space) is an error naming both sizes,
 /// not a failure in the middle of an episode.
 ///
 /// # Errors
 /// If the observation or action lengths differ.
-pub(crate) fn ensure_policy_fits<E: Env>(env: &E, policy: &GaussianMlpPolicy) -> Result<()> {
+pub(crate) fn ensure_policy_fits<E: Env + ?Sized>(
+    env: &E,
+    policy: &GaussianMlpPolicy,
+) -> Result<()> {
     let (obs, act) = (env.observation_space().dim(), env.action_space().dim());
     if (policy.observation_dim(), policy.action_dim()) != (obs, act) {
         return Err(RlError::InvalidConfig(format!(
@@ -202,13 +172,12 @@ pub(crate) fn ensure_policy_fits<E: Env>(env: &E, policy: &GaussianMlpPolicy) ->
     Ok(())
 }
 
-/// Runs the episodes, measuring `error(env)` after every step when it gives a value.
-fn run_episodes<E: Env>(
+/// Runs the episodes, measuring the env's height error after every step when it has one.
+fn run_episodes<E: EvaluationEnv + ?Sized>(
     env: &mut E,
     policy: &GaussianMlpPolicy,
     episodes: usize,
     seed: u64,
-    error: impl Fn(&E) -> Option<f64>,
 ) -> Result<EvalSummary> {
     ensure_policy_fits(env, policy)?;
     let episodes = (0..episodes as u64)
@@ -219,7 +188,7 @@ fn run_episodes<E: Env>(
                 let step = env.step(&policy.deterministic_action(&observation))?;
                 total += step.reward;
                 length += 1;
-                if let Some(e) = error(env) {
+                if let Some(e) = env.height_error() {
                     error_sum += e;
                     measured = true;
                 }

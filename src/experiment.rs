@@ -7,10 +7,9 @@ use rl_algos::{
     IterationStats, Reinforce, ReinforceConfig, ResumableAgent, TrainingState, Trpo, TrpoConfig,
 };
 use rl_core::{
-    Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ParallelSampler,
-    Result, ZeroBaseline,
+    Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, ParallelSampler, Result,
+    ZeroBaseline,
 };
-use rl_envs::{Pendulum, PointMass};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BaselineConfig, RunConfig};
@@ -127,11 +126,7 @@ pub fn default_threads() -> usize {
 /// # Errors
 /// On an invalid configuration.
 pub fn make_agent(spec: &RunSpec) -> Result<DynAgent> {
-    match spec.env {
-        EnvName::Pendulum => agent_with(Pendulum::new, spec, &env_defaults(EnvName::Pendulum)),
-        EnvName::PointMass => agent_with(PointMass::new, spec, &env_defaults(EnvName::PointMass)),
-        EnvName::CassieStand => cassie_agent(spec),
-    }
+    spec.env.entry().agent(spec)
 }
 
 /// An env's own settings, before any config file: its TRPO and REINFORCE presets and baseline.
@@ -145,26 +140,10 @@ pub struct EnvDefaults {
     pub baseline: BaselineConfig,
 }
 
-/// The defaults of `env`: tuned presets for the sanity envs, the study's settings (and rllab's
-/// linear baseline) for Cassie.
+/// The defaults of `env` ([`crate::env_catalog`]): tuned presets for the sanity envs, the
+/// study's settings (and rllab's linear baseline) for Cassie.
 pub fn env_defaults(env: EnvName) -> EnvDefaults {
-    match env {
-        EnvName::Pendulum => EnvDefaults {
-            trpo: TrpoConfig::pendulum(),
-            reinforce: ReinforceConfig::pendulum(),
-            baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
-        },
-        EnvName::PointMass => EnvDefaults {
-            trpo: TrpoConfig::point_mass(),
-            reinforce: ReinforceConfig::point_mass(),
-            baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
-        },
-        EnvName::CassieStand => EnvDefaults {
-            trpo: TrpoConfig::default(),
-            reinforce: ReinforceConfig::default(),
-            baseline: BaselineConfig::Linear,
-        },
-    }
+    env.entry().defaults()
 }
 
 /// Runs `spec`, calling `on_point` after every iteration and `on_checkpoint` with the
@@ -244,17 +223,6 @@ pub fn run(
     Ok((curve, agent))
 }
 
-/// Cassie with the study's settings (batch 15000, paths of 1000, gamma 0.99, KL 0.005,
-/// initial std 2.0) and rllab's linear baseline, unless overridden.
-#[cfg(feature = "mujoco")]
-fn cassie_agent(spec: &RunSpec) -> Result<DynAgent> {
-    let (cassie, kind) = standing_cassie(&spec.cassie)?;
-    // Build one env first so that a failure is an error here, not a panic in the factory.
-    cassie.env(kind)?;
-    let factory = move || cassie.env(kind).expect("built once already");
-    agent_with(factory, spec, &env_defaults(EnvName::CassieStand))
-}
-
 /// The model (with its standing pose) and the action space of `options`.
 #[cfg(feature = "mujoco")]
 pub(crate) fn standing_cassie(
@@ -275,16 +243,9 @@ pub(crate) fn standing_cassie(
     Ok((cassie, kind))
 }
 
-#[cfg(not(feature = "mujoco"))]
-fn cassie_agent(_spec: &RunSpec) -> Result<DynAgent> {
-    Err(rl_core::RlError::InvalidConfig(
-        "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask train does)".into(),
-    ))
-}
-
 /// The agent of `spec` on `factory`: the env's defaults with the spec's config merged in,
 /// and the spec's seed.
-fn agent_with<E: Env + Send + 'static>(
+pub(crate) fn agent_with<E: Env + Send + 'static>(
     factory: impl Fn() -> E + Send + Sync + 'static,
     spec: &RunSpec,
     defaults: &EnvDefaults,

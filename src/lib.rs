@@ -18,6 +18,7 @@ pub use rl_core as core;
 pub use rl_envs as envs;
 
 pub mod config;
+pub mod env_catalog;
 pub mod evaluation;
 pub mod experiment;
 pub mod interrupt;

@@ -179,12 +179,10 @@ pub fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
             Some("Reinforce") => Algorithm::Reinforce,
             _ => return Err(row("unknown algorithm")),
         };
-        let env = match f.get(env_c).copied() {
-            Some("Pendulum") => EnvName::Pendulum,
-            Some("PointMass") => EnvName::PointMass,
-            Some("CassieStand") => EnvName::CassieStand,
-            _ => return Err(row("unknown env")),
-        };
+        let env = EnvName::ALL
+            .into_iter()
+            .find(|e| Some(format!("{e:?}").as_str()) == f.get(env_c).copied())
+            .ok_or_else(|| row("unknown env"))?;
         let int = |c: usize| {
             f.get(c)
                 .and_then(|v| v.parse::<usize>().ok())
