@@ -3,7 +3,7 @@
 //! state, and the env step in the operational-space action space (the task-space controller
 //! on top). `cargo xtask bench --bench mujoco_step`.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 
 #[cfg(feature = "mujoco")]
 fn cassie(c: &mut Criterion) {
@@ -16,7 +16,7 @@ fn cassie(c: &mut Criterion) {
     let model = MjModel::from_xml_string(&rl_envs::cassie::planar_cassie_mjcf()).unwrap();
     let mut data = MjData::new(&model);
     let mut group = c.benchmark_group("cassie");
-    group.throughput(Throughput::Elements(1));
+    group.throughput(criterion::Throughput::Elements(1));
     // Both run 200-step (1 s) episodes from the standing pose with the scripted controller's
     // first action held, so both simulate the same kind of motion (standing, then sagging).
     let action = {
