@@ -5,8 +5,8 @@ use std::time::Instant;
 
 use rl_algos::{Agent, IterationStats, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
 use rl_core::{
-    Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ParallelSampler,
-    Result, ZeroBaseline,
+    Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, Result,
+    ZeroBaseline,
 };
 use rl_envs::{Pendulum, PointMass};
 use serde::{Deserialize, Serialize};
@@ -284,8 +284,9 @@ fn algorithm_with<E: Env + Send + 'static, B: rl_core::Baseline + 'static>(
     defaults: &EnvDefaults,
 ) -> Result<DynAgent> {
     let seed = spec.seed;
-    let sampler =
-        |max_path_length| ParallelSampler::new(&factory, spec.threads, max_path_length, seed);
+    let sampler = |max_path_length| {
+        crate::sampling::sampler(&factory, spec.threads, max_path_length, seed)
+    };
     Ok(match spec.algorithm {
         Algorithm::Trpo => {
             let config = TrpoConfig {

@@ -21,9 +21,12 @@ pub mod config;
 pub mod evaluation;
 pub mod experiment;
 pub mod interrupt;
+#[cfg(feature = "mpi")]
+pub mod mpi_run;
 #[cfg(feature = "cli")]
 pub mod plot;
 #[cfg(all(feature = "mujoco", feature = "cli"))]
 pub mod render;
 pub mod robustness;
+pub mod sampling;
 pub mod summary;

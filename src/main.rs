@@ -549,6 +549,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 return Ok(());
             }
             let run_dir = run_dir.unwrap_or_else(|| default_run_dir(env, algo, seed));
+            #[cfg(feature = "mpi")]
+            if cassie_rl::mpi_run::join(env, &cassie, &resolved, &run_dir)? {
+                return Ok(()); // a worker rank: it served rank 0's paths until the run ended
+            }
             prepare_run_dir(&run_dir, force)?;
             write_file(&run_dir.join("config.json"), resolved.as_bytes())?;
             let command_line: Vec<String> = std::env::args().collect();

@@ -39,6 +39,7 @@ impl LinearGaussian {
 }
 
 /// Its host-side copy.
+#[derive(serde::Serialize, serde::Deserialize)]
 struct LinearActor {
     weight: Vec<f32>,
     bias: Vec<f32>,

@@ -39,6 +39,10 @@ pub enum RlError {
         /// What went wrong.
         reason: String,
     },
+    /// A distributed run's processes failed to cooperate: a rank went silent, died, or runs
+    /// another configuration (see the `rl-mpi` crate).
+    #[error("distributed sampling: {0}")]
+    Distributed(String),
     /// An I/O error with the file it concerns.
     #[error("{path}: {source}")]
     Io {

@@ -9,6 +9,7 @@
 
 use rand::Rng;
 use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
 
 use crate::normalizer::{CLIP, ObservationNormalizer};
 
@@ -63,7 +64,7 @@ pub(crate) fn gaussian_sample<R: Rng + ?Sized>(
 }
 
 /// One affine layer of an [`MlpActor`]: `y = x W + b`, `W` row-major `[fan_in, fan_out]`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct HostLayer {
     weight: Vec<f32>,
     bias: Vec<f32>,
@@ -84,7 +85,7 @@ impl HostLayer {
 }
 
 /// An [`Mlp`](super::Mlp) copied to the host: tanh hidden layers, linear output.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MlpActor {
     layers: Vec<HostLayer>,
     input_size: usize,
@@ -140,7 +141,18 @@ impl MlpActor {
 
 /// A [`GaussianMlpPolicy`](super::GaussianMlpPolicy) on the host: its observation filter
 /// (frozen), mean network and log-std.
-#[derive(Clone, Debug, PartialEq)]
+///
+/// Serialisable (serde), so that a distributed sampler can ship the snapshot to other
+/// processes; JSON round-trips it exactly (every `f32` is written in its shortest exact form).
+///
+/// ```
+/// use rl_core::{GaussianMlpActor, GaussianMlpConfig, GaussianMlpPolicy, Policy};
+/// let policy = GaussianMlpPolicy::new(3, 2, &GaussianMlpConfig::default(), 0, &rl_core::tensor::cpu_device()).unwrap();
+/// let actor = policy.actor();
+/// let bytes = serde_json::to_vec(&actor).unwrap();
+/// assert_eq!(serde_json::from_slice::<GaussianMlpActor>(&bytes).unwrap(), actor);
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GaussianMlpActor {
     mean_network: MlpActor,
     log_std: Vec<f32>,

@@ -25,8 +25,11 @@ use crate::tensor::{matrix, to_vec_f32};
 /// on an autodiff device. Samplers roll out its [`actor`](Policy::actor), a host-side,
 /// thread-safe snapshot of the same function, several times faster per action.
 pub trait Policy: Module + Clone {
-    /// The host-side copy samplers roll out.
-    type Actor: Actor;
+    /// The host-side copy samplers roll out. Serialisable (serde), so that a sampler can ship
+    /// it to other processes (the MPI sampler of `rl-mpi` sends it to its ranks as JSON, which
+    /// must give back the same actor, bit for bit: `#[derive(Serialize, Deserialize)]` on
+    /// plain `f32` fields does).
+    type Actor: Actor + serde::Serialize + serde::de::DeserializeOwned;
 
     /// A snapshot of the current parameters (and observation filter) as an [`Actor`].
     fn actor(&self) -> Self::Actor;

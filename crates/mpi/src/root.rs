@@ -1,0 +1,392 @@
+//! Rank 0's sampler: local threads and remote ranks fill one batch by the serial rule.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use mpi::Rank;
+use rl_core::sampler::{path_seed, rollout_while};
+use rl_core::{Actor, Batch, Env, EnvFactory, Policy, Result, RlError, Sampler};
+use serde::Serialize;
+
+use crate::cluster::Cluster;
+use crate::prefix::{End, Prefix};
+use crate::protocol::{ToRoot, ToWorker};
+use crate::transport::{Link, Traffic};
+
+/// What one batch cost in communication, seen from rank 0.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct BatchReport {
+    /// The batch's number, from 1.
+    pub epoch: u64,
+    /// Ranks in the job (rank 0 included).
+    pub ranks: usize,
+    /// Rank 0's own rollout threads.
+    pub local_threads: usize,
+    /// Paths in the batch.
+    pub paths: usize,
+    /// Steps in the batch.
+    pub steps: usize,
+    /// Paths the workers finished and sent (kept or not).
+    pub paths_from_workers: u64,
+    /// Paths rank 0's threads finished (kept or not).
+    pub paths_local: u64,
+    /// Bytes rank 0 sent (actors to every worker, path assignments).
+    pub bytes_sent: u64,
+    /// Bytes rank 0 received (paths, mostly).
+    pub bytes_received: u64,
+    /// Messages rank 0 sent.
+    pub messages_sent: u64,
+    /// Messages rank 0 received.
+    pub messages_received: u64,
+    /// Seconds rank 0's main thread spent inside MPI calls (sends, probes, receives).
+    pub mpi_seconds: f64,
+    /// Seconds the whole batch took.
+    pub seconds: f64,
+}
+
+/// A worker as rank 0 tracks it during a batch.
+#[derive(Clone, Copy, Debug)]
+struct Remote {
+    stop_sent: bool,
+    done: bool,
+    last_heard: Instant,
+}
+
+/// The [`Sampler`] of rank 0 in an MPI job: every other rank rolls out the paths rank 0
+/// assigns it (the next unclaimed index `k`, one at a time), rank 0's own threads claim from
+/// the same counter, and the batch is the shortest prefix of paths `k0, k0 + 1, ...` holding
+/// `batch_size` steps, ordered by `k`. Path `k` is `rollout(env, actor, max_path_length,
+/// path_seed(seed, k))` wherever it runs, so the batch is bit-identical to
+/// [`SerialSampler`](rl_core::SerialSampler)'s for any number of ranks and threads.
+///
+/// Each batch sends the policy's [`Actor`] to every worker (JSON, a few tens of kB). Paths
+/// past the prefix are abandoned at their next step and thrown away, as in
+/// [`ParallelSampler`](rl_core::ParallelSampler). Every wait is bounded by
+/// [`Settings::timeout`](crate::Settings): a rank silent for longer ends the batch with an
+/// error naming it (then the sampler refuses further batches).
+///
+/// Dropping it shuts the workers down and finalises MPI.
+///
+/// Built by [`Cluster::sampler`] on rank 0; a run needs `mpirun`, so see the crate's
+/// integration tests and `docs/cluster.md` for examples.
+pub struct MpiSampler<E: Env + Send> {
+    cluster: Cluster,
+    envs: Vec<E>,
+    observation_dim: usize,
+    action_dim: usize,
+    max_path_length: usize,
+    seed: u64,
+    paths_started: u64,
+    epoch: u64,
+    healthy: bool,
+    last_report: Option<BatchReport>,
+    on_batch: Option<Box<dyn FnMut(&BatchReport)>>,
+}
+
+impl<E: Env + Send> MpiSampler<E> {
+    pub(crate) fn new<F: EnvFactory<Env = E>>(
+        cluster: Cluster,
+        factory: &F,
+        threads: usize,
+        max_path_length: usize,
+        seed: u64,
+    ) -> Result<Self> {
+        if max_path_length == 0 {
+            return Err(RlError::InvalidConfig(
+                "max_path_length must be positive".into(),
+            ));
+        }
+        if threads == 0 && cluster.size() == 1 {
+            return Err(RlError::InvalidConfig(
+                "one rank and no sampler thread: nothing would roll out".into(),
+            ));
+        }
+        let env = factory.make();
+        let (observation_dim, action_dim) =
+            (env.observation_space().dim(), env.action_space().dim());
+        let mut envs = vec![env];
+        envs.extend((1..threads).map(|_| factory.make()));
+        envs.truncate(threads);
+        Ok(Self {
+            cluster,
+            envs,
+            observation_dim,
+            action_dim,
+            max_path_length,
+            seed,
+            paths_started: 0,
+            epoch: 0,
+            healthy: true,
+            last_report: None,
+            on_batch: None,
+        })
+    }
+
+    /// Calls `report` after every batch with what it cost (e.g. to log it).
+    pub fn on_batch(&mut self, report: impl FnMut(&BatchReport) + 'static) {
+        self.on_batch = Some(Box::new(report));
+    }
+
+    /// The last batch's report.
+    pub fn last_report(&self) -> Option<&BatchReport> {
+        self.last_report.as_ref()
+    }
+
+    /// The number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.cluster.size()
+    }
+}
+
+impl<E: Env + Send> Sampler for MpiSampler<E> {
+    fn obtain_samples<P: Policy>(&mut self, policy: &P, batch_size: usize) -> Result<Batch> {
+        if !self.healthy {
+            return Err(RlError::Distributed(
+                "an earlier batch failed to complete across the ranks".into(),
+            ));
+        }
+        let start = Instant::now();
+        let before = self.cluster.link.traffic;
+        let actor = policy.actor();
+        let actor_json = serde_json::to_vec(&actor)
+            .map_err(|e| RlError::Distributed(format!("the actor does not serialise: {e}")))?;
+        self.epoch += 1;
+        let epoch = self.epoch;
+        let first = self.paths_started;
+        let (seed, max_path_length) = (self.seed, self.max_path_length);
+        let message = ToWorker::Batch {
+            epoch,
+            seed,
+            max_path_length: max_path_length as u64,
+            actor_type: std::any::type_name::<P::Actor>().to_string(),
+            actor: actor_json,
+        };
+        let (tag, bytes) = message.encode();
+        let size = self.cluster.size();
+        for r in 1..size {
+            self.cluster.link.send(r as Rank, tag, &bytes);
+        }
+        drop(bytes);
+
+        let prefix = Mutex::new(Prefix::new(first, batch_size));
+        let end = End::new();
+        let local_paths = AtomicU64::new(0);
+        let mut remotes = vec![
+            Remote {
+                stop_sent: false,
+                done: false,
+                last_heard: Instant::now(),
+            };
+            size - 1
+        ];
+        let (link, settings, envs) = (
+            &mut self.cluster.link,
+            self.cluster.settings,
+            &mut self.envs,
+        );
+        let mut from_workers = 0;
+        let coordinated = std::thread::scope(|scope| {
+            for env in envs.iter_mut() {
+                let (actor, prefix, end, local_paths) = (&actor, &prefix, &end, &local_paths);
+                scope.spawn(move || {
+                    roll_out_locally(env, actor, seed, max_path_length, prefix, end, local_paths);
+                });
+            }
+            let result = coordinate(
+                link,
+                epoch,
+                &prefix,
+                &end,
+                &mut remotes,
+                settings.timeout,
+                settings.poll,
+                &mut from_workers,
+            );
+            if result.is_err() {
+                end.halt(); // local threads stop at their next step
+            }
+            result
+        });
+        if let Err(e) = coordinated {
+            self.healthy = false;
+            return Err(e);
+        }
+        let prefix = prefix.into_inner().expect("a sampler thread panicked");
+        let (paths, next) = prefix.into_paths(&end)?;
+        self.paths_started = next;
+        let batch = Batch {
+            paths,
+            observation_dim: self.observation_dim,
+            action_dim: self.action_dim,
+        };
+        let traffic: Traffic = self.cluster.link.traffic.since(&before);
+        let report = BatchReport {
+            epoch,
+            ranks: size,
+            local_threads: self.envs.len(),
+            paths: batch.paths.len(),
+            steps: batch.num_steps(),
+            paths_from_workers: from_workers,
+            paths_local: local_paths.load(Ordering::SeqCst),
+            bytes_sent: traffic.bytes_sent,
+            bytes_received: traffic.bytes_received,
+            messages_sent: traffic.messages_sent,
+            messages_received: traffic.messages_received,
+            mpi_seconds: traffic.mpi_seconds,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        if let Some(callback) = self.on_batch.as_mut() {
+            callback(&report);
+        }
+        self.last_report = Some(report);
+        Ok(batch)
+    }
+
+    fn max_path_length(&self) -> usize {
+        self.max_path_length
+    }
+
+    fn paths_started(&self) -> u64 {
+        self.paths_started
+    }
+}
+
+impl<E: Env + Send> Drop for MpiSampler<E> {
+    fn drop(&mut self) {
+        if self.healthy {
+            for r in 1..self.cluster.size() {
+                self.cluster
+                    .link
+                    .send_to_worker(r as Rank, &ToWorker::Shutdown);
+            }
+            self.cluster.finalize();
+        }
+    }
+}
+
+/// One of rank 0's threads: claim, roll out, file, until the batch needs no more paths.
+fn roll_out_locally<E: Env, A: Actor>(
+    env: &mut E,
+    actor: &A,
+    seed: u64,
+    max_path_length: usize,
+    prefix: &Mutex<Prefix>,
+    end: &End,
+    local_paths: &AtomicU64,
+) {
+    loop {
+        let Some(k) = prefix.lock().expect("a sampler thread panicked").claim(end) else {
+            return;
+        };
+        let result = rollout_while(env, actor, max_path_length, path_seed(seed, k), || {
+            end.needs(k)
+        });
+        let mut p = prefix.lock().expect("a sampler thread panicked");
+        match result {
+            Ok(None) => return,
+            Ok(Some(path)) => {
+                local_paths.fetch_add(1, Ordering::Relaxed);
+                p.file(k, path, end);
+            }
+            Err(error) => p.fail(k, error),
+        }
+    }
+}
+
+/// Rank 0's message loop for one batch: answers each worker's `Ready`/`Finished`/`Failed`
+/// with the next path or `Stop`, stops busy workers once the prefix is complete, and returns
+/// once every worker has answered `Done` and no more paths will be claimed.
+#[allow(clippy::too_many_arguments)] // the batch's shared state, spelled out
+fn coordinate(
+    link: &mut Link,
+    epoch: u64,
+    prefix: &Mutex<Prefix>,
+    end: &End,
+    remotes: &mut [Remote],
+    timeout: Duration,
+    poll: Duration,
+    from_workers: &mut u64,
+) -> Result<()> {
+    let lock = || prefix.lock().expect("a sampler thread panicked");
+    let protocol = |from: Rank, what: String| {
+        RlError::Distributed(format!("rank {from} broke the protocol: {what}"))
+    };
+    loop {
+        let mut heard_any = false;
+        while let Some((from, tag, bytes)) = link.try_receive(None) {
+            heard_any = true;
+            let Some(remote) = (from as usize)
+                .checked_sub(1)
+                .and_then(|i| remotes.get_mut(i))
+            else {
+                return Err(protocol(from, "a message from an unknown rank".into()));
+            };
+            remote.last_heard = Instant::now();
+            let message = ToRoot::decode(tag, &bytes).map_err(|e| protocol(from, e.to_string()))?;
+            if let Some(e) = message.epoch()
+                && e != epoch
+            {
+                return Err(protocol(from, format!("batch {e} during batch {epoch}")));
+            }
+            match message {
+                ToRoot::Fatal(why) => return Err(RlError::Distributed(why)),
+                ToRoot::Hello(_) => return Err(protocol(from, "a second fingerprint".into())),
+                ToRoot::Done { .. } if remote.stop_sent => remote.done = true,
+                ToRoot::Done { .. } => return Err(protocol(from, "done before stop".into())),
+                ToRoot::Ready { .. } | ToRoot::Finished { .. } | ToRoot::Failed { .. } => {
+                    match message {
+                        ToRoot::Finished { k, path, .. } => {
+                            *from_workers += 1;
+                            lock().file(k, path, end);
+                        }
+                        ToRoot::Failed { k, message, .. } => lock().fail(
+                            k,
+                            RlError::Distributed(format!("rank {from}, path {k}: {message}")),
+                        ),
+                        _ => {}
+                    }
+                    if !remote.stop_sent {
+                        let next = lock().claim(end);
+                        match next {
+                            Some(k) => link.send_to_worker(from, &ToWorker::Work { epoch, k }),
+                            None => {
+                                link.send_to_worker(from, &ToWorker::Stop { epoch });
+                                remote.stop_sent = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if end.is_known() {
+            for (i, remote) in remotes.iter_mut().enumerate() {
+                if !remote.stop_sent {
+                    link.send_to_worker(i as Rank + 1, &ToWorker::Stop { epoch });
+                    remote.stop_sent = true;
+                }
+            }
+        }
+        let settled = end.is_known() || lock().has_failed();
+        if settled && remotes.iter().all(|r| r.done) {
+            return Ok(());
+        }
+        if !heard_any {
+            let now = Instant::now();
+            if let Some((i, r)) = remotes
+                .iter()
+                .enumerate()
+                .find(|(_, r)| !r.done && now - r.last_heard > timeout)
+            {
+                return Err(RlError::Distributed(format!(
+                    "rank {} sent nothing for {:.0} s during batch {epoch} (dead, stopped or \
+                     stuck? set CASSIE_RL_MPI_TIMEOUT_S above the slowest path's time if its \
+                     paths are that slow)",
+                    i + 1,
+                    (now - r.last_heard).as_secs_f64()
+                )));
+            }
+            std::thread::sleep(poll);
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! `mpirun -n R cassie-rl train ...`: the CLI's side of an MPI job (feature `mpi`).
+//!
+//! Every rank parses the same command line. [`join`] (called by `train` once the
+//! configuration is resolved, before anything is written) initialises MPI and checks that
+//! every rank resolved the same configuration and built the same env ([`Fingerprint`]).
+//! Then rank 0 goes on as a normal run, its sampler being an [`MpiSampler`]
+//! ([`crate::sampling::sampler`] asks [`root_sampler`]); it alone writes the run directory,
+//! plus `mpi.csv` there: one row per batch with what it cost in communication
+//! ([`BatchReport`]). The other ranks serve paths until rank 0's run ends, and write nothing.
+//!
+//! Launched without `mpirun`, [`join`] does nothing and the run is the usual one.
+
+use std::cell::RefCell;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use rl_core::{Env, EnvFactory, GaussianMlpActor, Result, RlError};
+use rl_mpi::{BatchReport, Cluster, Fingerprint, MpiSampler, Settings};
+
+use crate::experiment::{CassieOptions, EnvName};
+
+thread_local! {
+    /// Rank 0's cluster between [`join`] and the sampler that takes it, with where to log.
+    static ROOT: RefCell<Option<(Cluster, PathBuf)>> = const { RefCell::new(None) };
+}
+
+/// Joins the MPI job if this process was launched by `mpirun` (else returns `Ok(false)` at
+/// once). `resolved_config` is the run's resolved configuration (JSON; its `threads` may
+/// differ between ranks); `run_dir` the directory rank 0 will write.
+///
+/// On rank 0, returns `Ok(false)` once every rank has checked in with the same fingerprint:
+/// the caller runs as usual. On any other rank, serves paths until rank 0's run ends, then
+/// returns `Ok(true)`: the caller exits.
+///
+/// # Errors
+/// On rank 0, a rank whose configuration or env differs, or that does not check in within
+/// the timeout (`CASSIE_RL_MPI_TIMEOUT_S`, default 120 s).
+pub fn join(
+    env: EnvName,
+    cassie: &CassieOptions,
+    resolved_config: &str,
+    run_dir: &Path,
+) -> Result<bool> {
+    let Some(cluster) = Cluster::init(Settings::from_env()?)? else {
+        return Ok(false);
+    };
+    let config = comparable_config(resolved_config);
+    let log = run_dir.join("mpi.csv");
+    match env {
+        EnvName::Pendulum => join_with(cluster, &config, log, rl_envs::Pendulum::new),
+        EnvName::PointMass => join_with(cluster, &config, log, rl_envs::PointMass::new),
+        EnvName::CassieStand => cassie_join(cluster, &config, log, cassie),
+    }
+}
+
+#[cfg(feature = "mujoco")]
+fn cassie_join(
+    cluster: Cluster,
+    config: &str,
+    log: PathBuf,
+    options: &CassieOptions,
+) -> Result<bool> {
+    let (cassie, kind) = crate::experiment::standing_cassie(options)?;
+    cassie.env(kind)?;
+    join_with(cluster, config, log, move || {
+        cassie.env(kind).expect("built once already")
+    })
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn cassie_join(_: Cluster, _: &str, _: PathBuf, _: &CassieOptions) -> Result<bool> {
+    Err(RlError::InvalidConfig(
+        "cassie-stand needs MuJoCo: build with --features mujoco".into(),
+    ))
+}
+
+/// The handshake, then rank 0 keeps the cluster for its sampler and workers serve.
+fn join_with<E: Env>(
+    mut cluster: Cluster,
+    config: &str,
+    log: PathBuf,
+    factory: impl EnvFactory<Env = E>,
+) -> Result<bool> {
+    cluster.handshake(&Fingerprint::new(config, &mut factory.make()))?;
+    if cluster.is_root() {
+        ROOT.with(|root| *root.borrow_mut() = Some((cluster, log)));
+        return Ok(false);
+    }
+    // The CLI's policy is a GaussianMlpPolicy: its actor is what rank 0 sends.
+    cluster.serve::<E, GaussianMlpActor>(factory.make())?;
+    Ok(true)
+}
+
+/// The resolved configuration without `threads`, which each rank may set for itself.
+fn comparable_config(resolved: &str) -> String {
+    match serde_json::from_str::<serde_json::Value>(resolved) {
+        Ok(mut v) => {
+            if let Some(map) = v.as_object_mut() {
+                map.remove("threads");
+            }
+            v.to_string()
+        }
+        Err(_) => resolved.to_string(),
+    }
+}
+
+/// Rank 0's MPI sampler, if [`join`] made this process rank 0 of an MPI job (once: the
+/// cluster goes to the first sampler asked for).
+///
+/// # Errors
+/// As [`Cluster::sampler`].
+pub fn root_sampler<F: EnvFactory>(
+    factory: &F,
+    threads: usize,
+    max_path_length: usize,
+    seed: u64,
+) -> Result<Option<MpiSampler<F::Env>>>
+where
+    F::Env: Send,
+{
+    let Some((cluster, log)) = ROOT.with(|root| root.borrow_mut().take()) else {
+        return Ok(None);
+    };
+    let mut sampler = cluster.sampler(factory, threads, max_path_length, seed)?;
+    let mut csv = CommLog::create(&log)?;
+    sampler.on_batch(move |report| csv.append(report));
+    Ok(Some(sampler))
+}
+
+/// `mpi.csv`: one row per batch, flushed as it goes; a write error is reported once.
+struct CommLog {
+    path: PathBuf,
+    file: Option<std::fs::File>,
+}
+
+const COMM_HEADER: &str = "Epoch,Ranks,LocalThreads,Paths,Steps,PathsFromWorkers,PathsLocal,BytesSent,BytesReceived,MessagesSent,MessagesReceived,MpiSeconds,Seconds\n";
+
+impl CommLog {
+    fn create(path: &Path) -> Result<Self> {
+        let io = |source| RlError::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let mut file = std::fs::File::create(path).map_err(io)?;
+        file.write_all(COMM_HEADER.as_bytes()).map_err(io)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file: Some(file),
+        })
+    }
+
+    fn append(&mut self, r: &BatchReport) {
+        let Some(file) = self.file.as_mut() else {
+            return;
+        };
+        let line = format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{:.6},{:.6}\n",
+            r.epoch,
+            r.ranks,
+            r.local_threads,
+            r.paths,
+            r.steps,
+            r.paths_from_workers,
+            r.paths_local,
+            r.bytes_sent,
+            r.bytes_received,
+            r.messages_sent,
+            r.messages_received,
+            r.mpi_seconds,
+            r.seconds
+        );
+        if let Err(e) = file.write_all(line.as_bytes()).and_then(|()| file.flush()) {
+            eprintln!("warning: {}: {e}; no more rows are written", self.path.display());
+            self.file = None;
+        }
+    }
+}

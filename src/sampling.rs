@@ -1,0 +1,72 @@
+//! The sampler of a CLI run: sampler threads in this process, or, in a binary built with the
+//! `mpi` feature and launched by `mpirun`, the MPI ranks of [`crate::mpi_run`]. Either gives
+//! the same batches, bit for bit.
+
+use rl_core::{Batch, Env, EnvFactory, ParallelSampler, Policy, Result, Sampler};
+
+/// A [`ParallelSampler`], or on rank 0 of an MPI job an [`rl_mpi::MpiSampler`].
+pub enum RunSampler<E: Env + Send> {
+    /// Threads in this process.
+    Threads(ParallelSampler<E>),
+    /// MPI ranks (and rank 0's threads).
+    #[cfg(feature = "mpi")]
+    Mpi(rl_mpi::MpiSampler<E>),
+}
+
+/// The run's sampler over `factory`'s envs: the MPI sampler if this process is rank 0 of an
+/// MPI job ([`crate::mpi_run::join`] said so), else `threads` sampler threads.
+///
+/// ```
+/// use rl_core::Sampler;
+/// let sampler = cassie_rl::sampling::sampler(&cassie_rl::envs::Pendulum::new, 2, 200, 0).unwrap();
+/// assert_eq!(sampler.max_path_length(), 200);
+/// ```
+///
+/// # Errors
+/// If `threads` or `max_path_length` is zero.
+pub fn sampler<F: EnvFactory>(
+    factory: &F,
+    threads: usize,
+    max_path_length: usize,
+    seed: u64,
+) -> Result<RunSampler<F::Env>>
+where
+    F::Env: Send,
+{
+    #[cfg(feature = "mpi")]
+    if let Some(s) = crate::mpi_run::root_sampler(factory, threads, max_path_length, seed)? {
+        return Ok(RunSampler::Mpi(s));
+    }
+    Ok(RunSampler::Threads(ParallelSampler::new(
+        factory,
+        threads,
+        max_path_length,
+        seed,
+    )?))
+}
+
+impl<E: Env + Send> Sampler for RunSampler<E> {
+    fn obtain_samples<P: Policy>(&mut self, policy: &P, batch_size: usize) -> Result<Batch> {
+        match self {
+            Self::Threads(s) => s.obtain_samples(policy, batch_size),
+            #[cfg(feature = "mpi")]
+            Self::Mpi(s) => s.obtain_samples(policy, batch_size),
+        }
+    }
+
+    fn max_path_length(&self) -> usize {
+        match self {
+            Self::Threads(s) => s.max_path_length(),
+            #[cfg(feature = "mpi")]
+            Self::Mpi(s) => s.max_path_length(),
+        }
+    }
+
+    fn paths_started(&self) -> u64 {
+        match self {
+            Self::Threads(s) => s.paths_started(),
+            #[cfg(feature = "mpi")]
+            Self::Mpi(s) => s.paths_started(),
+        }
+    }
+}
