@@ -164,10 +164,22 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
         };
         let (tag, bytes) = message.encode();
         let size = self.cluster.size();
-        for r in 1..size {
-            self.cluster.link.send(r as Rank, tag, &bytes);
+        let settings = self.cluster.settings;
+        let sent = self.cluster.link.send_to_all(
+            (1..size).map(|r| r as Rank),
+            tag,
+            bytes,
+            settings.timeout,
+            settings.poll,
+        );
+        if let Err(rank) = sent {
+            self.healthy = false;
+            return Err(RlError::Distributed(format!(
+                "rank {rank} did not take batch {epoch}'s policy within {:.0} s (dead, stopped \
+                 or stuck?)",
+                settings.timeout.as_secs_f64()
+            )));
         }
-        drop(bytes);
 
         let prefix = Mutex::new(Prefix::new(first, batch_size));
         let end = End::new();
@@ -180,11 +192,7 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
             };
             size - 1
         ];
-        let (link, settings, envs) = (
-            &mut self.cluster.link,
-            self.cluster.settings,
-            &mut self.envs,
-        );
+        let (link, envs) = (&mut self.cluster.link, &mut self.envs);
         let mut from_workers = 0;
         let coordinated = std::thread::scope(|scope| {
             for env in envs.iter_mut() {

@@ -3,10 +3,11 @@
 //! between polls (a blocking `MPI_Recv` busy-waits a whole core in Open MPI, which would
 //! slow rank 0's update on a shared machine).
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use mpi::Rank;
 use mpi::point_to_point::{Destination, MatchedReceiveVec, Source};
+use mpi::request::{Request, StaticScope};
 use mpi::topology::{Communicator, SimpleCommunicator};
 
 use crate::protocol::{Tag, ToRoot, ToWorker, tag};
@@ -71,6 +72,58 @@ impl Link {
         self.traffic.mpi_seconds += start.elapsed().as_secs_f64();
         self.traffic.bytes_sent += bytes.len() as u64;
         self.traffic.messages_sent += 1;
+    }
+
+    /// Sends `bytes` with `tag` to every rank in `to` at once (`MPI_Isend`), and waits at
+    /// most `timeout` for all of them to take it: a large message completes only once its
+    /// receiver matched it, which a stopped rank never does.
+    ///
+    /// # Errors
+    /// The first rank that had not taken it in time. The buffer is then leaked, as MPI may
+    /// still read it; the caller is expected to end the run.
+    pub fn send_to_all(
+        &mut self,
+        to: impl Iterator<Item = Rank>,
+        tag: Tag,
+        bytes: Vec<u8>,
+        timeout: Duration,
+        poll: Duration,
+    ) -> Result<(), Rank> {
+        let start = Instant::now();
+        let len = bytes.len() as u64;
+        let buffer: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        let mut pending: Vec<(Rank, Request<'static, [u8]>)> = to
+            .map(|r| {
+                let request = self.world.process_at_rank(r).immediate_send_with_tag(
+                    StaticScope,
+                    buffer,
+                    tag,
+                );
+                (r, request)
+            })
+            .collect();
+        self.traffic.bytes_sent += len * pending.len() as u64;
+        self.traffic.messages_sent += pending.len() as u64;
+        loop {
+            let probe = Instant::now();
+            pending = pending
+                .into_iter()
+                .filter_map(|(r, request)| request.test().err().map(|request| (r, request)))
+                .collect();
+            self.traffic.mpi_seconds += probe.elapsed().as_secs_f64();
+            if pending.is_empty() {
+                // SAFETY: the buffer came from `Box::leak` above, and no request uses it now.
+                drop(unsafe { Box::from_raw(std::ptr::from_ref(buffer).cast_mut()) });
+                return Ok(());
+            }
+            if start.elapsed() > timeout {
+                let late = pending[0].0;
+                // A request may not be dropped before it completes; this one never may.
+                std::mem::forget(pending);
+                return Err(late);
+            }
+            std::thread::sleep(poll);
+        }
     }
 
     /// Sends `message` to worker `to`.
