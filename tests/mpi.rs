@@ -352,3 +352,26 @@ fn a_killed_rank_ends_the_job_instead_of_hanging_it() {
     assert!(!ok, "{out}");
     assert!(out.contains("rank 1"), "{out}");
 }
+
+#[test]
+fn a_bad_timeout_setting_is_a_one_line_error() {
+    assert_eq!(rl_mpi::Settings::default().timeout, Duration::from_secs(120));
+    if !have_mpirun() {
+        return;
+    }
+    let dir = scratch("bad-timeout");
+    let (ok, out) = run(
+        mpirun(1)
+            .env("CASSIE_RL_MPI_TIMEOUT_S", "soon")
+            .arg(BINARY)
+            .args(["train", "--quiet", "--env", "pendulum", "--steps", "1000", "--run-dir"])
+            .arg(&dir),
+        "a bad timeout",
+    );
+    assert!(!ok, "{out}");
+    assert!(
+        out.contains("error: invalid configuration: CASSIE_RL_MPI_TIMEOUT_S=soon: expected a positive number of seconds"),
+        "{out}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

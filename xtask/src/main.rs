@@ -3,6 +3,10 @@
 //! - `cargo xtask fetch-mujoco`: make MuJoCo 3.17.0 available (see [`mujoco_dir`]).
 //! - `cargo xtask test [ARGS]`: fetch MuJoCo, then `cargo test --release --workspace` with the
 //!   MuJoCo environments enabled.
+//! - `cargo xtask build-mpi`: the same build with the `mpi` feature too (distributed sampling,
+//!   `mpirun -n R target/release/cassie-rl train ...`; needs an MPI library, docs/cluster.md).
+//! - `cargo xtask test-mpi [ARGS]`: `build-mpi`, then the MPI tests (`tests/mpi.rs`: they run
+//!   `mpirun` with 1, 2 and 3 ranks).
 //! - `cargo xtask train|compare|evaluate|robustness|render|plot [ARGS]`: fetch MuJoCo, build as `test`
 //!   does (one feature set, so neither rebuilds burn after the other), then run that
 //!   subcommand of the `cassie-rl` CLI.
@@ -32,6 +36,20 @@ fn main() -> ExitCode {
             cargo(
                 &dir,
                 &[&["test", "--release", "--workspace"][..], &FEATURES].concat(),
+                rest,
+            )
+        }),
+        "build-mpi" => mujoco_dir().and_then(|dir| build_all_with(&dir, &MPI_FEATURES)),
+        "test-mpi" => mujoco_dir().and_then(|dir| {
+            build_all_with(&dir, &MPI_FEATURES)?;
+            cargo(
+                &dir,
+                &[
+                    &["test", "--release", "--workspace"][..],
+                    &MPI_FEATURES,
+                    &["--test", "mpi"],
+                ]
+                .concat(),
                 rest,
             )
         }),
@@ -74,7 +92,7 @@ fn main() -> ExitCode {
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <fetch-mujoco | test [ARGS] | train|compare|evaluate|robustness|render|plot [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
+                "usage: cargo xtask <fetch-mujoco | test [ARGS] | build-mpi | test-mpi [ARGS] | train|compare|evaluate|robustness|render|plot [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
             );
             return if task == "help" {
                 ExitCode::SUCCESS
@@ -258,14 +276,27 @@ const FEATURES: [&str; 2] = [
     "rl-envs/mujoco,rl-bench/mujoco,cassie-rl/mujoco",
 ];
 
+/// [`FEATURES`] and distributed sampling (`mpi`): what `build-mpi` and `test-mpi` build with.
+/// Only the facade and `rl-mpi` differ from the [`FEATURES`] build, so switching between the
+/// two rebuilds those, not burn.
+const MPI_FEATURES: [&str; 2] = [
+    "--features",
+    "rl-envs/mujoco,rl-bench/mujoco,cassie-rl/mujoco,cassie-rl/mpi",
+];
+
 /// Builds every target (benches and examples too, so they keep compiling) in the release
 /// profile with [`FEATURES`]: the tests, the CLI and the examples then share one build.
 fn build_all(mujoco: &Path) -> Result<(), String> {
+    build_all_with(mujoco, &FEATURES)
+}
+
+/// [`build_all`] with another feature set.
+fn build_all_with(mujoco: &Path, features: &[&str]) -> Result<(), String> {
     cargo(
         mujoco,
         &[
             &["build", "--release", "--workspace", "--all-targets"][..],
-            &FEATURES,
+            features,
         ]
         .concat(),
         &[],
