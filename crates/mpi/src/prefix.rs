@@ -160,13 +160,13 @@ mod tests {
     #[test]
     fn the_prefix_is_the_same_whatever_order_paths_finish_in() {
         let lengths = [3usize, 1, 4, 1, 5, 9, 2, 6];
-        // Serially: 3 + 1 + 4 + 1 = 9 >= 8, so paths 10..14 from first = 10.
+        // Serially: 3 + 1 + 4 + 1 = 9 >= 9, so paths 10..14 from first = 10.
         for order in [
             vec![0, 1, 2, 3, 4, 5],
             vec![5, 4, 3, 2, 1, 0],
             vec![2, 0, 5, 3, 1, 4],
         ] {
-            let (mut prefix, end) = (Prefix::new(10, 8), End::new());
+            let (mut prefix, end) = (Prefix::new(10, 9), End::new());
             let claimed: Vec<u64> = (0..6).map(|_| prefix.claim(&end).unwrap()).collect();
             assert_eq!(claimed, (10..16).collect::<Vec<_>>());
             for &i in &order {
