@@ -284,9 +284,8 @@ fn algorithm_with<E: Env + Send + 'static, B: rl_core::Baseline + 'static>(
     defaults: &EnvDefaults,
 ) -> Result<DynAgent> {
     let seed = spec.seed;
-    let sampler = |max_path_length| {
-        crate::sampling::sampler(&factory, spec.threads, max_path_length, seed)
-    };
+    let sampler =
+        |max_path_length| crate::sampling::sampler(&factory, spec.threads, max_path_length, seed);
     Ok(match spec.algorithm {
         Algorithm::Trpo => {
             let config = TrpoConfig {

@@ -499,6 +499,13 @@ fn main() {
         Cli::command().print_help().expect("help prints");
         return;
     };
+    #[cfg(feature = "mpi")]
+    if let Err(e) =
+        cassie_rl::mpi_run::only_train_is_distributed(matches!(command, Command::Train { .. }))
+    {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
     if matches!(command, Command::Train { .. } | Command::Compare { .. })
         && let Err(e) = cassie_rl::interrupt::install()
     {

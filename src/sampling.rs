@@ -10,7 +10,7 @@ pub enum RunSampler<E: Env + Send> {
     Threads(ParallelSampler<E>),
     /// MPI ranks (and rank 0's threads).
     #[cfg(feature = "mpi")]
-    Mpi(rl_mpi::MpiSampler<E>),
+    Mpi(Box<rl_mpi::MpiSampler<E>>),
 }
 
 /// The run's sampler over `factory`'s envs: the MPI sampler if this process is rank 0 of an
@@ -35,7 +35,7 @@ where
 {
     #[cfg(feature = "mpi")]
     if let Some(s) = crate::mpi_run::root_sampler(factory, threads, max_path_length, seed)? {
-        return Ok(RunSampler::Mpi(s));
+        return Ok(RunSampler::Mpi(Box::new(s)));
     }
     Ok(RunSampler::Threads(ParallelSampler::new(
         factory,

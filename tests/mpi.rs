@@ -40,15 +40,24 @@ fn scratch(name: &str) -> PathBuf {
 /// tests run side by side).
 fn mpirun(ranks: usize) -> Command {
     let mut cmd = Command::new("mpirun");
-    cmd.args(["--oversubscribe", "--allow-run-as-root", "--bind-to", "none"])
-        .args(["-n", &ranks.to_string()]);
+    cmd.args([
+        "--oversubscribe",
+        "--allow-run-as-root",
+        "--bind-to",
+        "none",
+    ])
+    .args(["-n", &ranks.to_string()]);
     cmd
 }
 
 /// Waits for `child` at most `limit`; kills it past that (the test then fails: a hang).
 fn wait(mut child: Child, limit: Duration, what: &str) -> Output {
     let start = Instant::now();
-    while child.try_wait().expect("the child can be waited for").is_none() {
+    while child
+        .try_wait()
+        .expect("the child can be waited for")
+        .is_none()
+    {
         if start.elapsed() > limit {
             let _ = child.kill();
             let out = child.wait_with_output().expect("the child is gone");
@@ -131,7 +140,10 @@ fn same_run_on_every_rank_count(name: &str, args: &[&str]) {
         "the one-process run",
     );
     assert!(ok, "{out}");
-    assert!(!reference.join("mpi.csv").exists(), "mpi.csv without mpirun");
+    assert!(
+        !reference.join("mpi.csv").exists(),
+        "mpi.csv without mpirun"
+    );
     let expected = statistics(&reference);
     assert!(expected.len() >= 2, "at least two iterations: {expected:?}");
     let policy = std::fs::read(reference.join("policy.json")).unwrap();
@@ -274,11 +286,7 @@ fn rank_pid(mpirun: u32, rank: usize) -> Option<u32> {
             .and_then(|p| p.parse::<u32>().ok());
         let environ = std::fs::read(entry.path().join("environ")).unwrap_or_default();
         let wanted = format!("OMPI_COMM_WORLD_RANK={rank}");
-        if ppid == Some(mpirun)
-            && environ
-                .split(|&b| b == 0)
-                .any(|v| v == wanted.as_bytes())
-        {
+        if ppid == Some(mpirun) && environ.split(|&b| b == 0).any(|v| v == wanted.as_bytes()) {
             return Some(pid);
         }
     }
@@ -355,7 +363,10 @@ fn a_killed_rank_ends_the_job_instead_of_hanging_it() {
 
 #[test]
 fn a_bad_timeout_setting_is_a_one_line_error() {
-    assert_eq!(rl_mpi::Settings::default().timeout, Duration::from_secs(120));
+    assert_eq!(
+        rl_mpi::Settings::default().timeout,
+        Duration::from_secs(120)
+    );
     if !have_mpirun() {
         return;
     }
@@ -364,7 +375,15 @@ fn a_bad_timeout_setting_is_a_one_line_error() {
         mpirun(1)
             .env("CASSIE_RL_MPI_TIMEOUT_S", "soon")
             .arg(BINARY)
-            .args(["train", "--quiet", "--env", "pendulum", "--steps", "1000", "--run-dir"])
+            .args([
+                "train",
+                "--quiet",
+                "--env",
+                "pendulum",
+                "--steps",
+                "1000",
+                "--run-dir",
+            ])
             .arg(&dir),
         "a bad timeout",
     );
@@ -374,4 +393,27 @@ fn a_bad_timeout_setting_is_a_one_line_error() {
         "{out}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn only_train_runs_across_ranks() {
+    if !have_mpirun() {
+        return;
+    }
+    let dir = scratch("compare");
+    let (ok, out) = run(
+        mpirun(2)
+            .arg(BINARY)
+            .args(["compare", "--env", "point-mass", "--steps", "500", "--out"])
+            .arg(dir.join("curves.csv")),
+        "compare over two ranks",
+    );
+    assert!(!ok, "{out}");
+    assert!(
+        out.contains(
+            "error: invalid configuration: only `train` runs across MPI ranks (2 were started)"
+        ),
+        "{out}"
+    );
+    assert!(!dir.exists(), "nothing is written");
 }

@@ -46,11 +46,16 @@ impl Settings {
     pub fn from_env() -> Result<Self> {
         let mut settings = Self::default();
         if let Ok(text) = std::env::var("CASSIE_RL_MPI_TIMEOUT_S") {
-            let secs: f64 = text.trim().parse().ok().filter(|s: &f64| *s > 0.0).ok_or_else(|| {
-                RlError::InvalidConfig(format!(
-                    "CASSIE_RL_MPI_TIMEOUT_S={text}: expected a positive number of seconds"
-                ))
-            })?;
+            let secs: f64 = text
+                .trim()
+                .parse()
+                .ok()
+                .filter(|s: &f64| *s > 0.0)
+                .ok_or_else(|| {
+                    RlError::InvalidConfig(format!(
+                        "CASSIE_RL_MPI_TIMEOUT_S={text}: expected a positive number of seconds"
+                    ))
+                })?;
             settings.timeout = Duration::from_secs_f64(secs);
         }
         Ok(settings)

@@ -91,7 +91,13 @@ fn hex(h: u64) -> String {
 fn env_probe<E: Env>(env: &mut E) -> u64 {
     let mut bytes = Vec::new();
     let (obs, act) = (env.observation_space(), env.action_space());
-    for v in obs.low.iter().chain(&obs.high).chain(&act.low).chain(&act.high) {
+    for v in obs
+        .low
+        .iter()
+        .chain(&obs.high)
+        .chain(&act.low)
+        .chain(&act.high)
+    {
         bytes.extend_from_slice(&v.to_bits().to_le_bytes());
     }
     bytes.extend_from_slice(&(env.max_episode_steps() as u64).to_le_bytes());

@@ -318,7 +318,10 @@ mod tests {
         for m in &to_worker {
             let (t, b) = m.encode();
             assert_eq!(&ToWorker::decode(t, &b).unwrap(), m);
-            assert!(ToRoot::decode(t, &b).is_err(), "{m:?} read as a message to rank 0");
+            assert!(
+                ToRoot::decode(t, &b).is_err(),
+                "{m:?} read as a message to rank 0"
+            );
             tags.push(t);
         }
         for m in &to_root {

@@ -81,8 +81,11 @@ pub struct MpiSampler<E: Env + Send> {
     epoch: u64,
     healthy: bool,
     last_report: Option<BatchReport>,
-    on_batch: Option<Box<dyn FnMut(&BatchReport)>>,
+    on_batch: Option<BatchCallback>,
 }
+
+/// What [`MpiSampler::on_batch`] keeps.
+type BatchCallback = Box<dyn FnMut(&BatchReport)>;
 
 impl<E: Env + Send> MpiSampler<E> {
     pub(crate) fn new<F: EnvFactory<Env = E>>(

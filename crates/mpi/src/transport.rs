@@ -94,11 +94,10 @@ impl Link {
         let buffer: &'static [u8] = Box::leak(bytes.into_boxed_slice());
         let mut pending: Vec<(Rank, Request<'static, [u8]>)> = to
             .map(|r| {
-                let request = self.world.process_at_rank(r).immediate_send_with_tag(
-                    StaticScope,
-                    buffer,
-                    tag,
-                );
+                let request =
+                    self.world
+                        .process_at_rank(r)
+                        .immediate_send_with_tag(StaticScope, buffer, tag);
                 (r, request)
             })
             .collect();

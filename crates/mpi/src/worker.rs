@@ -49,7 +49,9 @@ pub(crate) fn serve<E: Env, A: Actor + DeserializeOwned>(
                 let decoded = if actor_type == mine {
                     serde_json::from_slice::<A>(&actor).map_err(|e| e.to_string())
                 } else {
-                    Err(format!("rank 0 sends a {actor_type}, this rank rolls out a {mine}"))
+                    Err(format!(
+                        "rank 0 sends a {actor_type}, this rank rolls out a {mine}"
+                    ))
                 };
                 let actor = match decoded {
                     Ok(actor) => actor,
@@ -65,7 +67,10 @@ pub(crate) fn serve<E: Env, A: Actor + DeserializeOwned>(
             }
             ToWorker::Work { epoch, k } => {
                 let Some(c) = current.as_ref().filter(|c| c.epoch == epoch) else {
-                    return fatal(link, &format!("path {k} of batch {epoch} without its actor"));
+                    return fatal(
+                        link,
+                        &format!("path {k} of batch {epoch} without its actor"),
+                    );
                 };
                 let result = {
                     let link: &Link = link;
