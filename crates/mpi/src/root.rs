@@ -1,5 +1,6 @@
 //! Rank 0's sampler: local threads and remote ranks fill one batch by the serial rule.
 
+use std::cell::RefCell;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -187,38 +188,50 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
         let prefix = Mutex::new(Prefix::new(first, batch_size));
         let end = End::new();
         let local_paths = AtomicU64::new(0);
-        let mut remotes = vec![
-            Remote {
-                stop_sent: false,
-                done: false,
-                last_heard: Instant::now(),
-            };
-            size - 1
-        ];
-        let (link, envs) = (&mut self.cluster.link, &mut self.envs);
-        let mut from_workers = 0;
+        let coordinator = RefCell::new(Coordinator {
+            link: &mut self.cluster.link,
+            epoch,
+            remotes: vec![
+                Remote {
+                    stop_sent: false,
+                    done: false,
+                    last_heard: Instant::now(),
+                };
+                size - 1
+            ],
+            timeout: settings.timeout,
+            from_workers: 0,
+            prefix: &prefix,
+            end: &end,
+        });
+        // Rank 0's main thread rolls out with the first env, serving messages between its
+        // steps; the other envs get threads of their own.
+        let (main_env, thread_envs) = match self.envs.split_first_mut() {
+            Some((env, rest)) => (Some(env), rest),
+            None => (None, &mut [][..]),
+        };
         let coordinated = std::thread::scope(|scope| {
-            for env in envs.iter_mut() {
+            for env in thread_envs.iter_mut() {
                 let (actor, prefix, end, local_paths) = (&actor, &prefix, &end, &local_paths);
                 scope.spawn(move || {
                     roll_out_locally(env, actor, seed, max_path_length, prefix, end, local_paths);
                 });
             }
-            let result = coordinate(
-                link,
-                epoch,
-                &prefix,
-                &end,
-                &mut remotes,
-                settings.timeout,
+            let result = serve_and_roll_out(
+                &coordinator,
+                main_env,
+                &actor,
+                seed,
+                max_path_length,
                 settings.poll,
-                &mut from_workers,
+                &local_paths,
             );
             if result.is_err() {
                 end.halt(); // local threads stop at their next step
             }
             result
         });
+        let from_workers = coordinator.into_inner().from_workers;
         if let Err(e) = coordinated {
             self.healthy = false;
             return Err(e);
@@ -305,31 +318,89 @@ fn roll_out_locally<E: Env, A: Actor>(
     }
 }
 
-/// Rank 0's message loop for one batch: answers each worker's `Ready`/`Finished`/`Failed`
-/// with the next path or `Stop`, stops busy workers once the prefix is complete, and returns
-/// once every worker has answered `Done` and no more paths will be claimed.
-#[allow(clippy::too_many_arguments)] // the batch's shared state, spelled out
-fn coordinate(
-    link: &mut Link,
-    epoch: u64,
-    prefix: &Mutex<Prefix>,
-    end: &End,
-    remotes: &mut [Remote],
-    timeout: Duration,
+/// Rank 0's main thread during a batch: serve the workers' messages and, while paths are
+/// left to claim, roll them out in `env` (serving messages between steps), until no more
+/// paths will be claimed and every worker has answered `Done`.
+fn serve_and_roll_out<E: Env, A: Actor>(
+    coordinator: &RefCell<Coordinator<'_>>,
+    mut env: Option<&mut E>,
+    actor: &A,
+    seed: u64,
+    max_path_length: usize,
     poll: Duration,
-    from_workers: &mut u64,
+    local_paths: &AtomicU64,
 ) -> Result<()> {
-    let lock = || prefix.lock().expect("a sampler thread panicked");
-    let protocol = |from: Rank, what: String| {
-        RlError::Distributed(format!("rank {from} broke the protocol: {what}"))
-    };
     loop {
+        let mut c = coordinator.borrow_mut();
+        c.pump()?;
+        if c.settled() {
+            return Ok(());
+        }
+        let (prefix, end) = (c.prefix, c.end);
+        drop(c);
+        let claimed = match env.as_deref_mut() {
+            Some(env) => lock(prefix).claim(end).map(|k| (k, env)),
+            None => None,
+        };
+        let Some((k, env)) = claimed else {
+            std::thread::sleep(poll);
+            continue;
+        };
+        let failure = RefCell::new(None);
+        let result = rollout_while(env, actor, max_path_length, path_seed(seed, k), || {
+            let mut failure = failure.borrow_mut();
+            if failure.is_none() {
+                *failure = coordinator.borrow_mut().pump().err();
+            }
+            failure.is_none() && end.needs(k)
+        });
+        if let Some(e) = failure.into_inner() {
+            return Err(e);
+        }
+        match result {
+            Ok(None) => {}
+            Ok(Some(path)) => {
+                local_paths.fetch_add(1, Ordering::Relaxed);
+                lock(prefix).file(k, path, end);
+            }
+            Err(error) => lock(prefix).fail(k, error),
+        }
+    }
+}
+
+fn lock(prefix: &Mutex<Prefix>) -> std::sync::MutexGuard<'_, Prefix> {
+    prefix.lock().expect("a sampler thread panicked")
+}
+
+/// Rank 0's side of the protocol during one batch.
+struct Coordinator<'a> {
+    link: &'a mut Link,
+    epoch: u64,
+    remotes: Vec<Remote>,
+    timeout: Duration,
+    from_workers: u64,
+    prefix: &'a Mutex<Prefix>,
+    end: &'a End,
+}
+
+impl Coordinator<'_> {
+    /// Handles every message that has arrived: answers each worker's `Ready`/`Finished`/
+    /// `Failed` with the next path or `Stop`, and stops the busy workers once the prefix is
+    /// complete. Cheap when nothing has arrived (one `MPI_Improbe`).
+    ///
+    /// # Errors
+    /// A worker that broke the protocol, reported a fatal error, or was silent too long.
+    fn pump(&mut self) -> Result<()> {
+        let epoch = self.epoch;
+        let protocol = |from: Rank, what: String| {
+            RlError::Distributed(format!("rank {from} broke the protocol: {what}"))
+        };
         let mut heard_any = false;
-        while let Some((from, tag, bytes)) = link.try_receive(None) {
+        while let Some((from, tag, bytes)) = self.link.try_receive(None) {
             heard_any = true;
             let Some(remote) = (from as usize)
                 .checked_sub(1)
-                .and_then(|i| remotes.get_mut(i))
+                .and_then(|i| self.remotes.get_mut(i))
             else {
                 return Err(protocol(from, "a message from an unknown rank".into()));
             };
@@ -348,21 +419,21 @@ fn coordinate(
                 ToRoot::Ready { .. } | ToRoot::Finished { .. } | ToRoot::Failed { .. } => {
                     match message {
                         ToRoot::Finished { k, path, .. } => {
-                            *from_workers += 1;
-                            lock().file(k, path, end);
+                            self.from_workers += 1;
+                            lock(self.prefix).file(k, path, self.end);
                         }
-                        ToRoot::Failed { k, message, .. } => lock().fail(
+                        ToRoot::Failed { k, message, .. } => lock(self.prefix).fail(
                             k,
                             RlError::Distributed(format!("rank {from}, path {k}: {message}")),
                         ),
                         _ => {}
                     }
                     if !remote.stop_sent {
-                        let next = lock().claim(end);
+                        let next = lock(self.prefix).claim(self.end);
                         match next {
-                            Some(k) => link.send_to_worker(from, &ToWorker::Work { epoch, k }),
+                            Some(k) => self.link.send_to_worker(from, &ToWorker::Work { epoch, k }),
                             None => {
-                                link.send_to_worker(from, &ToWorker::Stop { epoch });
+                                self.link.send_to_worker(from, &ToWorker::Stop { epoch });
                                 remote.stop_sent = true;
                             }
                         }
@@ -370,24 +441,22 @@ fn coordinate(
                 }
             }
         }
-        if end.is_known() {
-            for (i, remote) in remotes.iter_mut().enumerate() {
+        if self.end.is_known() {
+            for (i, remote) in self.remotes.iter_mut().enumerate() {
                 if !remote.stop_sent {
-                    link.send_to_worker(i as Rank + 1, &ToWorker::Stop { epoch });
+                    self.link
+                        .send_to_worker(i as Rank + 1, &ToWorker::Stop { epoch });
                     remote.stop_sent = true;
                 }
             }
         }
-        let settled = end.is_known() || lock().has_failed();
-        if settled && remotes.iter().all(|r| r.done) {
-            return Ok(());
-        }
         if !heard_any {
             let now = Instant::now();
-            if let Some((i, r)) = remotes
+            if let Some((i, r)) = self
+                .remotes
                 .iter()
                 .enumerate()
-                .find(|(_, r)| !r.done && now - r.last_heard > timeout)
+                .find(|(_, r)| !r.done && now - r.last_heard > self.timeout)
             {
                 return Err(RlError::Distributed(format!(
                     "rank {} sent nothing for {:.0} s during batch {epoch} (dead, stopped or \
@@ -397,7 +466,14 @@ fn coordinate(
                     (now - r.last_heard).as_secs_f64()
                 )));
             }
-            std::thread::sleep(poll);
         }
+        Ok(())
+    }
+
+    /// Whether the batch is over for the workers: no more paths will be claimed (the prefix
+    /// is complete, or a path failed) and every worker has answered `Stop`.
+    fn settled(&self) -> bool {
+        (self.end.is_known() || lock(self.prefix).has_failed())
+            && self.remotes.iter().all(|r| r.done)
     }
 }
