@@ -25,6 +25,7 @@ mod fingerprint;
 #[cfg(any(feature = "mpi", test))]
 mod prefix;
 pub mod protocol;
+mod state;
 
 #[cfg(feature = "mpi")]
 mod cluster;
@@ -37,6 +38,7 @@ mod worker;
 
 pub use codec::DecodeError;
 pub use fingerprint::Fingerprint;
+pub use state::{restored_paths_started, sampler_state};
 
 #[cfg(feature = "mpi")]
 pub use cluster::{Cluster, Settings, launched_by_mpirun};

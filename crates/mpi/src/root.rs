@@ -141,6 +141,22 @@ impl<E: Env + Send> MpiSampler<E> {
     pub fn ranks(&self) -> usize {
         self.cluster.size()
     }
+
+    /// What the sampler carries from batch to batch, for a run checkpoint
+    /// ([`sampler_state`](crate::sampler_state): the shape the one-process samplers save).
+    pub fn state(&self) -> serde_json::Value {
+        crate::sampler_state(self.seed, self.max_path_length, self.paths_started)
+    }
+
+    /// Continues from a saved [`state`](Self::state): the next batch starts at its path
+    /// index.
+    ///
+    /// # Errors
+    /// If `state` is not a sampler state, or was saved with another seed or path length.
+    pub fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
+        self.paths_started = crate::restored_paths_started(state, self.seed, self.max_path_length)?;
+        Ok(())
+    }
 }
 
 impl<E: Env + Send> Sampler for MpiSampler<E> {
