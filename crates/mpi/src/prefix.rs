@@ -126,7 +126,7 @@ impl Prefix {
         {
             return Err(error);
         }
-        if needed == u64::MAX {
+        if needed == u64::MAX || needed < self.first {
             return Err(RlError::Distributed(
                 "the batch ended before its paths were complete".into(),
             ));
@@ -196,11 +196,25 @@ mod tests {
         for _ in 0..3 {
             prefix.claim(&end);
         }
+        assert!(!prefix.has_failed());
         prefix.fail(2, RlError::InvalidConfig("second".into()));
         prefix.fail(1, RlError::InvalidConfig("first".into()));
+        assert!(prefix.has_failed());
         assert_eq!(prefix.claim(&end), None, "no claims after a failure");
         prefix.file(0, path(1, 0.0), &end);
         let err = prefix.into_paths(&end).unwrap_err().to_string();
         assert!(err.contains("first"), "{err}");
+    }
+
+    #[test]
+    fn a_halted_batch_needs_no_path_and_claims_none() {
+        let (mut prefix, end) = (Prefix::new(5, 100), End::new());
+        assert_eq!(prefix.claim(&end), Some(5));
+        assert!(end.needs(5) && !end.is_known());
+        end.halt();
+        assert!(!end.needs(5) && end.is_known());
+        assert_eq!(prefix.claim(&end), None);
+        prefix.file(5, path(200, 0.0), &end);
+        assert!(prefix.into_paths(&end).is_err(), "nothing completed");
     }
 }
