@@ -152,7 +152,7 @@ struct CommLog {
     file: Option<std::fs::File>,
 }
 
-const COMM_HEADER: &str = "Epoch,Ranks,LocalThreads,Paths,Steps,PathsFromWorkers,PathsLocal,BytesSent,BytesReceived,MessagesSent,MessagesReceived,MpiSeconds,Seconds\n";
+const COMM_HEADER: &str = "Epoch,Ranks,LocalThreads,Paths,Steps,PathsFromWorkers,PathsLocal,BytesSent,BytesReceived,MessagesSent,MessagesReceived,MpiSeconds,MpiPollSeconds,Seconds\n";
 
 impl CommLog {
     fn create(path: &Path) -> Result<Self> {
@@ -176,7 +176,7 @@ impl CommLog {
             return;
         };
         let line = format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{:.6},{:.6}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{:.6}\n",
             r.epoch,
             r.ranks,
             r.local_threads,
@@ -189,6 +189,7 @@ impl CommLog {
             r.messages_sent,
             r.messages_received,
             r.mpi_seconds,
+            r.poll_seconds,
             r.seconds
         );
         if let Err(e) = file.write_all(line.as_bytes()).and_then(|()| file.flush()) {

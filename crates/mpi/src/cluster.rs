@@ -77,6 +77,36 @@ pub fn launched_by_mpirun() -> bool {
 /// MPI is finalised only on a clean end (the root's sampler dropped, a worker told to shut
 /// down): on an error the process exits without it, and `mpirun` ends the other ranks,
 /// where a finalise would wait for a rank that may never answer.
+///
+/// A program that trains over MPI (run it as `mpirun -n 4 ./program`; without `mpirun` it
+/// trains in one process, with the same result):
+///
+/// ```no_run
+/// use rl_algos::{Agent, Trpo, TrpoConfig};
+/// use rl_core::{GaussianMlpActor, LinearFeatureBaseline, ParallelSampler};
+/// use rl_mpi::{Cluster, Fingerprint, Settings};
+///
+/// fn main() -> rl_core::Result<()> {
+///     let factory = rl_envs::Pendulum::new;
+///     let config = TrpoConfig::pendulum();
+///     let baseline = LinearFeatureBaseline::new(3);
+///     let Some(mut cluster) = Cluster::init(Settings::default())? else {
+///         let sampler = ParallelSampler::new(&factory, 1, config.max_path_length, config.seed)?;
+///         let mut agent = Trpo::with_sampler(factory, baseline, sampler, config)?;
+///         agent.learn(100_000, |s| println!("{s}"))?;
+///         return Ok(());
+///     };
+///     // Every rank: the same configuration and env, or rank 0 ends the run here.
+///     cluster.handshake(&Fingerprint::new(&format!("{config:?}"), &mut factory()))?;
+///     if !cluster.is_root() {
+///         return cluster.serve::<_, GaussianMlpActor>(factory());
+///     }
+///     let sampler = cluster.sampler(&factory, 1, config.max_path_length, config.seed)?;
+///     let mut agent = Trpo::with_sampler(factory, baseline, sampler, config)?;
+///     agent.learn(100_000, |s| println!("{s}"))?;
+///     Ok(()) // dropping the agent's sampler shuts the other ranks down
+/// }
+/// ```
 pub struct Cluster {
     universe: Option<Universe>,
     pub(crate) link: Link,

@@ -42,6 +42,9 @@ pub struct BatchReport {
     pub messages_received: u64,
     /// Seconds rank 0's main thread spent inside MPI calls (sends, probes, receives).
     pub mpi_seconds: f64,
+    /// The part of `mpi_seconds` in probes that found nothing (between rank 0's own env
+    /// steps, and while it waits for the workers).
+    pub poll_seconds: f64,
     /// Seconds the whole batch took.
     pub seconds: f64,
 }
@@ -274,6 +277,7 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
             messages_sent: traffic.messages_sent,
             messages_received: traffic.messages_received,
             mpi_seconds: traffic.mpi_seconds,
+            poll_seconds: traffic.poll_seconds,
             seconds: start.elapsed().as_secs_f64(),
         };
         if let Some(callback) = self.on_batch.as_mut() {

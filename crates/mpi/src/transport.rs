@@ -24,8 +24,11 @@ pub struct Traffic {
     pub messages_sent: u64,
     /// Messages received.
     pub messages_received: u64,
-    /// Seconds inside MPI calls.
+    /// Seconds inside MPI calls: sends, receives, and polls.
     pub mpi_seconds: f64,
+    /// The part of `mpi_seconds` spent in polls that found nothing (the probes rank 0 makes
+    /// between its own env steps and while it waits).
+    pub poll_seconds: f64,
 }
 
 impl Traffic {
@@ -37,6 +40,7 @@ impl Traffic {
             messages_sent: self.messages_sent - earlier.messages_sent,
             messages_received: self.messages_received - earlier.messages_received,
             mpi_seconds: self.mpi_seconds - earlier.mpi_seconds,
+            poll_seconds: self.poll_seconds - earlier.poll_seconds,
         }
     }
 }
@@ -149,10 +153,14 @@ impl Link {
             let (bytes, _) = matched.matched_receive_vec::<u8>();
             (source, tag, bytes)
         });
-        self.traffic.mpi_seconds += start.elapsed().as_secs_f64();
-        if let Some((_, _, bytes)) = &received {
-            self.traffic.bytes_received += bytes.len() as u64;
-            self.traffic.messages_received += 1;
+        let seconds = start.elapsed().as_secs_f64();
+        self.traffic.mpi_seconds += seconds;
+        match &received {
+            Some((_, _, bytes)) => {
+                self.traffic.bytes_received += bytes.len() as u64;
+                self.traffic.messages_received += 1;
+            }
+            None => self.traffic.poll_seconds += seconds,
         }
         received
     }
