@@ -5,8 +5,8 @@
 //!   MuJoCo environments enabled.
 //! - `cargo xtask build-mpi`: the same build with the `mpi` feature too (distributed sampling,
 //!   `mpirun -n R target/release/cassie-rl train ...`; needs an MPI library, docs/cluster.md).
-//! - `cargo xtask test-mpi [ARGS]`: `build-mpi`, then the MPI tests (`tests/mpi.rs`: they run
-//!   `mpirun` with 1, 2 and 3 ranks).
+//! - `cargo xtask test-mpi [ARGS]`: `build-mpi`, then the doc tests with the feature and the
+//!   MPI tests (`tests/mpi.rs`: they run `mpirun` with 1, 2 and 3 ranks).
 //! - `cargo xtask train|compare|evaluate|robustness|render|plot [ARGS]`: fetch MuJoCo, build as `test`
 //!   does (one feature set, so neither rebuilds burn after the other), then run that
 //!   subcommand of the `cassie-rl` CLI.
@@ -42,6 +42,17 @@ fn main() -> ExitCode {
         "build-mpi" => mujoco_dir().and_then(|dir| build_all_with(&dir, &MPI_FEATURES)),
         "test-mpi" => mujoco_dir().and_then(|dir| {
             build_all_with(&dir, &MPI_FEATURES)?;
+            // The doc tests too: the MPI items' examples exist only with the feature.
+            cargo(
+                &dir,
+                &[
+                    &["test", "--release", "--workspace"][..],
+                    &MPI_FEATURES,
+                    &["--doc"],
+                ]
+                .concat(),
+                &[],
+            )?;
             cargo(
                 &dir,
                 &[
