@@ -499,9 +499,7 @@ fn main() {
         Cli::command().print_help().expect("help prints");
         return;
     };
-    #[cfg(feature = "mpi")]
-    if let Err(e) =
-        cassie_rl::mpi_run::only_train_is_distributed(matches!(command, Command::Train { .. }))
+    if let Err(e) = cassie_rl::sampling::check_mpi_launch(matches!(command, Command::Train { .. }))
     {
         eprintln!("error: {e}");
         std::process::exit(1);

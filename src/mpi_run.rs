@@ -91,25 +91,6 @@ fn join_with<E: Env>(
     Ok(true)
 }
 
-/// Refuses every command but `train` in a job of several ranks: each rank would run it in
-/// full and write the same files.
-///
-/// # Errors
-/// If `is_train` is false and the launcher started more than one rank.
-pub fn only_train_is_distributed(is_train: bool) -> Result<()> {
-    let ranks = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
-        .iter()
-        .find_map(|v| std::env::var(v).ok()?.parse::<usize>().ok())
-        .unwrap_or(1);
-    if is_train || ranks <= 1 {
-        return Ok(());
-    }
-    Err(RlError::InvalidConfig(format!(
-        "only `train` runs across MPI ranks ({ranks} were started): run this command without \
-         mpirun"
-    )))
-}
-
 /// The resolved configuration without `threads`, which each rank may set for itself.
 fn comparable_config(resolved: &str) -> String {
     match serde_json::from_str::<serde_json::Value>(resolved) {

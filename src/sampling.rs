@@ -2,7 +2,7 @@
 //! `mpi` feature and launched by `mpirun`, the MPI ranks of [`crate::mpi_run`]. Either gives
 //! the same batches, bit for bit.
 
-use rl_core::{Batch, Env, EnvFactory, ParallelSampler, Policy, Result, Sampler};
+use rl_core::{Batch, Env, EnvFactory, ParallelSampler, Policy, Result, RlError, Sampler};
 
 /// A [`ParallelSampler`], or on rank 0 of an MPI job an [`rl_mpi::MpiSampler`].
 pub enum RunSampler<E: Env + Send> {
@@ -69,4 +69,43 @@ impl<E: Env + Send> Sampler for RunSampler<E> {
             Self::Mpi(s) => s.paths_started(),
         }
     }
+}
+
+/// The ranks an MPI launcher (`mpirun`) started this process among: 1 when there is none.
+pub fn launched_ranks() -> usize {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+        .iter()
+        .find_map(|v| std::env::var(v).ok()?.parse::<usize>().ok())
+        .unwrap_or(1)
+}
+
+/// Refuses a launch by `mpirun` with several ranks that would not be one distributed run:
+/// a command other than `train` (every rank would run it in full and write the same files),
+/// or a binary built without the `mpi` feature (every rank would train alone).
+///
+/// ```
+/// // Not started by mpirun: anything goes.
+/// assert!(cassie_rl::sampling::check_mpi_launch(false).is_ok());
+/// ```
+///
+/// # Errors
+/// In those two cases, saying what to do instead.
+pub fn check_mpi_launch(is_train: bool) -> Result<()> {
+    let ranks = launched_ranks();
+    if ranks <= 1 {
+        return Ok(());
+    }
+    if !cfg!(feature = "mpi") {
+        return Err(RlError::InvalidConfig(format!(
+            "started by mpirun with {ranks} ranks, but this binary was built without the `mpi` \
+             feature, so each rank would train alone: build it with `cargo xtask build-mpi`"
+        )));
+    }
+    if !is_train {
+        return Err(RlError::InvalidConfig(format!(
+            "only `train` runs across MPI ranks ({ranks} were started): run this command \
+             without mpirun"
+        )));
+    }
+    Ok(())
 }

@@ -10,7 +10,8 @@
 //!
 //! The MPI parts need the cargo feature `mpi` (and an MPI library: Open MPI's
 //! `libopenmpi-dev`, with `libclang-dev` for the bindings). Without it the crate holds only
-//! what needs no MPI: the [`protocol`] and the [`Fingerprint`] the ranks compare at start.
+//! what needs no MPI: the [`protocol`], the [`Fingerprint`] the ranks compare at start, and
+//! the sampler state of run checkpoints ([`sampler_state`]).
 //!
 //! | piece | what it does |
 //! |---|---|
@@ -19,6 +20,7 @@
 //! | [`protocol`] | the messages and their tags |
 //! | [`Fingerprint`] | the configuration and env identity every rank must share |
 //! | [`Settings`] | how long rank 0 waits for a rank before it gives up on it |
+//! | [`sampler_state`], [`restored_paths_started`] | the sampler's part of a run checkpoint, as the one-process samplers save it |
 
 mod codec;
 mod fingerprint;

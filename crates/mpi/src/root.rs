@@ -72,8 +72,8 @@ struct Remote {
 ///
 /// Dropping it shuts the workers down and finalises MPI.
 ///
-/// Built by [`Cluster::sampler`] on rank 0; a run needs `mpirun`, so see the crate's
-/// integration tests and `docs/cluster.md` for examples.
+/// Built by [`Cluster::sampler`] on rank 0 (its documentation has an example program; the
+/// CLI's `tests/mpi.rs` runs `cassie-rl train` under `mpirun` against one process).
 pub struct MpiSampler<E: Env + Send> {
     cluster: Cluster,
     envs: Vec<E>,
