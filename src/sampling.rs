@@ -1,10 +1,10 @@
 //! The sampler of a CLI run: sampler threads in this process, or, in a binary built with the
-//! `mpi` feature and launched by `mpirun`, the MPI ranks of [`crate::mpi_run`]. Either gives
+//! `mpi` feature and launched by `mpirun`, the MPI ranks of `crate::mpi_run`. Either gives
 //! the same batches, bit for bit.
 
 use rl_core::{Batch, Env, EnvFactory, ParallelSampler, Policy, Result, RlError, Sampler};
 
-/// A [`ParallelSampler`], or on rank 0 of an MPI job an [`rl_mpi::MpiSampler`].
+/// A [`ParallelSampler`], or on rank 0 of an MPI job an `rl_mpi::MpiSampler` (feature `mpi`).
 pub enum RunSampler<E: Env + Send> {
     /// Threads in this process.
     Threads(ParallelSampler<E>),
@@ -14,7 +14,7 @@ pub enum RunSampler<E: Env + Send> {
 }
 
 /// The run's sampler over `factory`'s envs: the MPI sampler if this process is rank 0 of an
-/// MPI job ([`crate::mpi_run::join`] said so), else `threads` sampler threads.
+/// MPI job (`crate::mpi_run::join` said so), else `threads` sampler threads.
 ///
 /// ```
 /// use rl_core::Sampler;

@@ -1,8 +1,8 @@
 //! Distributed sampling over MPI: one training run's paths rolled out on many processes and
 //! machines, with the batch, and so the whole run, bit-identical to a one-process run.
 //!
-//! Rank 0 runs the algorithm with an [`MpiSampler`] (it implements [`rl_core::Sampler`]);
-//! every other rank runs [`Cluster::serve`], rolling out the paths rank 0 assigns it with the
+//! Rank 0 runs the algorithm with an `MpiSampler` (it implements [`rl_core::Sampler`]);
+//! every other rank runs `Cluster::serve`, rolling out the paths rank 0 assigns it with the
 //! policy snapshot ([`rl_core::Actor`]) rank 0 sends each batch. Path `k` of the run is
 //! `rollout(env, actor, max_path_length, path_seed(seed, k))` on whichever rank it runs, and
 //! rank 0 keeps the shortest prefix of paths `k0, k0 + 1, ...` holding the batch's steps,
@@ -15,11 +15,11 @@
 //!
 //! | piece | what it does |
 //! |---|---|
-//! | [`Cluster`] | joins the job (`mpirun`), the start-up handshake, the two roles |
-//! | [`MpiSampler`] | rank 0's sampler; reports what each batch cost ([`BatchReport`]) |
+//! | `Cluster` (feature `mpi`) | joins the job (`mpirun`), the start-up handshake, the two roles; its documentation has an example program |
+//! | `MpiSampler` (feature `mpi`) | rank 0's sampler; reports what each batch cost (`BatchReport`) |
 //! | [`protocol`] | the messages and their tags |
 //! | [`Fingerprint`] | the configuration and env identity every rank must share |
-//! | [`Settings`] | how long rank 0 waits for a rank before it gives up on it |
+//! | `Settings` (feature `mpi`) | how long rank 0 waits for a rank before it gives up on it |
 //! | [`sampler_state`], [`restored_paths_started`] | the sampler's part of a run checkpoint, as the one-process samplers save it |
 
 mod codec;
