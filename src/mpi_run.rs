@@ -45,11 +45,16 @@ pub fn join(
         return Ok(false);
     };
     let config = comparable_config(resolved_config);
+    // A worker rolls out on as many threads as its own `threads` says.
+    let threads = serde_json::from_str::<serde_json::Value>(resolved_config)
+        .ok()
+        .and_then(|v| v["threads"].as_u64())
+        .map_or(1, |t| t as usize);
     let log = run_dir.join("mpi.csv");
     match env {
-        EnvName::Pendulum => join_with(cluster, &config, log, rl_envs::Pendulum::new),
-        EnvName::PointMass => join_with(cluster, &config, log, rl_envs::PointMass::new),
-        EnvName::CassieStand => cassie_join(cluster, &config, log, cassie),
+        EnvName::Pendulum => join_with(cluster, &config, threads, log, rl_envs::Pendulum::new),
+        EnvName::PointMass => join_with(cluster, &config, threads, log, rl_envs::PointMass::new),
+        EnvName::CassieStand => cassie_join(cluster, &config, threads, log, cassie),
     }
 }
 
@@ -57,27 +62,29 @@ pub fn join(
 fn cassie_join(
     cluster: Cluster,
     config: &str,
+    threads: usize,
     log: PathBuf,
     options: &CassieOptions,
 ) -> Result<bool> {
     let (cassie, kind) = crate::experiment::standing_cassie(options)?;
     cassie.env(kind)?;
-    join_with(cluster, config, log, move || {
+    join_with(cluster, config, threads, log, move || {
         cassie.env(kind).expect("built once already")
     })
 }
 
 #[cfg(not(feature = "mujoco"))]
-fn cassie_join(_: Cluster, _: &str, _: PathBuf, _: &CassieOptions) -> Result<bool> {
+fn cassie_join(_: Cluster, _: &str, _: usize, _: PathBuf, _: &CassieOptions) -> Result<bool> {
     Err(RlError::InvalidConfig(
         "cassie-stand needs MuJoCo: build with --features mujoco".into(),
     ))
 }
 
 /// The handshake, then rank 0 keeps the cluster for its sampler and workers serve.
-fn join_with<E: Env>(
+fn join_with<E: Env + Send>(
     mut cluster: Cluster,
     config: &str,
+    threads: usize,
     log: PathBuf,
     factory: impl EnvFactory<Env = E>,
 ) -> Result<bool> {
@@ -87,7 +94,7 @@ fn join_with<E: Env>(
         return Ok(false);
     }
     // The CLI's policy is a GaussianMlpPolicy: its actor is what rank 0 sends.
-    cluster.serve::<E, GaussianMlpActor>(factory.make())?;
+    cluster.serve::<_, GaussianMlpActor>(&factory, threads)?;
     Ok(true)
 }
 

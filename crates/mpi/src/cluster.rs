@@ -4,7 +4,7 @@ use std::time::{Duration, Instant};
 
 use mpi::Threading;
 use mpi::environment::Universe;
-use rl_core::{Actor, Env, EnvFactory, Result, RlError};
+use rl_core::{Actor, EnvFactory, Result, RlError};
 use serde::de::DeserializeOwned;
 
 use crate::fingerprint::Fingerprint;
@@ -99,7 +99,7 @@ pub fn launched_by_mpirun() -> bool {
 ///     // Every rank: the same configuration and env, or rank 0 ends the run here.
 ///     cluster.handshake(&Fingerprint::new(&format!("{config:?}"), &mut factory()))?;
 ///     if !cluster.is_root() {
-///         return cluster.serve::<_, GaussianMlpActor>(factory());
+///         return cluster.serve::<_, GaussianMlpActor>(&factory, 1);
 ///     }
 ///     let sampler = cluster.sampler(&factory, 1, config.max_path_length, config.seed)?;
 ///     let mut agent = Trpo::with_sampler(factory, baseline, sampler, config)?;
@@ -237,17 +237,31 @@ impl Cluster {
         MpiSampler::new(self, factory, threads, max_path_length, seed)
     }
 
-    /// A worker's life: roll out the paths rank 0 asks for in `env`, with the actor of type
-    /// `A` it sends each batch, until it says shut down; then finalise MPI.
+    /// A worker's life: roll out the paths rank 0 asks for, on `threads` threads with an env
+    /// from `factory` each, with the actor of type `A` rank 0 sends each batch, until it says
+    /// shut down; then finalise MPI.
     ///
     /// # Errors
-    /// On rank 0; if rank 0 sends what this worker cannot read (another actor type, a
-    /// malformed message), after telling rank 0.
-    pub fn serve<E: Env, A: Actor + DeserializeOwned>(mut self, env: E) -> Result<()> {
+    /// On rank 0, or with no thread; if rank 0 sends what this worker cannot read (another
+    /// actor type, a malformed message), after telling rank 0.
+    pub fn serve<F: EnvFactory, A: Actor + DeserializeOwned>(
+        mut self,
+        factory: &F,
+        threads: usize,
+    ) -> Result<()>
+    where
+        F::Env: Send,
+    {
         if self.is_root() {
             return Err(RlError::Distributed("rank 0 runs the algorithm".into()));
         }
-        worker::serve::<E, A>(&mut self.link, env, self.settings.poll)?;
+        if threads == 0 {
+            return Err(RlError::InvalidConfig(
+                "a worker rank needs at least one thread".into(),
+            ));
+        }
+        let envs = (0..threads).map(|_| factory.make()).collect();
+        worker::serve::<F::Env, A>(&mut self.link, envs, self.settings.poll)?;
         self.finalize();
         Ok(())
     }

@@ -5,12 +5,14 @@
 //!
 //! 1. root -> every worker: [`ToWorker::Batch`] (the actor's bytes, the seed, the path
 //!    length);
-//! 2. worker -> root: [`ToRoot::Ready`]; root -> worker: [`ToWorker::Work`] with the next
-//!    unclaimed path index `k`; worker -> root: [`ToRoot::Finished`] (or
-//!    [`ToRoot::Failed`]), answered by the next `Work`, and so on;
-//! 3. once the root holds the batch's prefix (or no more paths may be claimed), it answers
-//!    with [`ToWorker::Stop`] instead, and sends `Stop` at once to every worker still busy,
-//!    which abandons its path at the next step; each worker answers `Stop` with
+//! 2. worker -> root: [`ToRoot::Ready`] with its number of threads ("slots"); root ->
+//!    worker: one [`ToWorker::Work`] per slot, each with the next unclaimed path index `k`;
+//!    worker -> root: [`ToRoot::Finished`] (or [`ToRoot::Failed`]) per path, each answered by
+//!    the next `Work`, and so on;
+//! 3. once the root holds the batch's prefix, it sends [`ToWorker::Stop`] to every worker
+//!    (a busy one abandons its paths at their next step); when no more paths may be claimed
+//!    (a path failed), it sends `Stop` to each worker as its last path comes in; each worker
+//!    answers `Stop` with
 //!    [`ToRoot::Done`], after which it sends nothing more in this epoch (MPI keeps the
 //!    order of messages between two ranks), so the next epoch starts clean.
 //!
@@ -63,10 +65,12 @@ pub enum ToWorker {
 pub enum ToRoot {
     /// The worker's fingerprint (JSON), once at start.
     Hello(Vec<u8>),
-    /// Ready for the first path of a batch.
+    /// Ready for the first paths of a batch.
     Ready {
         /// The batch.
         epoch: u64,
+        /// How many paths the worker rolls out at once (its threads).
+        slots: u64,
     },
     /// Path `k`, rolled out.
     Finished {
@@ -207,8 +211,8 @@ impl ToRoot {
                 w.bytes(json);
                 tag::HELLO
             }
-            Self::Ready { epoch } => {
-                w.u64(*epoch);
+            Self::Ready { epoch, slots } => {
+                w.u64(*epoch).u64(*slots);
                 tag::READY
             }
             Self::Finished { epoch, k, path } => {
@@ -240,7 +244,10 @@ impl ToRoot {
         let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
         let m = match tag {
             tag::HELLO => Self::Hello(r.bytes()?),
-            tag::READY => Self::Ready { epoch: r.u64()? },
+            tag::READY => Self::Ready {
+                epoch: r.u64()?,
+                slots: r.u64()?,
+            },
             tag::FINISHED => Self::Finished {
                 epoch: r.u64()?,
                 k: r.u64()?,
@@ -262,7 +269,7 @@ impl ToRoot {
     /// The epoch the message belongs to (`None` for `Hello` and `Fatal`).
     pub fn epoch(&self) -> Option<u64> {
         match self {
-            Self::Ready { epoch }
+            Self::Ready { epoch, .. }
             | Self::Finished { epoch, .. }
             | Self::Failed { epoch, .. }
             | Self::Done { epoch } => Some(*epoch),
@@ -300,7 +307,7 @@ mod tests {
         };
         let to_root = [
             ToRoot::Hello(b"{}".to_vec()),
-            ToRoot::Ready { epoch: 1 },
+            ToRoot::Ready { epoch: 1, slots: 4 },
             ToRoot::Finished {
                 epoch: 1,
                 k: 5,

@@ -52,6 +52,8 @@ pub struct BatchReport {
 /// A worker as rank 0 tracks it during a batch.
 #[derive(Clone, Copy, Debug)]
 struct Remote {
+    /// Paths assigned and not yet answered.
+    outstanding: u64,
     stop_sent: bool,
     done: bool,
     last_heard: Instant,
@@ -212,6 +214,7 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
             epoch,
             remotes: vec![
                 Remote {
+                    outstanding: 0,
                     stop_sent: false,
                     done: false,
                     last_heard: Instant::now(),
@@ -437,26 +440,40 @@ impl Coordinator<'_> {
                 ToRoot::Done { .. } if remote.stop_sent => remote.done = true,
                 ToRoot::Done { .. } => return Err(protocol(from, "done before stop".into())),
                 ToRoot::Ready { .. } | ToRoot::Finished { .. } | ToRoot::Failed { .. } => {
-                    match message {
+                    // How many paths to assign now: one per slot at first, then one for
+                    // each path that comes back.
+                    let wanted = match message {
+                        ToRoot::Ready { slots, .. } => slots.max(1),
                         ToRoot::Finished { k, path, .. } => {
                             self.from_workers += 1;
+                            remote.outstanding = remote.outstanding.saturating_sub(1);
                             lock(self.prefix).file(k, path, self.end);
+                            1
                         }
-                        ToRoot::Failed { k, message, .. } => lock(self.prefix).fail(
-                            k,
-                            RlError::Distributed(format!("rank {from}, path {k}: {message}")),
-                        ),
-                        _ => {}
+                        ToRoot::Failed { k, message, .. } => {
+                            remote.outstanding = remote.outstanding.saturating_sub(1);
+                            lock(self.prefix).fail(
+                                k,
+                                RlError::Distributed(format!("rank {from}, path {k}: {message}")),
+                            );
+                            1
+                        }
+                        _ => unreachable!("matched above"),
+                    };
+                    if remote.stop_sent {
+                        continue;
                     }
-                    if !remote.stop_sent {
+                    for _ in 0..wanted {
                         let next = lock(self.prefix).claim(self.end);
-                        match next {
-                            Some(k) => self.link.send_to_worker(from, &ToWorker::Work { epoch, k }),
-                            None => {
-                                self.link.send_to_worker(from, &ToWorker::Stop { epoch });
-                                remote.stop_sent = true;
-                            }
-                        }
+                        let Some(k) = next else { break };
+                        self.link.send_to_worker(from, &ToWorker::Work { epoch, k });
+                        remote.outstanding += 1;
+                    }
+                    // No more paths for it: stop it once its last one is in (a path it
+                    // still runs may be needed, to find the earliest failure).
+                    if remote.outstanding == 0 {
+                        self.link.send_to_worker(from, &ToWorker::Stop { epoch });
+                        remote.stop_sent = true;
                     }
                 }
             }

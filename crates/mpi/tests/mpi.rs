@@ -1,5 +1,5 @@
 //! The batches of `MpiSampler` against `SerialSampler`'s, compared whole (every path, bit for
-//! bit, and the path counter), over 1, 2 and 3 ranks and with 1 or 2 threads on rank 0, for
+//! bit, and the path counter), over 1, 2 and 3 ranks and with 1 or 2 threads on every rank, for
 //! several policies (with and without an observation filter) and batch sizes.
 //!
 //! The test re-runs its own executable under `mpirun`; each rank then takes its part (rank 0
@@ -15,7 +15,7 @@ use rl_core::{GaussianMlpActor, GaussianMlpConfig, GaussianMlpPolicy, Policy, Sa
 use rl_core::{SerialSampler, sampler::Batch};
 use rl_mpi::{Cluster, Fingerprint, Settings};
 
-/// Set in the ranks this test launches: the threads rank 0 uses.
+/// Set in the ranks this test launches: the threads each rank uses.
 const CHILD: &str = "RL_MPI_TEST_THREADS";
 
 #[test]
@@ -36,7 +36,7 @@ fn mpi_batches_are_the_serial_batches() {
         return;
     }
     let exe = std::env::current_exe().expect("the test's executable");
-    for (ranks, threads) in [(1, 1), (2, 1), (3, 1), (3, 2)] {
+    for (ranks, threads) in [(1, 1), (2, 1), (3, 1), (3, 2), (2, 3)] {
         let out = Command::new("mpirun")
             .args([
                 "--oversubscribe",
@@ -82,7 +82,7 @@ fn as_a_rank(threads: usize) {
         .expect("the ranks agree");
     if !cluster.is_root() {
         return cluster
-            .serve::<_, GaussianMlpActor>(factory())
+            .serve::<_, GaussianMlpActor>(&factory, threads)
             .expect("the worker serves");
     }
     let ranks = cluster.size();
