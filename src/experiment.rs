@@ -6,10 +6,7 @@ use std::time::Instant;
 use rl_algos::{
     IterationStats, Reinforce, ReinforceConfig, ResumableAgent, TrainingState, Trpo, TrpoConfig,
 };
-use rl_core::{
-    Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, ParallelSampler, Result,
-    ZeroBaseline,
-};
+use rl_core::{Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, Result, ZeroBaseline};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BaselineConfig, RunConfig};
@@ -273,7 +270,7 @@ fn algorithm_with<
 ) -> Result<DynAgent> {
     let seed = spec.seed;
     let sampler =
-        |max_path_length| ParallelSampler::new(&factory, spec.threads, max_path_length, seed);
+        |max_path_length| crate::sampling::sampler(&factory, spec.threads, max_path_length, seed);
     Ok(match spec.algorithm {
         Algorithm::Trpo => {
             let config = TrpoConfig {

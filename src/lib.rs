@@ -22,6 +22,8 @@ pub mod env_catalog;
 pub mod evaluation;
 pub mod experiment;
 pub mod interrupt;
+#[cfg(feature = "mpi")]
+pub mod mpi_run;
 #[cfg(feature = "cli")]
 pub mod plot;
 pub mod progress;
@@ -29,5 +31,6 @@ pub mod progress;
 pub mod render;
 pub mod robustness;
 pub mod run_checkpoint;
+pub mod sampling;
 pub mod summary;
 pub mod trained_on;

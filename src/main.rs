@@ -554,6 +554,10 @@ fn main() {
         Cli::command().print_help().expect("help prints");
         return;
     };
+    if let Err(e) = cassie_rl::sampling::check_mpi_launch(matches!(command, Command::Train(_))) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
     if matches!(command, Command::Train(_) | Command::Compare { .. })
         && let Err(e) = cassie_rl::interrupt::install()
     {
@@ -954,6 +958,10 @@ fn train(args: TrainArgs) -> Result<(), Box<dyn std::error::Error>> {
         .run_dir
         .clone()
         .unwrap_or_else(|| default_run_dir(env, algo, seed));
+    #[cfg(feature = "mpi")]
+    if cassie_rl::mpi_run::join(env, &cassie, &resolved, &run_dir)? {
+        return Ok(()); // a worker rank: it served rank 0's paths until the run ended
+    }
     prepare_run_dir(&run_dir, args.force)?;
     if let Some(path) = &args.save {
         ensure_writable(path)?;
@@ -1017,8 +1025,13 @@ fn resume(dir: &std::path::Path, args: &TrainArgs) -> Result<(), Box<dyn std::er
         .into());
     }
     let threads = resolve_threads(args.threads, &config)?;
+    let resolved = resolved_config(&config, trained_on.name, &cassie, steps, threads)?;
+    // Under mpirun every rank reads the run directory; only rank 0 goes on to write it.
+    #[cfg(feature = "mpi")]
+    if cassie_rl::mpi_run::join(trained_on.name, &cassie, &resolved, dir)? {
+        return Ok(()); // a worker rank: it served rank 0's paths until the run ended
+    }
     if steps != checkpoint.steps {
-        let resolved = resolved_config(&config, trained_on.name, &cassie, steps, threads)?;
         write_file(&dir.join("config.json"), resolved.as_bytes())?;
     }
     if let Some(path) = &args.save {

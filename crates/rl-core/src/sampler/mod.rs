@@ -38,22 +38,43 @@ pub trait Sampler {
     fn paths_started(&self) -> u64;
 }
 
-/// What a sampler carries from batch to batch: its seed (checked) and the index of the next
-/// path. Envs are reset from each path's seed, so nothing else survives a batch.
-#[derive(serde::Serialize, serde::Deserialize)]
+/// What a sampler carries from batch to batch, as its [`Resumable`](crate::resume::Resumable)
+/// state: its seed and path length (checked on restore) and the index of the next path. Envs
+/// are reset from each path's seed, so nothing else survives a batch. Every sampler that keeps
+/// to the batch rule (threads, processes) saves this shape, so a run saved by one resumes on
+/// another.
+///
+/// ```
+/// use rl_core::sampler::SamplerState;
+/// let state = SamplerState { seed: 7, max_path_length: 1000, paths_started: 42 }.encode().unwrap();
+/// assert_eq!(SamplerState::paths_started(&state, 7, 1000).unwrap(), 42);
+/// // Another seed would not continue the same run.
+/// assert!(SamplerState::paths_started(&state, 8, 1000).is_err());
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct SamplerState {
+pub struct SamplerState {
+    /// The sampler's seed.
     pub seed: u64,
+    /// Its longest path.
     pub max_path_length: usize,
+    /// Paths started so far.
     pub paths_started: u64,
 }
 
 impl SamplerState {
+    /// As JSON.
+    ///
+    /// # Errors
+    /// Never in practice (plain integers).
     pub fn encode(self) -> Result<serde_json::Value> {
         crate::resume::encode(&self, "sampler")
     }
 
     /// The saved path counter, if the saved sampler had this one's seed and path length.
+    ///
+    /// # Errors
+    /// [`RlError::State`](crate::RlError::State) for another shape, seed or path length.
     pub fn paths_started(
         state: &serde_json::Value,
         seed: u64,
