@@ -383,7 +383,13 @@ fn signal_rank_1_during_training(name: &str, signal: &str) -> Option<(bool, Stri
         .env("CASSIE_RL_MPI_TIMEOUT_S", "3")
         .arg(BINARY)
         .args(["train", "--quiet", "--env", "pendulum", "--threads", "1"])
-        .args(["--steps", "10000000", "--run-dir"])
+        .args([
+            "--steps",
+            "10000000",
+            "--checkpoint-every",
+            "1",
+            "--run-dir",
+        ])
         .arg(&dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -405,6 +411,10 @@ fn signal_rank_1_during_training(name: &str, signal: &str) -> Option<(bool, Stri
         .args(["-KILL", &pid.to_string()])
         .stderr(Stdio::null())
         .status();
+    // However the job ended, the last checkpoint is whole (it is written atomically).
+    let checkpoint = cassie_rl::run_checkpoint::RunCheckpoint::load(&dir.join("checkpoint.json"))
+        .expect("the last checkpoint survives a failed rank");
+    assert!(checkpoint.training.iteration >= 1);
     let _ = std::fs::remove_dir_all(&dir);
     Some((
         out.status.success(),
