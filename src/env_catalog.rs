@@ -33,6 +33,13 @@ pub trait CatalogEnv: Sync {
         cassie: &CassieOptions,
         perturbation: &Perturbation,
     ) -> Result<Box<dyn EvaluationEnv>>;
+
+    /// Joins an MPI job on this env ([`crate::mpi_run::join`] with its env factory).
+    ///
+    /// # Errors
+    /// As [`crate::mpi_run::join`].
+    #[cfg(feature = "mpi")]
+    fn join_mpi(&self, joining: crate::mpi_run::Joining<'_>) -> Result<bool>;
 }
 
 /// An env evaluated by mean-action episodes, with how far it is from its goal after each
@@ -77,6 +84,11 @@ impl<E: EvaluationEnv + Send + 'static> CatalogEnv for SimpleEnv<E> {
         _: &Perturbation,
     ) -> Result<Box<dyn EvaluationEnv>> {
         Ok(Box::new((self.make)()))
+    }
+
+    #[cfg(feature = "mpi")]
+    fn join_mpi(&self, joining: crate::mpi_run::Joining<'_>) -> Result<bool> {
+        joining.with_factory(self.make)
     }
 }
 
@@ -132,6 +144,18 @@ impl CatalogEnv for CassieStandEnv {
             cassie,
             perturbation,
         )?))
+    }
+
+    #[cfg(all(feature = "mpi", feature = "mujoco"))]
+    fn join_mpi(&self, joining: crate::mpi_run::Joining<'_>) -> Result<bool> {
+        let (cassie, kind) = crate::experiment::standing_cassie(joining.cassie)?;
+        cassie.env(kind)?;
+        joining.with_factory(move || cassie.env(kind).expect("built once already"))
+    }
+
+    #[cfg(all(feature = "mpi", not(feature = "mujoco")))]
+    fn join_mpi(&self, _: crate::mpi_run::Joining<'_>) -> Result<bool> {
+        Err(needs_mujoco())
     }
 
     #[cfg(not(feature = "mujoco"))]

@@ -51,33 +51,36 @@ pub fn join(
         .and_then(|v| v["threads"].as_u64())
         .map_or(1, |t| t as usize);
     let log = run_dir.join("mpi.csv");
-    match env {
-        EnvName::Pendulum => join_with(cluster, &config, threads, log, rl_envs::Pendulum::new),
-        EnvName::PointMass => join_with(cluster, &config, threads, log, rl_envs::PointMass::new),
-        EnvName::CassieStand => cassie_join(cluster, &config, threads, log, cassie),
-    }
-}
-
-#[cfg(feature = "mujoco")]
-fn cassie_join(
-    cluster: Cluster,
-    config: &str,
-    threads: usize,
-    log: PathBuf,
-    options: &CassieOptions,
-) -> Result<bool> {
-    let (cassie, kind) = crate::experiment::standing_cassie(options)?;
-    cassie.env(kind)?;
-    join_with(cluster, config, threads, log, move || {
-        cassie.env(kind).expect("built once already")
+    env.entry().join_mpi(Joining {
+        cluster,
+        config: &config,
+        threads,
+        log,
+        cassie,
     })
 }
 
-#[cfg(not(feature = "mujoco"))]
-fn cassie_join(_: Cluster, _: &str, _: usize, _: PathBuf, _: &CassieOptions) -> Result<bool> {
-    Err(RlError::InvalidConfig(
-        "cassie-stand needs MuJoCo: build with --features mujoco".into(),
-    ))
+/// What [`join`] hands the env's catalog entry, which knows how to build the env
+/// ([`crate::env_catalog::CatalogEnv::join_mpi`]).
+pub struct Joining<'a> {
+    cluster: Cluster,
+    config: &'a str,
+    threads: usize,
+    log: PathBuf,
+    /// Cassie's options (other envs ignore them).
+    pub cassie: &'a CassieOptions,
+}
+
+impl Joining<'_> {
+    /// The handshake on envs made by `factory`, then rank 0 keeps the cluster for its
+    /// sampler (`Ok(false)`: train) and the other ranks serve paths until the run ends
+    /// (`Ok(true)`: exit).
+    ///
+    /// # Errors
+    /// As [`join`].
+    pub fn with_factory<E: Env + Send>(self, factory: impl EnvFactory<Env = E>) -> Result<bool> {
+        join_with(self.cluster, self.config, self.threads, self.log, factory)
+    }
 }
 
 /// The handshake, then rank 0 keeps the cluster for its sampler and workers serve.
