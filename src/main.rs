@@ -271,20 +271,19 @@ fn resolve_threads(flag: Option<usize>, config: &RunConfig) -> rl_core::Result<u
 }
 
 /// Saves the agent's policy at `path` (one atomic write), recording which env it was
-/// trained on.
+/// trained on and where training stood at `last` (the run's last iteration).
 fn save_policy(
     agent: &cassie_rl::experiment::DynAgent,
-    algorithm: Algorithm,
+    last: &CurvePoint,
     trained_on: &TrainedOn,
     path: &std::path::Path,
 ) -> rl_core::Result<()> {
-    let state = agent.training_state()?;
-    let name = serde_json::to_value(algorithm).expect("an algorithm name serialises");
+    let name = serde_json::to_value(last.algorithm).expect("an algorithm name serialises");
     let mut checkpoint = rl_core::checkpoint::PolicyCheckpoint::new(
         name.as_str().unwrap_or_default(),
         agent.policy(),
-        state.iteration,
-        state.total_env_steps,
+        last.stats.iteration + 1,
+        last.stats.total_env_steps,
     );
     checkpoint.env = Some(serde_json::to_value(trained_on).expect("serialises"));
     checkpoint.save(path)
@@ -770,13 +769,14 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     };
                     // compare keeps finished runs, not checkpoints (`--resume` reruns the rest).
                     let (curve, agent) = run(&spec, None, on_point, |_| Ok(()))?;
+                    let last = curve.last().expect("at least one iteration").clone();
                     points.extend(curve);
                     write_csv(&out, &points)?;
                     if let Some(dir) = &save_dir {
                         let path =
                             dir.join(format!("{algorithm:?}-seed{seed}.json").to_lowercase());
                         ensure_writable(&path)?;
-                        save_policy(&agent, algorithm, &TrainedOn::of(env, &cassie)?, &path)?;
+                        save_policy(&agent, &last, &TrainedOn::of(env, &cassie)?, &path)?;
                     }
                     if cassie_rl::interrupt::requested() {
                         break;
@@ -1189,9 +1189,9 @@ impl TrainingRun {
             last.eval_return
         );
         let policy_path = run_dir.join("policy.json");
-        save_policy(&agent, algo, &trained_on, &policy_path)?;
+        save_policy(&agent, last, &trained_on, &policy_path)?;
         if let Some(path) = save {
-            save_policy(&agent, algo, &trained_on, path)?;
+            save_policy(&agent, last, &trained_on, path)?;
             say!("policy saved to {}", path.display());
         }
         cassie_rl::plot::plot_study_figures(

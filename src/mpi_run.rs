@@ -175,12 +175,12 @@ impl CommLog {
             r.steps,
             r.paths_from_workers,
             r.paths_local,
-            r.bytes_sent,
-            r.bytes_received,
-            r.messages_sent,
-            r.messages_received,
-            r.mpi_seconds,
-            r.poll_seconds,
+            r.traffic.bytes_sent,
+            r.traffic.bytes_received,
+            r.traffic.messages_sent,
+            r.traffic.messages_received,
+            r.traffic.mpi_seconds,
+            r.traffic.poll_seconds,
             r.seconds
         );
         if let Err(e) = file.write_all(line.as_bytes()).and_then(|()| file.flush()) {

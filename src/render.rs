@@ -103,23 +103,16 @@ pub fn cassie_episode(
             label: format!("t {:.2} s, h {height:.3} m", step as f64 * 0.005),
         }
     };
-    let mut observation = env.reset(Some(seed));
-    let mut frames = vec![frame(&env, 0)];
-    for step in 1..=env.max_episode_steps() {
-        let action = match &policy {
-            Some(p) => rl_core::Actor::deterministic_action(p, &observation),
-            None => env.standing_action()?,
-        };
-        let result = env.step(&action)?;
-        observation = result.observation;
-        let done = result.terminated || result.truncated;
-        if step % every == 0 || done {
-            frames.push(frame(&env, step));
-        }
-        if done {
-            break;
-        }
-    }
+    let frames = record(
+        &mut env,
+        seed,
+        every,
+        frame,
+        |env, observation| match &policy {
+            Some(p) => Ok(rl_core::Actor::deterministic_action(p, observation)),
+            None => env.standing_action(),
+        },
+    )?;
     Ok(Film {
         frames,
         step_seconds: 0.005,
@@ -159,25 +152,41 @@ pub fn pendulum_episode(policy: &GaussianMlpPolicy, seed: u64, every: usize) -> 
             ),
         }
     };
-    let mut observation = env.reset(Some(seed));
-    let mut frames = vec![frame(&env, 0)];
-    for step in 1..=env.max_episode_steps() {
-        let result = env.step(&rl_core::Actor::deterministic_action(&actor, &observation))?;
-        observation = result.observation;
-        let done = result.terminated || result.truncated;
-        if step % every == 0 || done {
-            frames.push(frame(&env, step));
-        }
-        if done {
-            break;
-        }
-    }
+    let frames = record(&mut env, seed, every, frame, |_, observation| {
+        Ok(rl_core::Actor::deterministic_action(&actor, observation))
+    })?;
     Ok(Film {
         frames,
         step_seconds: 0.05,
         floor: false,
         reach: Some(1.0),
     })
+}
+
+/// One episode of `env` from a reset seeded `seed`, acting by `act(env, observation)`: the
+/// frame of the reset, of every `every`-th step and of the last.
+fn record<E: Env>(
+    env: &mut E,
+    seed: u64,
+    every: usize,
+    frame: impl Fn(&E, usize) -> Frame,
+    mut act: impl FnMut(&mut E, &[f32]) -> Result<Vec<f32>>,
+) -> Result<Vec<Frame>> {
+    let mut observation = env.reset(Some(seed));
+    let mut frames = vec![frame(env, 0)];
+    for step in 1..=env.max_episode_steps() {
+        let action = act(env, &observation)?;
+        let result = env.step(&action)?;
+        observation = result.observation;
+        let done = result.terminated || result.truncated;
+        if step % every == 0 || done {
+            frames.push(frame(env, step));
+        }
+        if done {
+            break;
+        }
+    }
+    Ok(frames)
 }
 
 /// `theta` (rad) as degrees in (-180, 180].

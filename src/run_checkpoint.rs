@@ -83,22 +83,15 @@ impl RunCheckpoint {
     /// One line naming the file: unreadable, not JSON (e.g. truncated), not a run
     /// checkpoint, another version, or malformed.
     pub fn load(path: &Path) -> Result<Self> {
-        let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| RlError::Io {
-            path: name.clone(),
-            source,
-        })?;
+        let value = rl_core::checkpoint::read_tagged_json(
+            path,
+            FORMAT,
+            "a run checkpoint (a policy file such as policy.json cannot be resumed)",
+        )?;
         let bad = |reason: String| RlError::Checkpoint {
-            path: name.clone(),
+            path: path.display().to_string(),
             reason,
         };
-        let value: serde_json::Value = serde_json::from_slice(&bytes)
-            .map_err(|e| bad(format!("not valid JSON, truncated or corrupt? ({e})")))?;
-        if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
-            return Err(bad(format!(
-                "not a run checkpoint (expected format \"{FORMAT}\"; a policy file such as policy.json cannot be resumed)"
-            )));
-        }
         match value.get("version").and_then(serde_json::Value::as_u64) {
             Some(v) if v == u64::from(VERSION) => {}
             other => {

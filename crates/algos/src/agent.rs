@@ -96,7 +96,7 @@ pub trait Agent {
 /// The methods every algorithm has through its [`AgentCore`](crate::core::AgentCore), once
 /// for all: inherent (so `agent.save("policy.json")` needs no import) and as [`Agent`].
 macro_rules! impl_agent {
-    ($ty:ident, $name:literal, $policy:path, $optimizer:path) => {
+    ($ty:ident, $name:literal, $policy:path, $optimizer:path $(, rng: $rng:ident)?) => {
         impl<F, B, S, P, O> crate::$ty<F, B, S, P, O>
         where
             F: rl_core::EnvFactory,
@@ -146,14 +146,24 @@ macro_rules! impl_agent {
             O: $optimizer + rl_core::resume::Resumable,
         {
             fn training_state(&self) -> Result<crate::TrainingState> {
-                let (core, parts) = self.parts();
-                core.training_state($name, self.config(), parts)
+                let parts = crate::core::Parts {
+                    baseline: &self.baseline,
+                    sampler: &self.sampler,
+                    optimizer: &self.optimizer,
+                    // The algorithm's own generator, if it has one (`rng: field`).
+                    rng: None $(.or(Some(&self.$rng as &dyn rl_core::resume::Resumable)))?,
+                };
+                self.core.training_state($name, &self.config, parts)
             }
 
             fn restore(&mut self, state: &crate::TrainingState) -> Result<()> {
-                let config = self.config().clone();
-                let (core, parts) = self.parts_mut();
-                core.restore(state, $name, &config, parts)
+                let parts = crate::core::PartsMut {
+                    baseline: &mut self.baseline,
+                    sampler: &mut self.sampler,
+                    optimizer: &mut self.optimizer,
+                    rng: None $(.or(Some(&mut self.$rng as &mut dyn rl_core::resume::Resumable)))?,
+                };
+                self.core.restore(state, $name, &self.config, parts)
             }
         }
 
@@ -189,7 +199,8 @@ impl_agent!(
     Trpo,
     "trpo",
     rl_core::FisherVectorProduct,
-    rl_core::TrustRegionOptimizer
+    rl_core::TrustRegionOptimizer,
+    rng: rng
 );
 impl_agent!(
     Reinforce,

@@ -16,10 +16,9 @@ use rl_core::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::core::{AgentCore, Parts, PartsMut, gaussian_mlp_for};
+use crate::core::{AgentCore, gaussian_mlp_for};
 use crate::stats::{IterationStats, UpdateSummary};
 use rl_core::error::{require, require_sampling};
-use rl_core::resume::Resumable;
 
 /// REINFORCE's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -126,10 +125,10 @@ pub struct Reinforce<
     O: GradientOptimizer = FirstOrderOptimizer,
 > {
     pub(crate) core: AgentCore<F, P>,
-    baseline: B,
-    sampler: S,
-    optimizer: O,
-    config: ReinforceConfig,
+    pub(crate) baseline: B,
+    pub(crate) sampler: S,
+    pub(crate) optimizer: O,
+    pub(crate) config: ReinforceConfig,
 }
 
 impl<F: EnvFactory> Reinforce<F> {
@@ -209,38 +208,6 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, O: GradientOptimizer>
     /// The settings it trains with.
     pub fn config(&self) -> &ReinforceConfig {
         &self.config
-    }
-
-    /// The core and the other parts, for a [`TrainingState`](crate::TrainingState).
-    pub(crate) fn parts(&self) -> (&AgentCore<F, P>, Parts<'_>)
-    where
-        B: Resumable,
-        S: Resumable,
-        O: Resumable,
-    {
-        let parts = Parts {
-            baseline: &self.baseline,
-            sampler: &self.sampler,
-            optimizer: &self.optimizer,
-            rng: None,
-        };
-        (&self.core, parts)
-    }
-
-    /// [`parts`](Self::parts), to restore.
-    pub(crate) fn parts_mut(&mut self) -> (&mut AgentCore<F, P>, PartsMut<'_>)
-    where
-        B: Resumable,
-        S: Resumable,
-        O: Resumable,
-    {
-        let parts = PartsMut {
-            baseline: &mut self.baseline,
-            sampler: &mut self.sampler,
-            optimizer: &mut self.optimizer,
-            rng: None,
-        };
-        (&mut self.core, parts)
     }
 
     /// One iteration: sample, estimate advantages, refit the baseline, one Adam step.

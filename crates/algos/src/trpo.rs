@@ -20,11 +20,10 @@ use rl_core::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::core::{AgentCore, Parts, PartsMut, gaussian_mlp_for};
+use crate::core::{AgentCore, gaussian_mlp_for};
 use crate::stats::{IterationStats, UpdateSummary};
 use crate::surrogate::SurrogateProblem;
 use rl_core::error::{require, require_sampling};
-use rl_core::resume::Resumable;
 
 /// TRPO's settings. [`TrpoConfig::default`] is the Cassie study's (rllab defaults elsewhere).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -166,11 +165,11 @@ pub struct Trpo<
     O: TrustRegionOptimizer = ConjugateGradientOptimizer,
 > {
     pub(crate) core: AgentCore<F, P>,
-    baseline: B,
-    sampler: S,
-    optimizer: O,
-    config: TrpoConfig,
-    rng: ChaCha8Rng,
+    pub(crate) baseline: B,
+    pub(crate) sampler: S,
+    pub(crate) optimizer: O,
+    pub(crate) config: TrpoConfig,
+    pub(crate) rng: ChaCha8Rng,
 }
 
 impl<F: EnvFactory> Trpo<F> {
@@ -259,38 +258,6 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustReg
     /// The settings it trains with.
     pub fn config(&self) -> &TrpoConfig {
         &self.config
-    }
-
-    /// The core and the other parts, for a [`TrainingState`](crate::TrainingState).
-    pub(crate) fn parts(&self) -> (&AgentCore<F, P>, Parts<'_>)
-    where
-        B: Resumable,
-        S: Resumable,
-        O: Resumable,
-    {
-        let parts = Parts {
-            baseline: &self.baseline,
-            sampler: &self.sampler,
-            optimizer: &self.optimizer,
-            rng: Some(&self.rng),
-        };
-        (&self.core, parts)
-    }
-
-    /// [`parts`](Self::parts), to restore.
-    pub(crate) fn parts_mut(&mut self) -> (&mut AgentCore<F, P>, PartsMut<'_>)
-    where
-        B: Resumable,
-        S: Resumable,
-        O: Resumable,
-    {
-        let parts = PartsMut {
-            baseline: &mut self.baseline,
-            sampler: &mut self.sampler,
-            optimizer: &mut self.optimizer,
-            rng: Some(&mut self.rng),
-        };
-        (&mut self.core, parts)
     }
 
     /// One iteration: sample, estimate advantages, refit the baseline, take the trust-region step.

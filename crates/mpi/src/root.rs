@@ -32,19 +32,10 @@ pub struct BatchReport {
     pub paths_from_workers: u64,
     /// Paths rank 0's threads finished (kept or not).
     pub paths_local: u64,
-    /// Bytes rank 0 sent (actors to every worker, path assignments).
-    pub bytes_sent: u64,
-    /// Bytes rank 0 received (paths, mostly).
-    pub bytes_received: u64,
-    /// Messages rank 0 sent.
-    pub messages_sent: u64,
-    /// Messages rank 0 received.
-    pub messages_received: u64,
-    /// Seconds rank 0's main thread spent inside MPI calls (sends, probes, receives).
-    pub mpi_seconds: f64,
-    /// The part of `mpi_seconds` in probes that found nothing (between rank 0's own env
-    /// steps, and while it waits for the workers).
-    pub poll_seconds: f64,
+    /// What went through rank 0's links during the batch: bytes and messages each way
+    /// (actors to every worker and path assignments out, paths in), and the seconds inside
+    /// MPI calls, of which empty probes.
+    pub traffic: Traffic,
     /// Seconds the whole batch took.
     pub seconds: f64,
 }
@@ -269,7 +260,6 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
             observation_dim: self.observation_dim,
             action_dim: self.action_dim,
         };
-        let traffic: Traffic = self.cluster.link.traffic.since(&before);
         let report = BatchReport {
             epoch,
             ranks: size,
@@ -278,12 +268,7 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
             steps: batch.num_steps(),
             paths_from_workers: from_workers,
             paths_local: local_paths.load(Ordering::SeqCst),
-            bytes_sent: traffic.bytes_sent,
-            bytes_received: traffic.bytes_received,
-            messages_sent: traffic.messages_sent,
-            messages_received: traffic.messages_received,
-            mpi_seconds: traffic.mpi_seconds,
-            poll_seconds: traffic.poll_seconds,
+            traffic: self.cluster.link.traffic.since(&before),
             seconds: start.elapsed().as_secs_f64(),
         };
         if let Some(callback) = self.on_batch.as_mut() {

@@ -14,7 +14,7 @@ use crate::protocol::{Tag, ToRoot, ToWorker, tag};
 
 /// What went through a [`Link`]: bytes and messages each way, and the seconds spent inside
 /// MPI calls (sends, probes, receives; not the sleeps between polls).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Traffic {
     /// Bytes sent.
     pub bytes_sent: u64,

@@ -101,22 +101,11 @@ impl PolicyCheckpoint {
     /// ours, of another version, or inconsistent (parameter count, non-finite values).
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| RlError::Io {
-            path: name.clone(),
-            source,
-        })?;
+        let value = read_tagged_json(path, FORMAT, "a policy checkpoint")?;
         let bad = |reason: String| RlError::Checkpoint {
-            path: name.clone(),
+            path: path.display().to_string(),
             reason,
         };
-        let value: serde_json::Value =
-            serde_json::from_slice(&bytes).map_err(|e| bad(format!("not valid JSON ({e})")))?;
-        if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
-            return Err(bad(format!(
-                "not a policy checkpoint (expected format \"{FORMAT}\")"
-            )));
-        }
         let checkpoint: Self =
             serde_json::from_value(value).map_err(|e| bad(format!("malformed ({e})")))?;
         if !(1..=VERSION).contains(&checkpoint.version) {
@@ -183,6 +172,38 @@ impl PolicyCheckpoint {
         }
         Ok(policy)
     }
+}
+
+/// The JSON object in the file at `path`, if its `format` field is `format` (a file of
+/// ours, `kind` saying which in the error); every error names the file.
+///
+/// ```
+/// let path = std::env::temp_dir().join("doc-read-tagged.json");
+/// std::fs::write(&path, r#"{"format": "x", "a": 1}"#).unwrap();
+/// assert_eq!(rl_core::checkpoint::read_tagged_json(&path, "x", "an x").unwrap()["a"], 1);
+/// let err = rl_core::checkpoint::read_tagged_json(&path, "y", "a y").unwrap_err().to_string();
+/// assert!(err.contains("doc-read-tagged.json") && err.contains("not a y"));
+/// ```
+///
+/// # Errors
+/// [`RlError::Io`] if unreadable; [`RlError::Checkpoint`] if it is not JSON (truncated or
+/// corrupt) or has another `format`.
+pub fn read_tagged_json(path: &Path, format: &str, kind: &str) -> Result<serde_json::Value> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| RlError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let bad = |reason: String| RlError::Checkpoint {
+        path: name.clone(),
+        reason,
+    };
+    let value: serde_json::Value = serde_json::from_slice(&bytes)
+        .map_err(|e| bad(format!("not valid JSON, truncated or corrupt? ({e})")))?;
+    if value.get("format").and_then(|f| f.as_str()) != Some(format) {
+        return Err(bad(format!("not {kind} (expected format \"{format}\")")));
+    }
+    Ok(value)
 }
 
 /// A policy the agents can save: how it is written to a checkpoint file, with the algorithm

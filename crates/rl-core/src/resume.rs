@@ -84,6 +84,22 @@ pub fn ensure(ok: bool, message: impl FnOnce() -> String) -> Result<()> {
     }
 }
 
+/// The restore of a part that keeps nothing between iterations: `Ok` only for the null
+/// state such a part saves (its `state` is `Ok(Value::Null)`).
+///
+/// ```
+/// assert!(rl_core::resume::restore_stateless(&serde_json::Value::Null, "the zero baseline").is_ok());
+/// assert!(rl_core::resume::restore_stateless(&serde_json::json!(1), "the zero baseline").is_err());
+/// ```
+///
+/// # Errors
+/// [`RlError::State`] naming `what` for any other state.
+pub fn restore_stateless(state: &Value, what: &str) -> Result<()> {
+    ensure(state.is_null(), || {
+        format!("{what} has no state, the checkpoint holds {state}")
+    })
+}
+
 /// The exact position of a [`ChaCha8Rng`]: seed, stream and word position, so that a
 /// restored generator continues the very sequence of the saved one.
 ///

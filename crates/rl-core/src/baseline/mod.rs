@@ -48,8 +48,6 @@ impl crate::resume::Resumable for ZeroBaseline {
     }
 
     fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
-        crate::resume::ensure(state.is_null(), || {
-            format!("the zero baseline has no state, the checkpoint holds {state}")
-        })
+        crate::resume::restore_stateless(state, "the zero baseline")
     }
 }

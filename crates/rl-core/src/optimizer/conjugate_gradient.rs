@@ -205,8 +205,6 @@ impl crate::resume::Resumable for ConjugateGradientOptimizer {
     }
 
     fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
-        crate::resume::ensure(state.is_null(), || {
-            format!("the conjugate-gradient optimizer has no state, the checkpoint holds {state}")
-        })
+        crate::resume::restore_stateless(state, "the conjugate-gradient optimizer")
     }
 }
