@@ -13,6 +13,7 @@
 //! | optimizer | [`GradientOptimizer`], [`TrustRegionOptimizer`] | [`FirstOrderOptimizer`] (Adam), [`ConjugateGradientOptimizer`] |
 //! | Fisher-vector product (what a trust region needs of a policy) | [`FisherVectorProduct`] | [`GaussianMlpPolicy`] |
 
+pub mod activation;
 pub mod advantages;
 pub mod baseline;
 pub mod checkpoint;

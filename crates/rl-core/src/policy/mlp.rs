@@ -63,7 +63,11 @@ impl Mlp {
         let n = self.layers.len();
         self.layers.iter().enumerate().fold(x, |h, (i, layer)| {
             let z = layer.forward(h);
-            if i + 1 < n { z.tanh() } else { z }
+            if i + 1 < n {
+                crate::activation::tanh(z)
+            } else {
+                z
+            }
         })
     }
 
@@ -100,7 +104,7 @@ impl Mlp {
                 dz = dz + dh.matmul(w);
             }
             if i + 1 < n {
-                let a = z.tanh();
+                let a = crate::activation::tanh(z);
                 dh = Some((a.clone().powi_scalar(2).neg() + 1.0) * dz);
                 h = a;
             } else {

@@ -1,0 +1,167 @@
+//! The hidden layers' tanh, as a burn operation that computes what burn's `tanh` computes, to
+//! the bit, in less time.
+//!
+//! Two costs of burn's own `tanh` on the CPU dominated small-network training (a Pendulum run
+//! spent more than half its cycles in libm's `tanh` and `expm1`): burn-ndarray evaluates an
+//! `f32` tanh through `f64` libm, and burn's autodiff recomputes the tanh of the input during
+//! the backward pass instead of keeping its output. [`tanh`] is a burn backend extension: on
+//! ndarray its forward uses [`tanh_f32`] (the same `f32` values, see [`host`]), and its
+//! backward reuses the stored output with the same `1 - y^2` as burn's. On other backends
+//! (flex) and in `f64` it evaluates the backend's own tanh.
+
+#![allow(deprecated)] // ndarray is the backend this project targets
+
+mod host;
+
+pub use host::{tanh_f32, tanh_in_place};
+
+#[cfg(feature = "flex")]
+use burn::backend::Flex;
+use burn::backend::autodiff::checkpoint::base::Checkpointer;
+use burn::backend::autodiff::checkpoint::strategy::CheckpointStrategy;
+use burn::backend::autodiff::grads::Gradients;
+use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
+use burn::backend::ndarray::NdArrayTensor;
+use burn::backend::ops::FloatTensorOps;
+use burn::backend::tensor::FloatTensor;
+use burn::backend::{Autodiff, Backend, Dispatch, NdArray, backend_extension};
+use burn::prelude::*;
+
+/// The activation operations this crate adds to burn's backends.
+#[backend_extension(NdArray, Flex: cfg(feature = "flex"), Autodiff)]
+pub trait ActivationOps: Backend {
+    /// Element-wise tanh, equal to `float_tanh`'s result.
+    fn exact_tanh(x: FloatTensor<Self>) -> FloatTensor<Self> {
+        Self::float_tanh(x)
+    }
+}
+
+impl ActivationOps for NdArray {
+    fn exact_tanh(x: FloatTensor<Self>) -> FloatTensor<Self> {
+        match x {
+            NdArrayTensor::F32(storage) => {
+                let mut values = storage.into_owned();
+                match values.as_slice_memory_order_mut() {
+                    Some(contiguous) => host::tanh_in_place(contiguous),
+                    None => values.mapv_inplace(tanh_f32),
+                }
+                NdArrayTensor::F32(values.into())
+            }
+            other => Self::float_tanh(other),
+        }
+    }
+}
+
+#[cfg(feature = "flex")]
+impl ActivationOps for Flex {}
+
+impl<B: Backend + ActivationOps, C: CheckpointStrategy> ActivationOps for Autodiff<B, C> {
+    fn exact_tanh(x: FloatTensor<Self>) -> FloatTensor<Self> {
+        /// `d tanh(x) = (1 - tanh(x)^2) dx`, from the output kept by the forward pass.
+        #[derive(Debug)]
+        struct TanhBackward;
+
+        impl<B: Backend> Backward<B, 1> for TanhBackward {
+            type State = FloatTensor<B>;
+
+            fn backward(
+                self,
+                ops: Ops<Self::State, 1>,
+                grads: &mut Gradients,
+                _checkpointer: &mut Checkpointer,
+            ) {
+                let [parent] = ops.parents;
+                let grad = grads.consume::<B>(&ops.node);
+                if let Some(parent) = parent {
+                    // The operations and their order of burn's own tanh backward, so the
+                    // gradient is the same to the bit.
+                    let slope = B::float_add_scalar(
+                        B::float_neg(B::float_powi_scalar(ops.state, 2.into())),
+                        1f32.into(),
+                    );
+                    grads.register::<B>(parent.id, B::float_mul(grad, slope));
+                }
+            }
+        }
+
+        let (input, node) = x.into_parts();
+        match TanhBackward.prepare::<C>([node]).compute_bound().stateful() {
+            OpsKind::Tracked(prep) => {
+                let output = B::exact_tanh(input);
+                prep.finish(output.clone(), output)
+            }
+            OpsKind::UnTracked(prep) => prep.finish(B::exact_tanh(input)),
+        }
+    }
+}
+
+/// Element-wise tanh of a tensor: the values and gradients of [`Tensor::tanh`], bit for bit,
+/// computed faster on the ndarray backend (see the module documentation).
+///
+/// ```
+/// use burn::prelude::Tensor;
+/// let device = rl_core::tensor::cpu_device();
+/// let x = Tensor::<1>::from_floats([-2.0, 0.0, 0.5], &device);
+/// let fast = rl_core::activation::tanh(x.clone()).into_data();
+/// fast.assert_eq(&x.tanh().into_data(), true);
+/// ```
+pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
+    Tensor::from_dispatch(<Dispatch as ActivationOps>::exact_tanh(x.into_dispatch()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tensor::{autodiff_device, cpu_device};
+
+    fn bits(t: Tensor<2>) -> Vec<u32> {
+        t.into_data()
+            .try_to_vec::<f32>()
+            .expect("f32 data")
+            .iter()
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
+    fn inputs(device: &Device) -> Tensor<2> {
+        let values: Vec<f32> = (0..4000).map(|i| (i as f32 - 2000.0) * 0.0137).collect();
+        crate::tensor::matrix(&values, 40, 100, device)
+    }
+
+    #[test]
+    fn forward_equals_burns_tanh_bit_for_bit() {
+        let x = inputs(&cpu_device());
+        assert_eq!(bits(tanh(x.clone())), bits(x.tanh()));
+    }
+
+    #[test]
+    fn gradient_equals_burns_tanh_gradient_bit_for_bit() {
+        let device = autodiff_device();
+        let grad_of = |f: fn(Tensor<2>) -> Tensor<2>| {
+            let x = inputs(&device).require_grad();
+            let weights = inputs(&device).sin();
+            let loss = (f(x.clone()) * weights).sum();
+            let grads = loss.backward();
+            x.grad(&grads).expect("x is tracked")
+        };
+        let ours = grad_of(tanh);
+        let burns = grad_of(|x| x.tanh());
+        assert_eq!(bits(ours), bits(burns));
+    }
+
+    #[test]
+    fn a_tanh_inside_a_graph_passes_gradients_through() {
+        // d/dx sum(tanh(2x)) = 2 (1 - tanh(2x)^2).
+        let device = autodiff_device();
+        let x = Tensor::<1>::from_floats([-0.7, 0.0, 0.3], &device).require_grad();
+        let grads = tanh(x.clone() * 2.0).sum().backward();
+        let got = x.grad(&grads).expect("x is tracked").to_data();
+        let expected: Vec<f32> = [-0.7f32, 0.0, 0.3]
+            .iter()
+            .map(|&v| 2.0 * (1.0 - (2.0 * v).tanh().powi(2)))
+            .collect();
+        for (g, e) in got.try_to_vec::<f32>().unwrap().iter().zip(&expected) {
+            assert!((g - e).abs() < 1e-6, "{g} vs {e}");
+        }
+    }
+}
