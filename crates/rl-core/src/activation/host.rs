@@ -35,13 +35,25 @@ pub fn tanh_f32(x: f32) -> f32 {
     }
 }
 
-/// [`tanh_f32`] of every element, in place; vectorised on CPUs with AVX2 and FMA.
+/// [`tanh_f32`] of every element, in place; vectorised on CPUs with AVX-512 or AVX2 (the
+/// result is the same on every CPU).
 pub fn tanh_in_place(values: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU supports the features the function is compiled for.
+        return unsafe { tanh_in_place_avx512(values) };
+    }
     #[cfg(target_arch = "x86_64")]
     if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
         // SAFETY: the CPU supports the features the function is compiled for.
         return unsafe { tanh_in_place_avx2(values) };
     }
+    tanh_chunks(values);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn tanh_in_place_avx512(values: &mut [f32]) {
     tanh_chunks(values);
 }
 
