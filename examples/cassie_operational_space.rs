@@ -44,7 +44,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // TRPO on task-space accelerations, with smaller batches than the study's 15000.
     let config = TrpoConfig {
-        batch_size: 5000,
+        common: cassie_rl::core::PolicyGradientConfig {
+            batch_size: 5000,
+            ..Default::default()
+        },
         ..TrpoConfig::default()
     };
     let factory = move || {

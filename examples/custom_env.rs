@@ -78,9 +78,12 @@ impl Env for CartToOrigin {
 
 fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     let config = TrpoConfig {
-        batch_size: 2000,
-        max_path_length: 100,
         step_size: 0.05,
+        common: cassie_rl::core::PolicyGradientConfig {
+            batch_size: 2000,
+            max_path_length: 100,
+            ..Default::default()
+        },
         ..TrpoConfig::default()
     };
     let mut agent = Trpo::new(CartToOrigin::new, config)?;

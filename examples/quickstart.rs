@@ -10,7 +10,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let steps = std::env::args().nth(1).map_or(Ok(20_000), |s| s.parse())?;
     let critic = MlpBaseline::new(3, MlpBaselineConfig::default(), 0);
 
-    let mut agent = Trpo::with_baseline(Pendulum::new, critic, TrpoConfig::pendulum())?;
+    let mut agent = Trpo::with_baseline(
+        Pendulum::new,
+        critic,
+        TrpoConfig::for_env(Pendulum::preset()),
+    )?;
     agent.learn(steps, |stats| println!("{stats}"))?;
     let path = std::env::temp_dir().join("pendulum-trpo.json");
     agent.save(&path)?;

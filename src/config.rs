@@ -18,7 +18,8 @@
 //!
 //! A file gives only what it changes. `extends` names a file (relative to this one) whose
 //! settings it starts from; the rest comes from the env's own defaults (e.g.
-//! [`TrpoConfig::pendulum`], or the Cassie study's [`TrpoConfig::default`]). Objects merge key by
+//! [`rl_envs::Pendulum::preset`] under [`TrpoConfig::for_env`], or the Cassie study's
+//! [`TrpoConfig::default`]). Objects merge key by
 //! key; any other value replaces. Unknown fields anywhere are errors naming the file and the
 //! field.
 
@@ -75,11 +76,11 @@ pub struct EnvSection {
 /// ```
 /// let config = cassie_rl::config::RunConfig::from_json_str(
 ///     r#"{"trpo": {"step_size": 0.01}}"#, "inline").unwrap();
-/// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::pendulum()).unwrap();
+/// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::for_env(cassie_rl::envs::Pendulum::preset())).unwrap();
 /// assert_eq!(trpo.step_size, 0.01);
-/// assert_eq!(trpo.batch_size, 1000); // from the pendulum defaults
+/// assert_eq!(trpo.common.batch_size, 1000); // from the pendulum's preset
 /// assert!(cassie_rl::config::RunConfig::from_json_str(r#"{"trpo": {"stepsize": 1}}"#, "typo")
-///     .unwrap().trpo(cassie_rl::algos::TrpoConfig::pendulum()).unwrap_err().to_string()
+///     .unwrap().trpo(cassie_rl::algos::TrpoConfig::for_env(cassie_rl::envs::Pendulum::preset())).unwrap_err().to_string()
 ///     .contains("stepsize"));
 /// ```
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -159,8 +160,8 @@ impl RunConfig {
     /// let mut config = cassie_rl::config::RunConfig::default();
     /// config.set("trpo.step_size", "0.01").unwrap();
     /// config.set("trpo.policy.hidden_sizes", "[16, 16]").unwrap();
-    /// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::pendulum()).unwrap();
-    /// assert_eq!((trpo.step_size, trpo.policy.hidden_sizes), (0.01, vec![16, 16]));
+    /// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::for_env(cassie_rl::envs::Pendulum::preset())).unwrap();
+    /// assert_eq!((trpo.step_size, trpo.common.policy.hidden_sizes), (0.01, vec![16, 16]));
     /// assert!(config.set("tpro.step_size", "1").is_err());
     /// ```
     ///

@@ -92,21 +92,25 @@ impl<E: EvaluationEnv + Send + 'static> CatalogEnv for SimpleEnv<E> {
     }
 }
 
-/// Pendulum-v1: gamma 0.95, GAE 0.95, batches of 1000 steps, a 64 x 64 policy
-/// ([`TrpoConfig::pendulum`]) and an MLP value baseline.
+/// Pendulum-v1: its preset ([`Pendulum::preset`]: gamma 0.95, GAE 0.95, batches of 1000
+/// steps, a 64 x 64 policy), the algorithms' small-task settings and an MLP value baseline.
 fn pendulum_defaults() -> EnvDefaults {
     EnvDefaults {
-        trpo: TrpoConfig::pendulum(),
-        reinforce: ReinforceConfig::pendulum(),
+        trpo: TrpoConfig::for_env(Pendulum::preset()),
+        reinforce: ReinforceConfig::for_env(Pendulum::preset()),
         baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
     }
 }
 
-/// The point mass: 50-step episodes ([`TrpoConfig::point_mass`]), an MLP value baseline.
+/// The point mass: its preset ([`PointMass::preset`]: 50-step episodes), a larger KL radius
+/// (0.05) for TRPO, an MLP value baseline.
 fn point_mass_defaults() -> EnvDefaults {
     EnvDefaults {
-        trpo: TrpoConfig::point_mass(),
-        reinforce: ReinforceConfig::point_mass(),
+        trpo: TrpoConfig {
+            step_size: 0.05,
+            ..TrpoConfig::for_env(PointMass::preset())
+        },
+        reinforce: ReinforceConfig::for_env(PointMass::preset()),
         baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
     }
 }
@@ -188,7 +192,7 @@ impl EnvName {
     ///
     /// ```
     /// use cassie_rl::experiment::EnvName;
-    /// assert_eq!(EnvName::Pendulum.entry().defaults().trpo.batch_size, 1000);
+    /// assert_eq!(EnvName::Pendulum.entry().defaults().trpo.common.batch_size, 1000);
     /// ```
     pub fn entry(self) -> &'static dyn CatalogEnv {
         match self {

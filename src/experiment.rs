@@ -273,21 +273,17 @@ fn algorithm_with<
         |max_path_length| crate::sampling::sampler(&factory, spec.threads, max_path_length, seed);
     Ok(match spec.algorithm {
         Algorithm::Trpo => {
-            let config = TrpoConfig {
-                seed,
-                ..spec.config.trpo(defaults.trpo.clone())?
-            };
+            let mut config = spec.config.trpo(defaults.trpo.clone())?;
+            config.common.seed = seed;
             config.validate()?;
-            let sampler = sampler(config.max_path_length)?;
+            let sampler = sampler(config.common.max_path_length)?;
             Box::new(Trpo::with_sampler(factory, baseline, sampler, config)?)
         }
         Algorithm::Reinforce => {
-            let config = ReinforceConfig {
-                seed,
-                ..spec.config.reinforce(defaults.reinforce.clone())?
-            };
+            let mut config = spec.config.reinforce(defaults.reinforce.clone())?;
+            config.common.seed = seed;
             config.validate()?;
-            let sampler = sampler(config.max_path_length)?;
+            let sampler = sampler(config.common.max_path_length)?;
             Box::new(Reinforce::with_sampler(factory, baseline, sampler, config)?)
         }
     })

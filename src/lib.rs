@@ -8,7 +8,7 @@
 //!
 //! ```no_run
 //! use cassie_rl::algos::{Agent, Trpo, TrpoConfig};
-//! let mut agent = Trpo::new(cassie_rl::envs::Pendulum::new, TrpoConfig::pendulum()).unwrap();
+//! let mut agent = Trpo::new(cassie_rl::envs::Pendulum::new, TrpoConfig::for_env(cassie_rl::envs::Pendulum::preset())).unwrap();
 //! agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 //! agent.save("pendulum-trpo.json").unwrap();
 //! ```

@@ -78,14 +78,17 @@ fn a_config_gives_only_what_it_changes_and_extends_another() {
     .unwrap();
     let config = RunConfig::load(&dir.join("child.json")).unwrap();
     let trpo = config
-        .trpo(cassie_rl::algos::TrpoConfig::point_mass())
+        .trpo(cassie_rl::algos::TrpoConfig {
+            step_size: 0.05,
+            ..cassie_rl::algos::TrpoConfig::for_env(rl_envs::PointMass::preset())
+        })
         .unwrap();
     assert_eq!(config.env().name, Some(EnvName::PointMass));
     assert_eq!(config.steps().unwrap(), Some(500));
     assert_eq!(trpo.step_size, 0.02);
-    assert_eq!(trpo.policy.init_std, 0.7);
-    assert!(trpo.policy.normalize_observations);
-    assert_eq!(trpo.policy.hidden_sizes, vec![64, 64]); // the env's default, untouched
+    assert_eq!(trpo.common.policy.init_std, 0.7);
+    assert!(trpo.common.policy.normalize_observations);
+    assert_eq!(trpo.common.policy.hidden_sizes, vec![64, 64]); // the env's default, untouched
     std::fs::write(dir.join("loop.json"), r#"{"extends": "loop.json"}"#).unwrap();
     let err = RunConfig::load(&dir.join("loop.json"))
         .unwrap_err()

@@ -42,7 +42,9 @@ pub trait Agent {
     /// ```
     /// use std::ops::ControlFlow;
     /// use rl_algos::{Agent, Trpo, TrpoConfig};
-    /// let config = TrpoConfig { batch_size: 200, ..TrpoConfig::pendulum() };
+    /// use rl_core::PolicyGradientConfig;
+    /// use rl_envs::Pendulum;
+    /// let config = TrpoConfig::for_env(PolicyGradientConfig { batch_size: 200, ..Pendulum::preset() });
     /// let mut agent = Trpo::new(rl_envs::Pendulum::new, config).unwrap();
     /// // Stop as soon as an iteration's mean KL is below 1e-3, or after 1000 steps.
     /// let stats = agent

@@ -6,91 +6,77 @@
 //!    baseline; with `ZeroBaseline` and `gae_lambda = 1` exactly the return-to-go);
 //! 3. take one Adam step on `-mean(log pi(a|s) * A)`.
 
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use rl_core::tensor::{scalar, vector_f64};
 use rl_core::{
-    AdvantageConfig, Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpConfig,
-    GaussianMlpPolicy, GradientOptimizer, LinearFeatureBaseline, Policy, Result, Sampler,
-    SerialSampler,
+    Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpPolicy, GradientOptimizer,
+    LinearFeatureBaseline, Policy, PolicyGradientConfig, Result, Sampler, SerialSampler,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::core::{AgentCore, gaussian_mlp_for};
 use crate::stats::{IterationStats, UpdateSummary};
-use rl_core::error::{require, require_sampling};
+use rl_core::error::require;
+use rl_core::policy_gradient::{deserialize_flattened, reject_unknown_fields};
 
-/// REINFORCE's settings.
+/// REINFORCE's settings: the shared [`PolicyGradientConfig`] (batches, advantages, policy,
+/// seed) and Adam's learning rate. [`ReinforceConfig::default`] is the Cassie study's
+/// batches with rllab's learning rate; [`ReinforceConfig::for_env`] is for an env's preset.
+///
+/// ```
+/// let config = rl_algos::ReinforceConfig::for_env(rl_envs::Pendulum::preset());
+/// assert_eq!((config.common.max_path_length, config.learning_rate), (200, 0.01));
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "ReinforceConfigFields")]
 pub struct ReinforceConfig {
-    /// Minimum env steps per iteration.
-    pub batch_size: usize,
-    /// Longest path.
-    pub max_path_length: usize,
-    /// Discount, GAE lambda, advantage normalisation.
-    pub advantage: AdvantageConfig,
+    /// Batches, advantage estimation, the policy network and the seed.
+    #[serde(flatten)]
+    pub common: PolicyGradientConfig,
     /// Adam's learning rate.
     pub learning_rate: f64,
-    /// The policy network.
-    pub policy: GaussianMlpConfig,
-    /// Seed of the policy's initial weights and the sampler.
-    pub seed: u64,
+}
+
+/// How a [`ReinforceConfig`] is read: its fields plus whatever no field took, which is
+/// rejected.
+#[derive(Deserialize)]
+struct ReinforceConfigFields {
+    #[serde(flatten, deserialize_with = "deserialize_flattened")]
+    common: PolicyGradientConfig,
+    learning_rate: f64,
+    #[serde(flatten)]
+    left_over: BTreeMap<String, serde_json::Value>,
+}
+
+impl TryFrom<ReinforceConfigFields> for ReinforceConfig {
+    type Error = String;
+
+    fn try_from(fields: ReinforceConfigFields) -> std::result::Result<Self, String> {
+        reject_unknown_fields(&fields.left_over, &["learning_rate"])?;
+        Ok(Self {
+            common: fields.common,
+            learning_rate: fields.learning_rate,
+        })
+    }
 }
 
 impl Default for ReinforceConfig {
     fn default() -> Self {
         Self {
-            batch_size: 15_000,
-            max_path_length: 1000,
-            advantage: AdvantageConfig {
-                discount: 0.99,
-                gae_lambda: 1.0,
-                normalize: true,
-            },
+            common: PolicyGradientConfig::default(),
             learning_rate: 1e-3,
-            policy: GaussianMlpConfig {
-                init_std: 2.0,
-                ..GaussianMlpConfig::default()
-            },
-            seed: 0,
         }
     }
 }
 
 impl ReinforceConfig {
-    /// Settings for `Pendulum-v1`, with the same batches and discounting as
-    /// [`crate::TrpoConfig::pendulum`].
-    pub fn pendulum() -> Self {
+    /// REINFORCE on an env's preset (`rl_envs::Pendulum::preset()`, ...): Adam at 0.01.
+    pub fn for_env(common: PolicyGradientConfig) -> Self {
         Self {
-            batch_size: 1000,
-            max_path_length: 200,
-            advantage: AdvantageConfig {
-                discount: 0.95,
-                gae_lambda: 0.95,
-                normalize: true,
-            },
+            common,
             learning_rate: 1e-2,
-            policy: GaussianMlpConfig {
-                hidden_sizes: vec![64, 64],
-                init_std: 1.0,
-                ..GaussianMlpConfig::default()
-            },
-            seed: 0,
-        }
-    }
-
-    /// Settings for point-mass-like short linear-quadratic tasks (50-step episodes).
-    pub fn point_mass() -> Self {
-        Self {
-            batch_size: 1000,
-            max_path_length: 50,
-            advantage: AdvantageConfig {
-                discount: 0.99,
-                gae_lambda: 0.95,
-                normalize: true,
-            },
-            ..Self::pendulum()
         }
     }
 
@@ -99,13 +85,11 @@ impl ReinforceConfig {
     /// # Errors
     /// [`rl_core::RlError::InvalidConfig`] naming the bad field.
     pub fn validate(&self) -> Result<()> {
-        require_sampling(self.batch_size, self.max_path_length)?;
-        self.advantage.validate()?;
+        self.common.validate()?;
         require(
             self.learning_rate > 0.0 && self.learning_rate.is_finite(),
             "learning_rate must be positive",
-        )?;
-        self.policy.validate()
+        )
     }
 }
 
@@ -114,7 +98,7 @@ impl ReinforceConfig {
 ///
 /// ```no_run
 /// use rl_algos::{Agent, Reinforce, ReinforceConfig};
-/// let mut agent = Reinforce::new(rl_envs::Pendulum::new, ReinforceConfig::pendulum()).unwrap();
+/// let mut agent = Reinforce::new(rl_envs::Pendulum::new, ReinforceConfig::for_env(rl_envs::Pendulum::preset())).unwrap();
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// ```
 pub struct Reinforce<
@@ -149,7 +133,8 @@ impl<F: EnvFactory, B: Baseline> Reinforce<F, B> {
     /// If the config is invalid.
     pub fn with_baseline(factory: F, baseline: B, config: ReinforceConfig) -> Result<Self> {
         config.validate()?;
-        let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
+        let sampler =
+            SerialSampler::new(&factory, config.common.max_path_length, config.common.seed)?;
         Self::with_sampler(factory, baseline, sampler, config)
     }
 }
@@ -167,7 +152,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
         config: ReinforceConfig,
     ) -> Result<Self> {
         config.validate()?;
-        let policy = gaussian_mlp_for(&factory, &config.policy, config.seed)?;
+        let policy = gaussian_mlp_for(&factory, &config.common.policy, config.common.seed)?;
         let optimizer = FirstOrderOptimizer::adam(config.learning_rate);
         Self::with_parts(factory, policy, baseline, sampler, optimizer, config)
     }
@@ -176,7 +161,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
 impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, O: GradientOptimizer>
     Reinforce<F, B, S, P, O>
 {
-    /// An agent from all its parts. `config.policy` and `config.learning_rate` describe the
+    /// An agent from all its parts. `config.common.policy` and `config.learning_rate` describe the
     /// default policy and optimizer and are not used here; the rest of the config is.
     ///
     /// # Errors
@@ -196,7 +181,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, O: GradientOptimizer>
                 factory,
                 policy,
                 sampler.max_path_length(),
-                config.max_path_length,
+                config.common.max_path_length,
             )?,
             baseline,
             sampler,
@@ -222,8 +207,8 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, O: GradientOptimizer>
         let (batch, samples) = self.core.sample_and_estimate(
             &mut self.sampler,
             &mut self.baseline,
-            self.config.batch_size,
-            &self.config.advantage,
+            self.config.common.batch_size,
+            &self.config.common.advantage,
         )?;
 
         // 3. Policy gradient step: minimise -mean(log pi(a|s) A).

@@ -14,7 +14,9 @@ use rl_core::resume::ensure;
 ///
 /// ```
 /// use rl_algos::{Agent, ResumableAgent, Trpo, TrpoConfig};
-/// let config = TrpoConfig { batch_size: 200, ..TrpoConfig::pendulum() };
+/// use rl_core::PolicyGradientConfig;
+/// use rl_envs::Pendulum;
+/// let config = TrpoConfig::for_env(PolicyGradientConfig { batch_size: 200, ..Pendulum::preset() });
 /// let mut agent = Trpo::new(rl_envs::Pendulum::new, config.clone()).unwrap();
 /// agent.train_iteration().unwrap();
 /// let saved = agent.training_state().unwrap();

@@ -8,33 +8,42 @@
 //!    exact Fisher-vector products, step scaled to the KL radius, backtracking line search that
 //!    accepts only an improving step inside the radius, else keeps the old policy.
 
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use rand::SeedableRng;
 use rand::seq::index::sample as sample_indices;
 use rand_chacha::ChaCha8Rng;
 use rl_core::{
-    AdvantageConfig, Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env,
-    EnvFactory, FisherVectorProduct, GaussianMlpConfig, GaussianMlpPolicy, LinearFeatureBaseline,
-    Result, Sampler, SerialSampler, TrustRegionOptimizer,
+    Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env, EnvFactory,
+    FisherVectorProduct, GaussianMlpPolicy, LinearFeatureBaseline, PolicyGradientConfig, Result,
+    Sampler, SerialSampler, TrustRegionOptimizer,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::core::{AgentCore, gaussian_mlp_for};
 use crate::stats::{IterationStats, UpdateSummary};
 use crate::surrogate::SurrogateProblem;
-use rl_core::error::{require, require_sampling};
+use rl_core::error::require;
+use rl_core::policy_gradient::{deserialize_flattened, reject_unknown_fields};
 
-/// TRPO's settings. [`TrpoConfig::default`] is the Cassie study's (rllab defaults elsewhere).
+/// TRPO's settings: the shared [`PolicyGradientConfig`] (batches, advantages, policy, seed)
+/// and TRPO's own. [`TrpoConfig::default`] is the Cassie study's; [`TrpoConfig::for_env`]
+/// puts rllab's small-task TRPO settings on an env's preset.
+///
+/// In a config file all fields sit in one flat `trpo` section.
+///
+/// ```
+/// let config = rl_algos::TrpoConfig::for_env(rl_envs::Pendulum::preset());
+/// assert_eq!((config.common.batch_size, config.step_size), (1000, 0.01));
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "TrpoConfigFields")]
 pub struct TrpoConfig {
-    /// Minimum env steps per iteration.
-    pub batch_size: usize,
-    /// Longest path.
-    pub max_path_length: usize,
-    /// Discount, GAE lambda, advantage normalisation.
-    pub advantage: AdvantageConfig,
+    /// Batches, advantage estimation, the policy network and the seed (which also seeds the
+    /// Fisher subsample).
+    #[serde(flatten)]
+    pub common: PolicyGradientConfig,
     /// KL radius delta (the study: 0.005).
     pub step_size: f64,
     /// Conjugate gradient and line search.
@@ -43,73 +52,61 @@ pub struct TrpoConfig {
     /// `subsample_factor`, 0.1 by default there and so in the study. The conjugate gradient's
     /// ten products dominate an update at batch 15000 (about 67 ms each on the whole batch).
     pub fisher_subsample: f64,
-    /// The policy network.
-    pub policy: GaussianMlpConfig,
-    /// Seed of the policy's initial weights, the sampler and the subsampling.
-    pub seed: u64,
+}
+
+/// How a [`TrpoConfig`] is read: its fields plus whatever no field took, which is rejected.
+#[derive(Deserialize)]
+struct TrpoConfigFields {
+    #[serde(flatten, deserialize_with = "deserialize_flattened")]
+    common: PolicyGradientConfig,
+    step_size: f64,
+    optimizer: ConjugateGradientConfig,
+    fisher_subsample: f64,
+    #[serde(flatten)]
+    left_over: BTreeMap<String, serde_json::Value>,
+}
+
+impl TryFrom<TrpoConfigFields> for TrpoConfig {
+    type Error = String;
+
+    fn try_from(fields: TrpoConfigFields) -> std::result::Result<Self, String> {
+        reject_unknown_fields(
+            &fields.left_over,
+            &["step_size", "optimizer", "fisher_subsample"],
+        )?;
+        Ok(Self {
+            common: fields.common,
+            step_size: fields.step_size,
+            optimizer: fields.optimizer,
+            fisher_subsample: fields.fisher_subsample,
+        })
+    }
 }
 
 impl Default for TrpoConfig {
     fn default() -> Self {
         Self {
-            batch_size: 15_000,
-            max_path_length: 1000,
-            advantage: AdvantageConfig {
-                discount: 0.99,
-                gae_lambda: 1.0,
-                normalize: true,
-            },
+            common: PolicyGradientConfig::default(),
             step_size: 0.005,
             optimizer: ConjugateGradientConfig::default(),
             fisher_subsample: 0.1,
-            policy: GaussianMlpConfig {
-                init_std: 2.0,
-                ..GaussianMlpConfig::default()
-            },
-            seed: 0,
         }
     }
 }
 
 impl TrpoConfig {
-    /// Settings for `Pendulum-v1`: gamma 0.95, GAE 0.95, batches of 1000 steps (5 episodes),
-    /// KL radius 0.01, damping 0.1, a 64 x 64 policy; meant with [`rl_core::MlpBaseline`].
-    pub fn pendulum() -> Self {
+    /// TRPO on an env's preset (`rl_envs::Pendulum::preset()`, ...): KL radius 0.01 (rllab's
+    /// default), conjugate-gradient damping 0.1, Fisher-vector products on the whole batch.
+    /// Meant with [`rl_core::MlpBaseline`] on small tasks.
+    pub fn for_env(common: PolicyGradientConfig) -> Self {
         Self {
-            batch_size: 1000,
-            max_path_length: 200,
-            advantage: AdvantageConfig {
-                discount: 0.95,
-                gae_lambda: 0.95,
-                normalize: true,
-            },
+            common,
             step_size: 0.01,
             optimizer: ConjugateGradientConfig {
                 damping: 0.1,
                 ..ConjugateGradientConfig::default()
             },
             fisher_subsample: 1.0,
-            policy: GaussianMlpConfig {
-                hidden_sizes: vec![64, 64],
-                init_std: 1.0,
-                ..GaussianMlpConfig::default()
-            },
-            seed: 0,
-        }
-    }
-
-    /// Settings for point-mass-like short linear-quadratic tasks (50-step episodes).
-    pub fn point_mass() -> Self {
-        Self {
-            batch_size: 1000,
-            max_path_length: 50,
-            advantage: AdvantageConfig {
-                discount: 0.99,
-                gae_lambda: 0.95,
-                normalize: true,
-            },
-            step_size: 0.05,
-            ..Self::pendulum()
         }
     }
 
@@ -118,8 +115,7 @@ impl TrpoConfig {
     /// # Errors
     /// [`rl_core::RlError::InvalidConfig`] naming the bad field.
     pub fn validate(&self) -> Result<()> {
-        require_sampling(self.batch_size, self.max_path_length)?;
-        self.advantage.validate()?;
+        self.common.validate()?;
         require(
             self.step_size > 0.0 && self.step_size.is_finite(),
             "step_size (KL radius) must be positive",
@@ -143,8 +139,7 @@ impl TrpoConfig {
         require(
             self.optimizer.max_backtracks > 0,
             "max_backtracks must be positive",
-        )?;
-        self.policy.validate()
+        )
     }
 }
 
@@ -153,7 +148,7 @@ impl TrpoConfig {
 ///
 /// ```no_run
 /// use rl_algos::{Agent, Trpo, TrpoConfig};
-/// let mut agent = Trpo::new(rl_envs::Pendulum::new, TrpoConfig::pendulum()).unwrap();
+/// let mut agent = Trpo::new(rl_envs::Pendulum::new, TrpoConfig::for_env(rl_envs::Pendulum::preset())).unwrap();
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// agent.save("pendulum-trpo.json").unwrap();
 /// ```
@@ -192,7 +187,8 @@ impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
     /// If the config is invalid.
     pub fn with_baseline(factory: F, baseline: B, config: TrpoConfig) -> Result<Self> {
         config.validate()?;
-        let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed)?;
+        let sampler =
+            SerialSampler::new(&factory, config.common.max_path_length, config.common.seed)?;
         Self::with_sampler(factory, baseline, sampler, config)
     }
 }
@@ -200,13 +196,14 @@ impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
 impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     /// An agent with the given baseline and sampler, e.g. a
     /// [`ParallelSampler`](rl_core::ParallelSampler) on every core. Seed the sampler with
-    /// `config.seed` for a run that the seed alone reproduces.
+    /// `config.common.seed` for a run that the seed alone reproduces.
     ///
     /// ```
     /// use rl_algos::{Trpo, TrpoConfig};
-    /// use rl_core::{LinearFeatureBaseline, ParallelSampler};
-    /// let config = TrpoConfig { batch_size: 400, ..TrpoConfig::pendulum() };
-    /// let sampler = ParallelSampler::new(&rl_envs::Pendulum::new, 2, config.max_path_length, config.seed).unwrap();
+    /// use rl_core::{LinearFeatureBaseline, ParallelSampler, PolicyGradientConfig};
+    /// let common = PolicyGradientConfig { batch_size: 400, ..rl_envs::Pendulum::preset() };
+    /// let sampler = ParallelSampler::new(&rl_envs::Pendulum::new, 2, common.max_path_length, common.seed).unwrap();
+    /// let config = TrpoConfig::for_env(common);
     /// let mut agent = Trpo::with_sampler(rl_envs::Pendulum::new, LinearFeatureBaseline::new(3), sampler, config).unwrap();
     /// assert_eq!(agent.train_iteration().unwrap().num_trajs, 2);
     /// ```
@@ -215,7 +212,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
     /// If the config is invalid, or the sampler's longest path differs from the config's.
     pub fn with_sampler(factory: F, baseline: B, sampler: S, config: TrpoConfig) -> Result<Self> {
         config.validate()?;
-        let policy = gaussian_mlp_for(&factory, &config.policy, config.seed)?;
+        let policy = gaussian_mlp_for(&factory, &config.common.policy, config.common.seed)?;
         let optimizer = ConjugateGradientOptimizer::new(config.optimizer.clone());
         Self::with_parts(factory, policy, baseline, sampler, optimizer, config)
     }
@@ -225,7 +222,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustReg
     Trpo<F, B, S, P, O>
 {
     /// An agent from all its parts: any policy with a Fisher-vector product, baseline,
-    /// sampler and trust-region optimizer. `config.policy` and `config.optimizer` describe
+    /// sampler and trust-region optimizer. `config.common.policy` and `config.optimizer` describe
     /// the default parts and are not used here; the rest of the config is.
     ///
     /// # Errors
@@ -245,12 +242,12 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustReg
                 factory,
                 policy,
                 sampler.max_path_length(),
-                config.max_path_length,
+                config.common.max_path_length,
             )?,
             baseline,
             sampler,
             optimizer,
-            rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x7472_706f),
+            rng: ChaCha8Rng::seed_from_u64(config.common.seed ^ 0x7472_706f),
             config,
         })
     }
@@ -273,8 +270,8 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustReg
         let (batch, samples) = self.core.sample_and_estimate(
             &mut self.sampler,
             &mut self.baseline,
-            self.config.batch_size,
-            &self.config.advantage,
+            self.config.common.batch_size,
+            &self.config.common.advantage,
         )?;
 
         // 3. The trust-region step on the surrogate.

@@ -183,11 +183,16 @@ fn mean(x: &[f64]) -> f64 {
 fn trpo_trains_a_policy_baseline_and_sampler_written_outside_the_project() {
     let config = TrpoConfig {
         step_size: 0.05,
-        ..TrpoConfig::point_mass()
+        ..TrpoConfig::for_env(rl_envs::PointMass::preset())
     };
     let batches = Arc::new(AtomicUsize::new(0));
     let sampler = Counting {
-        inner: SerialSampler::new(&PointMass::new, config.max_path_length, config.seed).unwrap(),
+        inner: SerialSampler::new(
+            &PointMass::new,
+            config.common.max_path_length,
+            config.common.seed,
+        )
+        .unwrap(),
         batches: batches.clone(),
     };
     let optimizer = ConjugateGradientOptimizer::new(ConjugateGradientConfig::default());
@@ -216,10 +221,15 @@ fn trpo_trains_a_policy_baseline_and_sampler_written_outside_the_project() {
 fn reinforce_trains_the_same_parts() {
     let config = ReinforceConfig {
         learning_rate: 0.02,
-        ..ReinforceConfig::point_mass()
+        ..ReinforceConfig::for_env(rl_envs::PointMass::preset())
     };
     let sampler = Counting {
-        inner: SerialSampler::new(&PointMass::new, config.max_path_length, config.seed).unwrap(),
+        inner: SerialSampler::new(
+            &PointMass::new,
+            config.common.max_path_length,
+            config.common.seed,
+        )
+        .unwrap(),
         batches: Arc::new(AtomicUsize::new(0)),
     };
     let mut agent = Reinforce::with_parts(
@@ -243,7 +253,7 @@ fn reinforce_trains_the_same_parts() {
         MeanTarget::default(),
         SerialSampler::new(&PointMass::new, 50, 0).unwrap(),
         FirstOrderOptimizer::adam(0.02),
-        ReinforceConfig::point_mass(),
+        ReinforceConfig::for_env(rl_envs::PointMass::preset()),
     );
     assert!(wrong.is_err());
 }

@@ -73,21 +73,23 @@ fn mlp_baseline(seed: u64) -> MlpBaseline {
 
 fn trpo_config() -> TrpoConfig {
     TrpoConfig {
-        batch_size: 300,
-        seed: 9,
         fisher_subsample: 0.5,
-        policy: policy_config(),
-        ..TrpoConfig::pendulum()
+        ..TrpoConfig::for_env(rl_core::PolicyGradientConfig {
+            batch_size: 300,
+            seed: 9,
+            policy: policy_config(),
+            ..rl_envs::Pendulum::preset()
+        })
     }
 }
 
 fn reinforce_config() -> ReinforceConfig {
-    ReinforceConfig {
+    ReinforceConfig::for_env(rl_core::PolicyGradientConfig {
         batch_size: 300,
         seed: 4,
         policy: policy_config(),
-        ..ReinforceConfig::pendulum()
-    }
+        ..rl_envs::Pendulum::preset()
+    })
 }
 
 #[test]
@@ -123,9 +125,13 @@ fn a_run_may_resume_on_another_number_of_threads() {
     let parallel = |threads: usize| {
         move || {
             let config = reinforce_config();
-            let sampler =
-                ParallelSampler::new(&Pendulum::new, threads, config.max_path_length, config.seed)
-                    .unwrap();
+            let sampler = ParallelSampler::new(
+                &Pendulum::new,
+                threads,
+                config.common.max_path_length,
+                config.common.seed,
+            )
+            .unwrap();
             Reinforce::with_sampler(Pendulum::new, mlp_baseline(4), sampler, config).unwrap()
         }
     };

@@ -15,7 +15,10 @@ fn mean(x: &[f64]) -> f64 {
 
 #[test]
 fn trpo_improves_on_point_mass_within_a_small_budget() {
-    let config = TrpoConfig::point_mass();
+    let config = TrpoConfig {
+        step_size: 0.05,
+        ..TrpoConfig::for_env(rl_envs::PointMass::preset())
+    };
     let mut agent = Trpo::with_baseline(
         PointMass::new,
         MlpBaseline::new(4, MlpBaselineConfig::default(), 0),
@@ -53,7 +56,7 @@ fn trpo_improves_on_pendulum_within_40k_steps() {
     let mut agent = Trpo::with_baseline(
         Pendulum::new,
         MlpBaseline::new(3, MlpBaselineConfig::default(), 0),
-        TrpoConfig::pendulum(),
+        TrpoConfig::for_env(rl_envs::Pendulum::preset()),
     )
     .unwrap();
     let before = mean(&agent.evaluate(10, 5).unwrap());
@@ -68,7 +71,7 @@ fn trpo_improves_on_pendulum_within_40k_steps() {
 
 #[test]
 fn reinforce_improves_on_point_mass() {
-    let config = ReinforceConfig::point_mass();
+    let config = ReinforceConfig::for_env(rl_envs::PointMass::preset());
     let mut agent = Reinforce::new(PointMass::new, config).unwrap();
     let before = mean(&agent.evaluate(10, 77).unwrap());
     agent.learn(10_000, |_| {}).unwrap();
@@ -88,10 +91,12 @@ fn strip_time(s: rl_algos::IterationStats) -> rl_algos::IterationStats {
 fn same_seed_same_statistics_bit_for_bit() {
     let run = || {
         let config = TrpoConfig {
-            batch_size: 400,
-            seed: 11,
             fisher_subsample: 0.5,
-            ..TrpoConfig::pendulum()
+            ..TrpoConfig::for_env(rl_core::PolicyGradientConfig {
+                batch_size: 400,
+                seed: 11,
+                ..rl_envs::Pendulum::preset()
+            })
         };
         let mut agent = Trpo::with_baseline(
             Pendulum::new,
@@ -115,11 +120,11 @@ fn same_seed_same_statistics_bit_for_bit() {
         pb.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
     );
     let run_reinforce = || {
-        let config = ReinforceConfig {
+        let config = ReinforceConfig::for_env(rl_core::PolicyGradientConfig {
             batch_size: 400,
             seed: 3,
-            ..ReinforceConfig::pendulum()
-        };
+            ..rl_envs::Pendulum::preset()
+        });
         let mut agent = Reinforce::new(Pendulum::new, config).unwrap();
         let stats: Vec<_> = agent
             .learn(1200, |_| {})
@@ -176,10 +181,10 @@ fn non_finite_batches_are_rejected_and_parameters_stay_finite_and_unchanged() {
             after: 250,
             observation,
         };
-        let config = TrpoConfig {
+        let config = TrpoConfig::for_env(rl_core::PolicyGradientConfig {
             batch_size: 200,
-            ..TrpoConfig::pendulum()
-        };
+            ..rl_envs::Pendulum::preset()
+        });
         let mut trpo = Trpo::new(factory, config).unwrap();
         trpo.train_iteration().unwrap(); // first 200 steps are clean
         let before = trpo.policy().flat_params();
@@ -187,10 +192,10 @@ fn non_finite_batches_are_rejected_and_parameters_stay_finite_and_unchanged() {
         assert!(matches!(err, RlError::NonFinite { .. }), "{err}");
         assert_eq!(trpo.policy().flat_params(), before);
 
-        let config = ReinforceConfig {
+        let config = ReinforceConfig::for_env(rl_core::PolicyGradientConfig {
             batch_size: 200,
-            ..ReinforceConfig::pendulum()
-        };
+            ..rl_envs::Pendulum::preset()
+        });
         let mut reinforce = Reinforce::new(factory, config).unwrap();
         reinforce.train_iteration().unwrap();
         let before = reinforce.policy().flat_params();
@@ -239,11 +244,13 @@ fn log_std_stays_in_its_documented_range_under_adversarial_advantages() {
             ..GaussianMlpConfig::default()
         };
         let config = ReinforceConfig {
-            batch_size: 100,
-            max_path_length: 10,
             learning_rate: 0.5,
-            policy: policy.clone(),
-            ..ReinforceConfig::pendulum()
+            ..ReinforceConfig::for_env(rl_core::PolicyGradientConfig {
+                batch_size: 100,
+                max_path_length: 10,
+                policy: policy.clone(),
+                ..rl_envs::Pendulum::preset()
+            })
         };
         let factory = move || ActionCost(sign, BoxSpace::unbounded(1), BoxSpace::unbounded(1), 0);
         let mut agent = Reinforce::with_baseline(factory, ZeroBaseline, config).unwrap();
@@ -261,11 +268,13 @@ fn log_std_stays_in_its_documented_range_under_adversarial_advantages() {
         );
 
         let trpo_config = TrpoConfig {
-            batch_size: 100,
-            max_path_length: 10,
             step_size: 0.5,
-            policy,
-            ..TrpoConfig::pendulum()
+            ..TrpoConfig::for_env(rl_core::PolicyGradientConfig {
+                batch_size: 100,
+                max_path_length: 10,
+                policy,
+                ..rl_envs::Pendulum::preset()
+            })
         };
         let mut trpo = Trpo::with_baseline(factory, ZeroBaseline, trpo_config).unwrap();
         trpo.learn(3000, |_| {}).unwrap();
@@ -280,29 +289,29 @@ fn log_std_stays_in_its_documented_range_under_adversarial_advantages() {
 #[test]
 fn invalid_configs_are_clear_errors() {
     let bad = [
-        TrpoConfig {
+        TrpoConfig::for_env(rl_core::PolicyGradientConfig {
             batch_size: 0,
-            ..TrpoConfig::pendulum()
-        },
+            ..rl_envs::Pendulum::preset()
+        }),
         TrpoConfig {
             step_size: -1.0,
-            ..TrpoConfig::pendulum()
+            ..TrpoConfig::for_env(rl_envs::Pendulum::preset())
         },
         TrpoConfig {
             step_size: f64::NAN,
-            ..TrpoConfig::pendulum()
+            ..TrpoConfig::for_env(rl_envs::Pendulum::preset())
         },
         TrpoConfig {
             fisher_subsample: 0.0,
-            ..TrpoConfig::pendulum()
+            ..TrpoConfig::for_env(rl_envs::Pendulum::preset())
         },
-        TrpoConfig {
+        TrpoConfig::for_env(rl_core::PolicyGradientConfig {
             policy: GaussianMlpConfig {
                 init_std: 0.0,
                 ..Default::default()
             },
-            ..TrpoConfig::pendulum()
-        },
+            ..rl_envs::Pendulum::preset()
+        }),
     ];
     for config in bad {
         match Trpo::new(Pendulum::new, config) {
@@ -316,7 +325,7 @@ fn invalid_configs_are_clear_errors() {
             Pendulum::new,
             ReinforceConfig {
                 learning_rate: 0.0,
-                ..ReinforceConfig::pendulum()
+                ..ReinforceConfig::for_env(rl_envs::Pendulum::preset())
             }
         )
         .is_err()
@@ -329,10 +338,10 @@ fn checkpoints_round_trip_and_bad_files_are_clear_errors() {
     std::fs::create_dir_all(&dir).unwrap();
     let mut agent = Trpo::new(
         Pendulum::new,
-        TrpoConfig {
+        TrpoConfig::for_env(rl_core::PolicyGradientConfig {
             batch_size: 200,
-            ..TrpoConfig::pendulum()
-        },
+            ..rl_envs::Pendulum::preset()
+        }),
     )
     .unwrap();
     agent.train_iteration().unwrap();
@@ -392,11 +401,14 @@ fn checkpoints_round_trip_and_bad_files_are_clear_errors() {
 #[test]
 fn observation_normalisation_learns_from_every_batch_and_survives_a_checkpoint() {
     let config = TrpoConfig {
-        policy: GaussianMlpConfig {
-            normalize_observations: true,
-            ..TrpoConfig::point_mass().policy
-        },
-        ..TrpoConfig::point_mass()
+        step_size: 0.05,
+        ..TrpoConfig::for_env(rl_core::PolicyGradientConfig {
+            policy: GaussianMlpConfig {
+                normalize_observations: true,
+                ..rl_envs::PointMass::preset().policy
+            },
+            ..rl_envs::PointMass::preset()
+        })
     };
     let mut agent = Trpo::new(PointMass::new, config.clone()).unwrap();
     let before = agent.policy().normalizer().unwrap().clone();
@@ -451,11 +463,11 @@ fn observation_normalisation_learns_from_every_batch_and_survives_a_checkpoint()
 #[test]
 fn training_with_parallel_sampling_matches_serial_training_bit_for_bit() {
     use rl_core::ParallelSampler;
-    let trpo_config = TrpoConfig {
+    let trpo_config = TrpoConfig::for_env(rl_core::PolicyGradientConfig {
         batch_size: 400,
         seed: 5,
-        ..TrpoConfig::pendulum()
-    };
+        ..rl_envs::Pendulum::preset()
+    });
     let trpo = |threads: Option<usize>| {
         let baseline = MlpBaseline::new(3, MlpBaselineConfig::default(), 5);
         let stats = match threads {
@@ -481,11 +493,11 @@ fn training_with_parallel_sampling_matches_serial_training_bit_for_bit() {
     };
     assert_eq!(trpo(None), trpo(Some(3)));
 
-    let reinforce_config = ReinforceConfig {
+    let reinforce_config = ReinforceConfig::for_env(rl_core::PolicyGradientConfig {
         batch_size: 400,
         seed: 2,
-        ..ReinforceConfig::pendulum()
-    };
+        ..rl_envs::Pendulum::preset()
+    });
     let serial = {
         let mut agent = Reinforce::new(Pendulum::new, reinforce_config.clone()).unwrap();
         let stats: Vec<_> = agent.learn(1200, |_| {}).unwrap();
@@ -530,14 +542,14 @@ impl Env for HugeReward {
 /// keeps its parameters, instead of panicking in `Policy::project`.
 #[test]
 fn a_non_finite_reinforce_step_is_an_error_and_changes_nothing() {
-    let config = ReinforceConfig {
+    let config = ReinforceConfig::for_env(rl_core::PolicyGradientConfig {
         batch_size: 200,
         advantage: rl_core::AdvantageConfig {
             normalize: false,
-            ..ReinforceConfig::pendulum().advantage
+            ..rl_envs::Pendulum::preset().advantage
         },
-        ..ReinforceConfig::pendulum()
-    };
+        ..rl_envs::Pendulum::preset()
+    });
     let factory = || HugeReward(Pendulum::new());
     let mut agent = Reinforce::with_baseline(factory, ZeroBaseline, config).unwrap();
     let before = agent.policy().flat_params();

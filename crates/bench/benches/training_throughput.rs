@@ -109,8 +109,13 @@ fn train(
     let config = TrpoConfig::default();
     let model = cassie.clone();
     let factory = move || model.env(kind).expect("the env builds");
-    let sampler = ParallelSampler::new(&factory, threads, config.max_path_length, config.seed)
-        .expect("a valid sampler");
+    let sampler = ParallelSampler::new(
+        &factory,
+        threads,
+        config.common.max_path_length,
+        config.common.seed,
+    )
+    .expect("a valid sampler");
     let baseline = LinearFeatureBaseline::new(18);
     let mut agent =
         Trpo::with_sampler(factory, baseline, sampler, config).expect("the study's config");

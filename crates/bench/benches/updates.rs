@@ -92,8 +92,12 @@ fn updates(c: &mut Criterion) {
     group.throughput(Throughput::Elements(1000));
     group.bench_function("pendulum_iteration_batch_1000", |b| {
         let baseline = MlpBaseline::new(3, MlpBaselineConfig::default(), 0);
-        let mut agent =
-            Trpo::with_baseline(Pendulum::new, baseline, TrpoConfig::pendulum()).unwrap();
+        let mut agent = Trpo::with_baseline(
+            Pendulum::new,
+            baseline,
+            TrpoConfig::for_env(rl_envs::Pendulum::preset()),
+        )
+        .unwrap();
         b.iter(|| std::hint::black_box(agent.train_iteration().unwrap()))
     });
     group.finish();
@@ -138,7 +142,7 @@ fn backends(c: &mut Criterion) {
             let mut agent = trpo_on(
                 Pendulum::new as fn() -> Pendulum,
                 (3, 1),
-                TrpoConfig::pendulum(),
+                TrpoConfig::for_env(rl_envs::Pendulum::preset()),
                 baseline,
                 device,
             );
@@ -162,8 +166,11 @@ fn trpo_on<E: Env, B: rl_core::Baseline>(
 ) -> Trpo<fn() -> E, B> {
     use rl_core::{ConjugateGradientOptimizer, GaussianMlpPolicy, SerialSampler};
     let autodiff = device.clone().autodiff();
-    let policy = GaussianMlpPolicy::new(od, ad, &config.policy, config.seed, &autodiff).unwrap();
-    let sampler = SerialSampler::new(&factory, config.max_path_length, config.seed).unwrap();
+    let policy =
+        GaussianMlpPolicy::new(od, ad, &config.common.policy, config.common.seed, &autodiff)
+            .unwrap();
+    let sampler =
+        SerialSampler::new(&factory, config.common.max_path_length, config.common.seed).unwrap();
     let optimizer = ConjugateGradientOptimizer::new(config.optimizer.clone());
     Trpo::with_parts(factory, policy, baseline, sampler, optimizer, config).unwrap()
 }

@@ -2,7 +2,10 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rl_core::{BoxSpace, Env, Result, Step, env::check_action};
+use rl_core::{
+    AdvantageConfig, BoxSpace, Env, GaussianMlpConfig, PolicyGradientConfig, Result, Step,
+    env::check_action,
+};
 use std::f64::consts::PI;
 
 /// The classic swing-up: a unit pendulum (g = 10, m = l = 1) driven by a torque in [-2, 2].
@@ -55,6 +58,31 @@ impl Pendulum {
             rng: ChaCha8Rng::seed_from_u64(0),
             observation_space: BoxSpace::new(vec![-1.0, -1.0, -8.0], vec![1.0, 1.0, 8.0]),
             action_space: BoxSpace::symmetric(1, Self::MAX_TORQUE as f32),
+        }
+    }
+
+    /// The batches, discounting and policy that train it (`rl_algos::TrpoConfig::for_env`):
+    /// gamma 0.95 and GAE 0.95, batches of 1000 steps (five whole episodes), a 64 x 64 policy
+    /// with initial std 1.
+    ///
+    /// ```
+    /// assert_eq!(rl_envs::Pendulum::preset().max_path_length, 200);
+    /// ```
+    pub fn preset() -> PolicyGradientConfig {
+        PolicyGradientConfig {
+            batch_size: 1000,
+            max_path_length: Self::MAX_EPISODE_STEPS,
+            advantage: AdvantageConfig {
+                discount: 0.95,
+                gae_lambda: 0.95,
+                normalize: true,
+            },
+            policy: GaussianMlpConfig {
+                hidden_sizes: vec![64, 64],
+                init_std: 1.0,
+                ..GaussianMlpConfig::default()
+            },
+            seed: 0,
         }
     }
 

@@ -3,7 +3,10 @@
 use nalgebra::{Matrix2, Matrix4, Matrix4x2, Vector4};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rl_core::{BoxSpace, Env, Result, Step, env::check_action};
+use rl_core::{
+    AdvantageConfig, BoxSpace, Env, GaussianMlpConfig, PolicyGradientConfig, Result, Step,
+    env::check_action,
+};
 
 /// A unit mass in the plane pushed by a force: `p' = p + dt v`, `v' = v + dt u` (dt = 0.1);
 /// reward `-(|p|^2 + 0.1 |v|^2 + 0.01 |u|^2)` on the state before the step; reset with position
@@ -52,6 +55,31 @@ impl PointMass {
             rng: ChaCha8Rng::seed_from_u64(0),
             observation_space: BoxSpace::unbounded(4),
             action_space: BoxSpace::symmetric(2, Self::MAX_FORCE as f32),
+        }
+    }
+
+    /// The batches, discounting and policy that train it (`rl_algos::TrpoConfig::for_env`):
+    /// whole 50-step episodes in batches of 1000, gamma 0.99, GAE 0.95, a 64 x 64 policy with
+    /// initial std 1.
+    ///
+    /// ```
+    /// assert_eq!(rl_envs::PointMass::preset().max_path_length, 50);
+    /// ```
+    pub fn preset() -> PolicyGradientConfig {
+        PolicyGradientConfig {
+            batch_size: 1000,
+            max_path_length: Self::MAX_EPISODE_STEPS,
+            advantage: AdvantageConfig {
+                discount: 0.99,
+                gae_lambda: 0.95,
+                normalize: true,
+            },
+            policy: GaussianMlpConfig {
+                hidden_sizes: vec![64, 64],
+                init_std: 1.0,
+                ..GaussianMlpConfig::default()
+            },
+            seed: 0,
         }
     }
 

@@ -88,10 +88,10 @@ pub fn launched_by_mpirun() -> bool {
 ///
 /// fn main() -> rl_core::Result<()> {
 ///     let factory = rl_envs::Pendulum::new;
-///     let config = TrpoConfig::pendulum();
+///     let config = TrpoConfig::for_env(rl_envs::Pendulum::preset());
 ///     let baseline = LinearFeatureBaseline::new(3);
 ///     let Some(mut cluster) = Cluster::init(Settings::default())? else {
-///         let sampler = ParallelSampler::new(&factory, 1, config.max_path_length, config.seed)?;
+///         let sampler = ParallelSampler::new(&factory, 1, config.common.max_path_length, config.common.seed)?;
 ///         let mut agent = Trpo::with_sampler(factory, baseline, sampler, config)?;
 ///         agent.learn(100_000, |s| println!("{s}"))?;
 ///         return Ok(());
@@ -101,7 +101,7 @@ pub fn launched_by_mpirun() -> bool {
 ///     if !cluster.is_root() {
 ///         return cluster.serve::<_, GaussianMlpActor>(&factory, 1);
 ///     }
-///     let sampler = cluster.sampler(&factory, 1, config.max_path_length, config.seed)?;
+///     let sampler = cluster.sampler(&factory, 1, config.common.max_path_length, config.common.seed)?;
 ///     let mut agent = Trpo::with_sampler(factory, baseline, sampler, config)?;
 ///     agent.learn(100_000, |s| println!("{s}"))?;
 ///     Ok(()) // dropping the agent's sampler shuts the other ranks down

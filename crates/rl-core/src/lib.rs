@@ -23,6 +23,7 @@ pub mod flat;
 pub mod normalizer;
 pub mod optimizer;
 pub mod policy;
+pub mod policy_gradient;
 pub mod resume;
 pub mod sampler;
 mod space;
@@ -40,5 +41,6 @@ pub use policy::{
     Actor, DiagGaussian, FisherVectorProduct, GaussianMlpActor, GaussianMlpConfig,
     GaussianMlpPolicy, MlpActor, Policy,
 };
+pub use policy_gradient::PolicyGradientConfig;
 pub use sampler::{Batch, ParallelSampler, Path, Sampler, SerialSampler};
 pub use space::BoxSpace;

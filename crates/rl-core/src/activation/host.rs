@@ -126,9 +126,9 @@ fn tanh_f64_approx(x: f64) -> f64 {
 /// `|r| <= ln 2 / 2`, `e^r` by its Taylor series through `r^12`, times `2^k`.
 #[inline(always)]
 fn exp_reduced(y: f64) -> f64 {
-    // ln 2 split so that k * LN2_HIGH is exact for the k used here.
-    const LN2_HIGH: f64 = 0.693_147_180_369_123_816_49;
-    const LN2_LOW: f64 = 1.908_214_929_270_587_7e-10;
+    // ln 2 split so that k * LN2_HIGH is exact for the k used here (fdlibm's ln2_hi, ln2_lo).
+    const LN2_HIGH: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LOW: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     // Adding 1.5 * 2^52 rounds to an integer and leaves it in the low mantissa bits.
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
     let shifted = y * std::f64::consts::LOG2_E + SHIFTER;
