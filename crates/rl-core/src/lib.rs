@@ -11,6 +11,7 @@
 //! | baseline | [`Baseline`] | [`LinearFeatureBaseline`], [`MlpBaseline`], [`ZeroBaseline`] |
 //! | observation filter | — | [`normalizer::ObservationNormalizer`] (inside [`GaussianMlpPolicy`]) |
 //! | optimizer | [`GradientOptimizer`], [`TrustRegionOptimizer`] | [`FirstOrderOptimizer`] (Adam), [`ConjugateGradientOptimizer`] |
+//! | settings both algorithms share (an env's preset) | — | [`PolicyGradientConfig`] |
 //! | Fisher-vector product (what a trust region needs of a policy) | [`FisherVectorProduct`] | [`GaussianMlpPolicy`] |
 
 pub mod activation;
