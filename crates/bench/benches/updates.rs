@@ -1,7 +1,8 @@
 //! The policy updates at the Cassie study's scale, without MuJoCo: one TRPO and one REINFORCE
 //! iteration at batch 15000 with Cassie's dimensions (18 observations, 7 actions, paths of
 //! 1000) on a free env whose step costs next to nothing, so the iteration's time is the
-//! update's (the run's own `TimeUpdate` says the same); and a full Pendulum-v1 TRPO iteration.
+//! update's (the run's own `TimeUpdate` says the same); a full Pendulum-v1 TRPO iteration; and
+//! the hidden layers' tanh (burn's against `rl_core::activation::tanh`, the same values).
 //! `cargo bench` at the repository root.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -175,5 +176,36 @@ fn trpo_on<E: Env, B: rl_core::Baseline>(
     Trpo::with_parts(factory, policy, baseline, sampler, optimizer, config).unwrap()
 }
 
-criterion_group!(benches, updates, backends);
+/// A hidden layer's tanh at Pendulum's TRPO batch (1000 x 64), forward and forward plus
+/// backward, burn's own against the project's (bit-identical results).
+fn tanh(c: &mut Criterion) {
+    use burn::prelude::Tensor;
+    let device = rl_core::tensor::cpu_device();
+    let values: Vec<f32> = (0..64_000)
+        .map(|i| ((i % 997) as f32 - 498.0) * 0.01)
+        .collect();
+    let x = rl_core::tensor::matrix(&values, 1000, 64, &device);
+    let mut group = c.benchmark_group("tanh_1000x64");
+    group.throughput(Throughput::Elements(64_000));
+    group.bench_function("burn_forward", |b| b.iter(|| x.clone().tanh()));
+    group.bench_function("rl_core_forward", |b| {
+        b.iter(|| rl_core::activation::tanh(x.clone()))
+    });
+    let autodiff = device.autodiff();
+    let xa = rl_core::tensor::matrix(&values, 1000, 64, &autodiff);
+    let backward = |f: fn(Tensor<2>) -> Tensor<2>| {
+        let x = xa.clone().require_grad();
+        let grads = f(x.clone()).sum().backward();
+        x.grad(&grads)
+    };
+    group.bench_function("burn_forward_backward", |b| {
+        b.iter(|| backward(|x| x.tanh()))
+    });
+    group.bench_function("rl_core_forward_backward", |b| {
+        b.iter(|| backward(rl_core::activation::tanh))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, updates, backends, tanh);
 criterion_main!(benches);
