@@ -9,6 +9,15 @@ mod point_mass;
 pub use pendulum::{Pendulum, angle_normalize};
 pub use point_mass::PointMass;
 
+/// The policy of the small envs' presets: 64 x 64 tanh layers, initial std 1.
+fn small_task_policy() -> rl_core::GaussianMlpConfig {
+    rl_core::GaussianMlpConfig {
+        hidden_sizes: vec![64, 64],
+        init_std: 1.0,
+        ..rl_core::GaussianMlpConfig::default()
+    }
+}
+
 #[cfg(feature = "mujoco")]
 pub mod cassie;
 #[cfg(feature = "mujoco")]

@@ -3,8 +3,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rl_core::{
-    AdvantageConfig, BoxSpace, Env, GaussianMlpConfig, PolicyGradientConfig, Result, Step,
-    env::check_action,
+    AdvantageConfig, BoxSpace, Env, PolicyGradientConfig, Result, Step, env::check_action,
 };
 use std::f64::consts::PI;
 
@@ -77,11 +76,7 @@ impl Pendulum {
                 gae_lambda: 0.95,
                 normalize: true,
             },
-            policy: GaussianMlpConfig {
-                hidden_sizes: vec![64, 64],
-                init_std: 1.0,
-                ..GaussianMlpConfig::default()
-            },
+            policy: crate::small_task_policy(),
             seed: 0,
         }
     }

@@ -4,8 +4,7 @@ use nalgebra::{Matrix2, Matrix4, Matrix4x2, Vector4};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rl_core::{
-    AdvantageConfig, BoxSpace, Env, GaussianMlpConfig, PolicyGradientConfig, Result, Step,
-    env::check_action,
+    AdvantageConfig, BoxSpace, Env, PolicyGradientConfig, Result, Step, env::check_action,
 };
 
 /// A unit mass in the plane pushed by a force: `p' = p + dt v`, `v' = v + dt u` (dt = 0.1);
@@ -74,11 +73,7 @@ impl PointMass {
                 gae_lambda: 0.95,
                 normalize: true,
             },
-            policy: GaussianMlpConfig {
-                hidden_sizes: vec![64, 64],
-                init_std: 1.0,
-                ..GaussianMlpConfig::default()
-            },
+            policy: crate::small_task_policy(),
             seed: 0,
         }
     }

@@ -106,7 +106,23 @@ impl<B: Backend + ActivationOps, C: CheckpointStrategy> ActivationOps for Autodi
 /// fast.assert_eq(&x.tanh().into_data(), true);
 /// ```
 pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
+    if !has_extension(x.device()) {
+        return x.tanh();
+    }
     Tensor::from_dispatch(<Dispatch as ActivationOps>::exact_tanh(x.into_dispatch()))
+}
+
+/// Whether [`ActivationOps`] is implemented for the device's backend (burn panics on a
+/// backend extension called elsewhere, e.g. on a GPU backend a user enabled).
+fn has_extension(device: Device) -> bool {
+    use burn::backend::DispatchDevice;
+    match device.without_autodiff().as_dispatch() {
+        DispatchDevice::NdArray(_) => true,
+        #[cfg(feature = "flex")]
+        DispatchDevice::Flex(_) => true,
+        #[allow(unreachable_patterns)]
+        _ => false,
+    }
 }
 
 #[cfg(test)]
@@ -147,6 +163,17 @@ mod tests {
         let ours = grad_of(tanh);
         let burns = grad_of(|x| x.tanh());
         assert_eq!(bits(ours), bits(burns));
+    }
+
+    #[cfg(feature = "flex")]
+    #[test]
+    fn on_flex_it_is_flexs_own_tanh() {
+        let device = crate::tensor::flex_device();
+        let x = inputs(&device);
+        assert_eq!(bits(tanh(x.clone())), bits(x.tanh()));
+        let x = inputs(&device.autodiff()).require_grad();
+        let grads = tanh(x.clone()).sum().backward();
+        assert!(x.grad(&grads).is_some());
     }
 
     #[test]
