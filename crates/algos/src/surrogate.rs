@@ -15,6 +15,8 @@ pub struct SurrogateProblem<P: Policy> {
     old_distribution: DiagGaussian,
     old_log_likelihood: Tensor<1>,
     fisher_observations: Tensor<2>,
+    /// The Fisher-vector products at the current parameters, made on the first product.
+    fisher: Option<rl_core::policy::FisherOperator>,
 }
 
 impl<P: Policy> SurrogateProblem<P> {
@@ -51,6 +53,7 @@ impl<P: Policy> SurrogateProblem<P> {
             old_distribution,
             old_log_likelihood,
             fisher_observations,
+            fisher: None,
         }
     }
 
@@ -84,6 +87,7 @@ impl<P: FisherVectorProduct> ConstrainedProblem for SurrogateProblem<P> {
 
     fn set_parameters(&mut self, params: &[f64]) -> Result<()> {
         self.policy = self.policy.clone().with_flat_params(params)?;
+        self.fisher = None;
         Ok(())
     }
 
@@ -115,7 +119,10 @@ impl<P: FisherVectorProduct> ConstrainedProblem for SurrogateProblem<P> {
     }
 
     fn constraint_hessian_product(&mut self, v: &[f64]) -> Vec<f64> {
-        self.policy
-            .fisher_vector_product(self.fisher_observations.clone(), v)
+        let (policy, observations) = (&self.policy, &self.fisher_observations);
+        let fisher = self
+            .fisher
+            .get_or_insert_with(|| policy.fisher_operator(observations.clone()));
+        fisher(v)
     }
 }

@@ -280,30 +280,40 @@ impl Policy for GaussianMlpPolicy {
 
 impl super::FisherVectorProduct for GaussianMlpPolicy {
     fn fisher_vector_product(&self, observations: Tensor<2>, v: &[f64]) -> Vec<f64> {
+        self.fisher_operator(observations)(v)
+    }
+
+    fn fisher_operator(&self, observations: Tensor<2>) -> super::FisherOperator {
         // KL(old || new) for diagonal Gaussians has Hessian, at new = old:
         //   mean block:    (1/N) sum_i J_i^T diag(exp(-2 log_std)) J_i   (J_i = d mean(s_i) / d theta)
         //   log-std block: 2 I, no cross terms.
-        // J v comes from a forward-mode pass; J^T u from one reverse pass of sum(mean * u).
+        // J v comes from a forward-mode pass, J^T u from the reverse pass, both at the network's
+        // activations, which are computed once for all the products of a solve.
         let n_mean = self.mean_network.num_params();
-        assert_eq!(
-            v.len(),
-            n_mean + self.action_dim(),
-            "Fisher-vector product: wrong vector length"
-        );
+        let action_dim = self.action_dim();
         let n = observations.dims()[0];
-        let plain_obs = self.network_input(observations.without_autodiff());
-        let device = plain_obs.device();
-        let jv = self.mean_network.jvp(plain_obs.clone(), &v[..n_mean]);
-        let inv_var = self.log_std.val().without_autodiff().mul_scalar(-2.0).exp();
-        let u = (jv * inv_var.reshape([1, self.action_dim()])).div_scalar(n as f64);
-        let u = u.autodiff(); // a constant in the reverse pass
-
-        let autodiff_net = self.mean_network.clone().train().fork(&device.autodiff());
-        let mean = autodiff_net.forward(plain_obs.autodiff());
-        let grads = (mean * u).sum().backward();
-        let mut fv = crate::flat::flat_gradient(&autodiff_net, &grads);
-        fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
-        fv
+        let network = self.mean_network.clone();
+        let layer_inputs =
+            network.layer_inputs(self.network_input(observations.without_autodiff()));
+        let inv_var = self
+            .log_std
+            .val()
+            .without_autodiff()
+            .mul_scalar(-2.0)
+            .exp()
+            .reshape([1, action_dim]);
+        Box::new(move |v: &[f64]| {
+            assert_eq!(
+                v.len(),
+                n_mean + action_dim,
+                "Fisher-vector product: wrong vector length"
+            );
+            let jv = network.jvp_at(&layer_inputs, &v[..n_mean]);
+            let u = (jv * inv_var.clone()).div_scalar(n as f64);
+            let mut fv = network.vjp_at(&layer_inputs, u);
+            fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
+            fv
+        })
     }
 }
 

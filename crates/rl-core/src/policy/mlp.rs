@@ -6,7 +6,7 @@ use burn::nn::Linear;
 use burn::prelude::*;
 use rand::Rng;
 
-use crate::tensor::vector_f64;
+use crate::tensor::{to_vec_f64, vector_f64};
 
 /// `x -> tanh(x W1 + b1) -> ... -> x Wn + bn`.
 ///
@@ -71,46 +71,52 @@ impl Mlp {
         })
     }
 
+    /// Every layer's input for a `[batch, input]` tensor, plain (no autodiff): the input
+    /// itself, then each hidden layer's tanh output. What [`Mlp::jvp_at`] and [`Mlp::vjp_at`]
+    /// need, computed once for many products at the same parameters.
+    pub fn layer_inputs(&self, x: Tensor<2>) -> Vec<Tensor<2>> {
+        let mut inputs = vec![x.without_autodiff()];
+        for layer in &self.layers[..self.layers.len() - 1] {
+            let (w, b) = plain_weight_and_bias(layer);
+            let [_, fan_out] = w.dims();
+            let h = inputs.last().expect("the input is there").clone();
+            let z = h.matmul(w) + b.reshape([1, fan_out]);
+            inputs.push(crate::activation::tanh(z));
+        }
+        inputs
+    }
+
     /// The directional derivative of [`forward`](Mlp::forward) at `x` with respect to the
     /// parameters, in the direction `tangent` (laid out as [`crate::flat::flat_params`]):
     /// `J(x) tangent`, shape `[batch, output]`. Computed in forward mode on plain tensors, since
     /// burn's autodiff is reverse mode and first order only.
     pub fn jvp(&self, x: Tensor<2>, tangent: &[f64]) -> Tensor<2> {
-        let x = x.without_autodiff();
-        let device = x.device();
-        let n = self.layers.len();
+        self.jvp_at(&self.layer_inputs(x), tangent)
+    }
+
+    /// [`Mlp::jvp`] at the inputs `layer_inputs` (from [`Mlp::layer_inputs`]).
+    pub fn jvp_at(&self, layer_inputs: &[Tensor<2>], tangent: &[f64]) -> Tensor<2> {
+        let device = layer_inputs[0].device();
         let mut offset = 0;
         let mut take = |len: usize| {
             let t = vector_f64(&tangent[offset..offset + len], &device);
             offset += len;
             t
         };
-        let mut h = x;
         let mut dh: Option<Tensor<2>> = None; // the input does not depend on the parameters
         for (i, layer) in self.layers.iter().enumerate() {
-            let w = layer.weight.val().without_autodiff();
+            let (w, _) = plain_weight_and_bias(layer);
             let [fan_in, fan_out] = w.dims();
             let dw = take(fan_in * fan_out).reshape([fan_in, fan_out]);
             let db = take(fan_out).reshape([1, fan_out]);
-            let b = layer
-                .bias
-                .as_ref()
-                .expect("Mlp layers have biases")
-                .val()
-                .without_autodiff();
-            let z = h.clone().matmul(w.clone()) + b.reshape([1, fan_out]);
-            let mut dz = h.matmul(dw) + db;
+            let mut dz = layer_inputs[i].clone().matmul(dw) + db;
             if let Some(dh) = dh {
                 dz = dz + dh.matmul(w);
             }
-            if i + 1 < n {
-                let a = crate::activation::tanh(z);
-                dh = Some((a.clone().powi_scalar(2).neg() + 1.0) * dz);
-                h = a;
-            } else {
-                h = z;
-                dh = Some(dz);
-            }
+            dh = Some(match layer_inputs.get(i + 1) {
+                Some(a) => (a.clone().powi_scalar(2).neg() + 1.0) * dz,
+                None => dz,
+            });
         }
         debug_assert_eq!(
             offset,
@@ -118,6 +124,35 @@ impl Mlp {
             "tangent length matches the parameters"
         );
         dh.expect("at least one layer")
+    }
+
+    /// `J(x)^T u` at the inputs `layer_inputs` (from [`Mlp::layer_inputs`]), laid out as
+    /// [`crate::flat::flat_params`]: the gradient of `sum(forward(x) * u)`, by the reverse pass
+    /// burn's autodiff would run (the same operations, so the same values to the bit), without
+    /// building its graph.
+    pub fn vjp_at(&self, layer_inputs: &[Tensor<2>], u: Tensor<2>) -> Vec<f64> {
+        let mut per_layer = Vec::with_capacity(self.layers.len());
+        let mut grad = u.without_autodiff();
+        for (i, layer) in self.layers.iter().enumerate().rev() {
+            let (w, _) = plain_weight_and_bias(layer);
+            let [_, fan_out] = w.dims();
+            let h = layer_inputs[i].clone();
+            let grad_w = h.clone().transpose().matmul(grad.clone());
+            let grad_b = grad.clone().sum_dim(0).reshape([fan_out]);
+            per_layer.push((grad_w, grad_b));
+            if i > 0 {
+                // Through the layer, then through the tanh that made its input (burn's tanh
+                // backward: grad * (1 - y^2)).
+                let slope = h.powi_scalar(2).neg().add_scalar(1.0);
+                grad = grad.matmul(w.transpose()) * slope;
+            }
+        }
+        let mut flat = Vec::with_capacity(self.num_params());
+        for (grad_w, grad_b) in per_layer.into_iter().rev() {
+            flat.extend(to_vec_f64(grad_w));
+            flat.extend(to_vec_f64(grad_b));
+        }
+        flat
     }
 
     /// The output layer's width.
@@ -134,4 +169,13 @@ impl Mlp {
     pub fn input_size(&self) -> usize {
         self.layers[0].weight.val().dims()[0]
     }
+}
+
+/// A layer's weight and bias as plain tensors.
+fn plain_weight_and_bias(layer: &Linear) -> (Tensor<2>, Tensor<1>) {
+    let bias = layer.bias.as_ref().expect("Mlp layers have biases");
+    (
+        layer.weight.val().without_autodiff(),
+        bias.val().without_autodiff(),
+    )
 }

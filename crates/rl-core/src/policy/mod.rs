@@ -101,9 +101,22 @@ pub trait Policy: Module + Clone {
 /// The exact Fisher-vector product of a policy: what a trust-region update (TRPO's
 /// [`ConjugateGradientOptimizer`](crate::ConjugateGradientOptimizer) on the surrogate) needs
 /// beyond a [`Policy`]. First-order algorithms do not ask for it.
-pub trait FisherVectorProduct: Policy {
+pub trait FisherVectorProduct: Policy + 'static {
     /// `F v`, with `F` the Hessian of the mean `KL(pi_old(.|s) || pi(.|s))` over
     /// `observations` at the current parameters (= the Fisher information of the policy).
     /// `v` and the result are laid out as [`flat_params`](Policy::flat_params).
     fn fisher_vector_product(&self, observations: Tensor<2>, v: &[f64]) -> Vec<f64>;
+
+    /// `v -> F v` at the current parameters and `observations`, for the many products of one
+    /// conjugate-gradient solve. By default each product is a fresh
+    /// [`fisher_vector_product`](FisherVectorProduct::fisher_vector_product); a policy may
+    /// compute what does not depend on `v` once ([`crate::GaussianMlpPolicy`] keeps its
+    /// network's activations). The products must equal `fisher_vector_product`'s.
+    fn fisher_operator(&self, observations: Tensor<2>) -> FisherOperator {
+        let policy = self.clone();
+        Box::new(move |v| policy.fisher_vector_product(observations.clone(), v))
+    }
 }
+
+/// `v -> F v` at fixed parameters and observations ([`FisherVectorProduct::fisher_operator`]).
+pub type FisherOperator = Box<dyn Fn(&[f64]) -> Vec<f64>>;
