@@ -173,11 +173,21 @@ impl Baseline for MlpBaseline {
                     .flat_map(|&i| obs[i * od..(i + 1) * od].iter().copied())
                     .collect();
                 let t: Vec<f64> = chunk.iter().map(|&i| y[i]).collect();
-                let x = matrix(&x, chunk.len(), od, &self.device);
-                let t = vector_f64(&t, &self.device).reshape([chunk.len(), 1]);
-                let loss = (self.network.forward(x) - t).powi_scalar(2).mean();
+                let plain = self.device.clone().without_autodiff();
+                let x = matrix(&x, chunk.len(), od, &plain);
+                let t = vector_f64(&t, &plain).reshape([chunk.len(), 1]);
+                // The gradient of mean((V(x) - t)^2), by hand with the operations and in the
+                // order burn's autodiff uses (mean: 1/n; the square x * x: the sum of two equal
+                // products; then the network's reverse pass), so the steps are the ones autodiff
+                // would take, bit for bit, at a fraction of the cost.
+                let inputs = self.network.layer_inputs(x);
+                let residual = self.network.output_at(&inputs) - t;
+                let half = residual.mul_scalar(1.0 / chunk.len() as f64);
+                let output_grad = half.clone() + half;
+                let gradients = self.network.parameter_gradients_at(&inputs, output_grad);
+                let gradients = self.network.gradients_params(gradients);
                 let network = self.network.clone();
-                self.network = self.optimizer.step(network, loss);
+                self.network = self.optimizer.step_with_gradients(network, gradients);
             }
         }
         Ok(())

@@ -42,6 +42,12 @@ impl FirstOrderOptimizer {
     /// One step on `loss`, a scalar computed from `module`'s parameters on an autodiff device.
     pub fn step<M: Module>(&mut self, module: M, loss: Tensor<1>) -> M {
         let grads = GradientsParams::from_grads(loss.backward(), &module);
+        self.step_with_gradients(module, grads)
+    }
+
+    /// One step with gradients computed elsewhere (e.g. by hand, [`crate::policy::Mlp::gradients_params`]),
+    /// keyed by the ids of `module`'s parameters.
+    pub fn step_with_gradients<M: Module>(&mut self, module: M, grads: GradientsParams) -> M {
         self.inner.step(self.learning_rate, module, grads)
     }
 }

@@ -3,6 +3,7 @@
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
+use burn::optim::GradientsParams;
 use burn::prelude::*;
 use rand::Rng;
 
@@ -126,13 +127,37 @@ impl Mlp {
         dh.expect("at least one layer")
     }
 
+    /// The output for the inputs `layer_inputs` (from [`Mlp::layer_inputs`]), plain.
+    pub fn output_at(&self, layer_inputs: &[Tensor<2>]) -> Tensor<2> {
+        let layer = self.layers.last().expect("at least one layer");
+        let (w, b) = plain_weight_and_bias(layer);
+        let [_, fan_out] = w.dims();
+        let h = layer_inputs.last().expect("the input is there").clone();
+        h.matmul(w) + b.reshape([1, fan_out])
+    }
+
     /// `J(x)^T u` at the inputs `layer_inputs` (from [`Mlp::layer_inputs`]), laid out as
-    /// [`crate::flat::flat_params`]: the gradient of `sum(forward(x) * u)`, by the reverse pass
-    /// burn's autodiff would run (the same operations, so the same values to the bit), without
-    /// building its graph.
+    /// [`crate::flat::flat_params`]: the gradient of `sum(forward(x) * u)`.
     pub fn vjp_at(&self, layer_inputs: &[Tensor<2>], u: Tensor<2>) -> Vec<f64> {
+        let mut flat = Vec::with_capacity(self.num_params());
+        for (grad_w, grad_b) in self.parameter_gradients_at(layer_inputs, u) {
+            flat.extend(to_vec_f64(grad_w));
+            flat.extend(to_vec_f64(grad_b));
+        }
+        flat
+    }
+
+    /// The gradients of each layer's weight and bias (input layer first) given the gradient
+    /// `output_grad` of a loss with respect to the network's output, at the inputs
+    /// `layer_inputs` (from [`Mlp::layer_inputs`]): the reverse pass burn's autodiff would run
+    /// (the same operations, so the same values to the bit), without building its graph.
+    pub fn parameter_gradients_at(
+        &self,
+        layer_inputs: &[Tensor<2>],
+        output_grad: Tensor<2>,
+    ) -> Vec<(Tensor<2>, Tensor<1>)> {
         let mut per_layer = Vec::with_capacity(self.layers.len());
-        let mut grad = u.without_autodiff();
+        let mut grad = output_grad.without_autodiff();
         for (i, layer) in self.layers.iter().enumerate().rev() {
             let (w, _) = plain_weight_and_bias(layer);
             let [_, fan_out] = w.dims();
@@ -147,12 +172,19 @@ impl Mlp {
                 grad = grad.matmul(w.transpose()) * slope;
             }
         }
-        let mut flat = Vec::with_capacity(self.num_params());
-        for (grad_w, grad_b) in per_layer.into_iter().rev() {
-            flat.extend(to_vec_f64(grad_w));
-            flat.extend(to_vec_f64(grad_b));
+        per_layer.reverse();
+        per_layer
+    }
+
+    /// [`Mlp::parameter_gradients_at`] as burn's optimizers take gradients (by parameter id).
+    pub fn gradients_params(&self, gradients: Vec<(Tensor<2>, Tensor<1>)>) -> GradientsParams {
+        let mut params = GradientsParams::new();
+        for (layer, (grad_w, grad_b)) in self.layers.iter().zip(gradients) {
+            params.register(layer.weight.id, grad_w);
+            let bias = layer.bias.as_ref().expect("Mlp layers have biases");
+            params.register(bias.id, grad_b);
         }
-        flat
+        params
     }
 
     /// The output layer's width.
