@@ -18,6 +18,7 @@ pub mod activation;
 pub mod advantages;
 pub mod baseline;
 pub mod checkpoint;
+pub mod column_sum;
 pub mod env;
 pub mod error;
 pub mod flat;

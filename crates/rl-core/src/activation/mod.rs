@@ -34,6 +34,15 @@ pub trait ActivationOps: Backend {
     fn exact_tanh(x: FloatTensor<Self>) -> FloatTensor<Self> {
         Self::float_tanh(x)
     }
+
+    /// `grad * (1 - output^2)`, the gradient through a tanh from its output, with the
+    /// operations of burn's own tanh backward (`output * output`, negated, plus one, times
+    /// `grad`), so the same values to the bit.
+    fn tanh_backward(output: FloatTensor<Self>, grad: FloatTensor<Self>) -> FloatTensor<Self> {
+        let square = Self::float_mul(output.clone(), output);
+        let slope = Self::float_add_scalar(Self::float_neg(square), 1f32.into());
+        Self::float_mul(grad, slope)
+    }
 }
 
 impl ActivationOps for NdArray {
@@ -50,6 +59,28 @@ impl ActivationOps for NdArray {
             other => Self::float_tanh(other),
         }
     }
+
+    fn tanh_backward(output: FloatTensor<Self>, grad: FloatTensor<Self>) -> FloatTensor<Self> {
+        // One pass instead of four, with the same f32 operations per element.
+        if let (NdArrayTensor::F32(y), NdArrayTensor::F32(g)) = (&output, &grad) {
+            let (y, g) = (y.view(), g.view());
+            if let (Some(ys), Some(gs)) = (y.as_slice(), g.as_slice())
+                && y.shape() == g.shape()
+            {
+                let values: Vec<f32> = ys
+                    .iter()
+                    .zip(gs)
+                    .map(|(&y, &g)| g * (-(y * y) + 1.0))
+                    .collect();
+                let array = ndarray::ArrayD::from_shape_vec(y.raw_dim(), values)
+                    .expect("the shape of the inputs");
+                return NdArrayTensor::F32(array.into_shared().into());
+            }
+        }
+        let square = Self::float_mul(output.clone(), output);
+        let slope = Self::float_add_scalar(Self::float_neg(square), 1f32.into());
+        Self::float_mul(grad, slope)
+    }
 }
 
 #[cfg(feature = "flex")]
@@ -61,7 +92,7 @@ impl<B: Backend + ActivationOps, C: CheckpointStrategy> ActivationOps for Autodi
         #[derive(Debug)]
         struct TanhBackward;
 
-        impl<B: Backend> Backward<B, 1> for TanhBackward {
+        impl<B: Backend + ActivationOps> Backward<B, 1> for TanhBackward {
             type State = FloatTensor<B>;
 
             fn backward(
@@ -73,13 +104,7 @@ impl<B: Backend + ActivationOps, C: CheckpointStrategy> ActivationOps for Autodi
                 let [parent] = ops.parents;
                 let grad = grads.consume::<B>(&ops.node);
                 if let Some(parent) = parent {
-                    // The operations and their order of burn's own tanh backward, so the
-                    // gradient is the same to the bit.
-                    let slope = B::float_add_scalar(
-                        B::float_neg(B::float_powi_scalar(ops.state, 2.into())),
-                        1f32.into(),
-                    );
-                    grads.register::<B>(parent.id, B::float_mul(grad, slope));
+                    grads.register::<B>(parent.id, B::tanh_backward(ops.state, grad));
                 }
             }
         }
@@ -110,6 +135,27 @@ pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
         return x.tanh();
     }
     Tensor::from_dispatch(<Dispatch as ActivationOps>::exact_tanh(x.into_dispatch()))
+}
+
+/// `grad * (1 - output^2)`: the gradient through a tanh, from its output, as burn's tanh
+/// backward computes it (the same values to the bit), in one pass on ndarray.
+///
+/// ```
+/// use burn::prelude::Tensor;
+/// let device = rl_core::tensor::cpu_device();
+/// let y = Tensor::<1>::from_floats([-0.5, 0.0, 0.9], &device);
+/// let g = Tensor::<1>::from_floats([1.0, 2.0, 3.0], &device);
+/// let expected = g.clone() * (y.clone().powi_scalar(2).neg() + 1.0);
+/// rl_core::activation::tanh_backward(y, g).into_data().assert_eq(&expected.into_data(), true);
+/// ```
+pub fn tanh_backward<const D: usize>(output: Tensor<D>, grad: Tensor<D>) -> Tensor<D> {
+    if !has_extension(output.device()) {
+        return grad * (output.powi_scalar(2).neg() + 1.0);
+    }
+    Tensor::from_dispatch(<Dispatch as ActivationOps>::tanh_backward(
+        output.into_dispatch(),
+        grad.into_dispatch(),
+    ))
 }
 
 /// Whether [`ActivationOps`] is implemented for the device's backend (burn panics on a
@@ -174,6 +220,15 @@ mod tests {
         let x = inputs(&device.autodiff()).require_grad();
         let grads = tanh(x.clone()).sum().backward();
         assert!(x.grad(&grads).is_some());
+    }
+
+    #[test]
+    fn the_fused_backward_equals_burns_operations_bit_for_bit() {
+        let device = cpu_device();
+        let y = tanh(inputs(&device));
+        let g = inputs(&device).sin();
+        let burns = g.clone() * (y.clone().powi_scalar(2).neg() + 1.0);
+        assert_eq!(bits(tanh_backward(y, g)), bits(burns));
     }
 
     #[test]

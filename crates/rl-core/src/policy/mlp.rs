@@ -115,7 +115,7 @@ impl Mlp {
                 dz = dz + dh.matmul(w);
             }
             dh = Some(match layer_inputs.get(i + 1) {
-                Some(a) => (a.clone().powi_scalar(2).neg() + 1.0) * dz,
+                Some(a) => crate::activation::tanh_backward(a.clone(), dz),
                 None => dz,
             });
         }
@@ -163,13 +163,12 @@ impl Mlp {
             let [_, fan_out] = w.dims();
             let h = layer_inputs[i].clone();
             let grad_w = h.clone().transpose().matmul(grad.clone());
-            let grad_b = grad.clone().sum_dim(0).reshape([fan_out]);
+            let grad_b = crate::column_sum::column_sums(grad.clone()).reshape([fan_out]);
             per_layer.push((grad_w, grad_b));
             if i > 0 {
                 // Through the layer, then through the tanh that made its input (burn's tanh
                 // backward: grad * (1 - y^2)).
-                let slope = h.powi_scalar(2).neg().add_scalar(1.0);
-                grad = grad.matmul(w.transpose()) * slope;
+                grad = crate::activation::tanh_backward(h, grad.matmul(w.transpose()));
             }
         }
         per_layer.reverse();
