@@ -14,14 +14,13 @@
 //! | settings both algorithms share (an env's preset) | — | [`PolicyGradientConfig`] |
 //! | Fisher-vector product (what a trust region needs of a policy) | [`FisherVectorProduct`] | [`GaussianMlpPolicy`] |
 
-pub mod activation;
 pub mod advantages;
 pub mod baseline;
 pub mod checkpoint;
-pub mod column_sum;
 pub mod env;
 pub mod error;
 pub mod flat;
+pub mod kernels;
 pub mod normalizer;
 pub mod optimizer;
 pub mod policy;

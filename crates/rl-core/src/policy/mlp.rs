@@ -65,7 +65,7 @@ impl Mlp {
         self.layers.iter().enumerate().fold(x, |h, (i, layer)| {
             let z = layer.forward(h);
             if i + 1 < n {
-                crate::activation::tanh(z)
+                crate::kernels::tanh(z)
             } else {
                 z
             }
@@ -82,7 +82,7 @@ impl Mlp {
             let [_, fan_out] = w.dims();
             let h = inputs.last().expect("the input is there").clone();
             let z = h.matmul(w) + b.reshape([1, fan_out]);
-            inputs.push(crate::activation::tanh(z));
+            inputs.push(crate::kernels::tanh(z));
         }
         inputs
     }
@@ -115,7 +115,7 @@ impl Mlp {
                 dz = dz + dh.matmul(w);
             }
             dh = Some(match layer_inputs.get(i + 1) {
-                Some(a) => crate::activation::tanh_backward(a.clone(), dz),
+                Some(a) => crate::kernels::tanh_backward(a.clone(), dz),
                 None => dz,
             });
         }
@@ -162,13 +162,13 @@ impl Mlp {
             let (w, _) = plain_weight_and_bias(layer);
             let [_, fan_out] = w.dims();
             let h = layer_inputs[i].clone();
-            let grad_w = h.clone().transpose().matmul(grad.clone());
-            let grad_b = crate::column_sum::column_sums(grad.clone()).reshape([fan_out]);
+            let grad_w = crate::kernels::transpose_matmul(h.clone(), grad.clone());
+            let grad_b = crate::kernels::column_sums(grad.clone()).reshape([fan_out]);
             per_layer.push((grad_w, grad_b));
             if i > 0 {
                 // Through the layer, then through the tanh that made its input (burn's tanh
                 // backward: grad * (1 - y^2)).
-                grad = crate::activation::tanh_backward(h, grad.matmul(w.transpose()));
+                grad = crate::kernels::tanh_backward(h, crate::kernels::matmul_transpose(grad, w));
             }
         }
         per_layer.reverse();

@@ -6,14 +6,12 @@
 //! bookkeeping cost more than the sums. [`column_sums`] adds in the same order (from zero, row
 //! 0 first), so every sum is the same to the bit, in a single loop.
 
-#![allow(deprecated)] // ndarray is the backend this project targets
-
 #[cfg(feature = "flex")]
 use burn::backend::Flex;
 use burn::backend::ndarray::NdArrayTensor;
 use burn::backend::ops::FloatTensorOps;
 use burn::backend::tensor::FloatTensor;
-use burn::backend::{Backend, Dispatch, DispatchDevice, NdArray, backend_extension};
+use burn::backend::{Backend, Dispatch, NdArray, backend_extension};
 use burn::prelude::*;
 
 /// The reduction this crate adds to burn's backends (not differentiable: it serves
@@ -60,18 +58,11 @@ impl ColumnSumOps for Flex {}
 /// use burn::prelude::Tensor;
 /// let device = rl_core::tensor::cpu_device();
 /// let x = Tensor::<2>::from_floats([[1.0, 2.0], [3.0, 4.0], [5.0, 6.5]], &device);
-/// let sums = rl_core::column_sum::column_sums(x.clone());
+/// let sums = rl_core::kernels::column_sums(x.clone());
 /// sums.into_data().assert_eq(&x.sum_dim(0).into_data(), true);
 /// ```
 pub fn column_sums(x: Tensor<2>) -> Tensor<2> {
-    let covered = match x.device().as_dispatch() {
-        DispatchDevice::NdArray(_) => true,
-        #[cfg(feature = "flex")]
-        DispatchDevice::Flex(_) => true,
-        #[allow(unreachable_patterns)]
-        _ => false,
-    };
-    if !covered {
+    if !super::has_extension(x.device()) {
         return x.sum_dim(0);
     }
     Tensor::from_dispatch(<Dispatch as ColumnSumOps>::column_sums(x.into_dispatch()))

@@ -5,15 +5,12 @@
 //! spent more than half its cycles in libm's `tanh` and `expm1`): burn-ndarray evaluates an
 //! `f32` tanh through `f64` libm, and burn's autodiff recomputes the tanh of the input during
 //! the backward pass instead of keeping its output. [`tanh`] is a burn backend extension: on
-//! ndarray its forward uses [`tanh_f32`] (the same `f32` values, see [`host`]), and its
+//! ndarray its forward uses [`tanh_f32`] (the same `f32` values, see [`super::tanh_host`]), and its
 //! backward reuses the stored output with the same `1 - y^2` as burn's. On other backends
 //! (flex) and in `f64` it evaluates the backend's own tanh.
 
-#![allow(deprecated)] // ndarray is the backend this project targets
-
-mod host;
-
-pub use host::{tanh_f32, tanh_in_place};
+use super::has_extension;
+use super::tanh_host::{self as host, tanh_f32};
 
 #[cfg(feature = "flex")]
 use burn::backend::Flex;
@@ -127,7 +124,7 @@ impl<B: Backend + ActivationOps, C: CheckpointStrategy> ActivationOps for Autodi
 /// use burn::prelude::Tensor;
 /// let device = rl_core::tensor::cpu_device();
 /// let x = Tensor::<1>::from_floats([-2.0, 0.0, 0.5], &device);
-/// let fast = rl_core::activation::tanh(x.clone()).into_data();
+/// let fast = rl_core::kernels::tanh(x.clone()).into_data();
 /// fast.assert_eq(&x.tanh().into_data(), true);
 /// ```
 pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
@@ -146,7 +143,7 @@ pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
 /// let y = Tensor::<1>::from_floats([-0.5, 0.0, 0.9], &device);
 /// let g = Tensor::<1>::from_floats([1.0, 2.0, 3.0], &device);
 /// let expected = g.clone() * (y.clone().powi_scalar(2).neg() + 1.0);
-/// rl_core::activation::tanh_backward(y, g).into_data().assert_eq(&expected.into_data(), true);
+/// rl_core::kernels::tanh_backward(y, g).into_data().assert_eq(&expected.into_data(), true);
 /// ```
 pub fn tanh_backward<const D: usize>(output: Tensor<D>, grad: Tensor<D>) -> Tensor<D> {
     if !has_extension(output.device()) {
@@ -156,19 +153,6 @@ pub fn tanh_backward<const D: usize>(output: Tensor<D>, grad: Tensor<D>) -> Tens
         output.into_dispatch(),
         grad.into_dispatch(),
     ))
-}
-
-/// Whether [`ActivationOps`] is implemented for the device's backend (burn panics on a
-/// backend extension called elsewhere, e.g. on a GPU backend a user enabled).
-fn has_extension(device: Device) -> bool {
-    use burn::backend::DispatchDevice;
-    match device.without_autodiff().as_dispatch() {
-        DispatchDevice::NdArray(_) => true,
-        #[cfg(feature = "flex")]
-        DispatchDevice::Flex(_) => true,
-        #[allow(unreachable_patterns)]
-        _ => false,
-    }
 }
 
 #[cfg(test)]
