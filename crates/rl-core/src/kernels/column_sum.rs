@@ -36,7 +36,7 @@ impl ColumnSumOps for NdArray {
                 let mut sums = vec![0.0f32; cols];
                 for row in values.chunks_exact(cols.max(1)) {
                     for (s, &v) in sums.iter_mut().zip(row) {
-                        *s = *s + v;
+                        *s += v;
                     }
                 }
                 let array = ndarray::ArrayD::from_shape_vec(vec![1, cols], sums)
@@ -71,16 +71,8 @@ pub fn column_sums(x: Tensor<2>) -> Tensor<2> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::test_bits as bits;
     use crate::tensor::{cpu_device, matrix};
-
-    fn bits(t: Tensor<2>) -> Vec<u32> {
-        t.into_data()
-            .try_to_vec::<f32>()
-            .expect("f32 data")
-            .iter()
-            .map(|v| v.to_bits())
-            .collect()
-    }
 
     #[test]
     fn equals_burns_sum_bit_for_bit_for_every_shape() {

@@ -39,3 +39,14 @@ fn has_extension(device: Device) -> bool {
         _ => false,
     }
 }
+
+/// A tensor's `f32` values as bits, for the kernels' bit-for-bit tests.
+#[cfg(test)]
+fn test_bits<const D: usize>(t: burn::prelude::Tensor<D>) -> Vec<u32> {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .expect("f32 data")
+        .iter()
+        .map(|v| v.to_bits())
+        .collect()
+}

@@ -158,16 +158,8 @@ pub fn tanh_backward<const D: usize>(output: Tensor<D>, grad: Tensor<D>) -> Tens
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::test_bits as bits;
     use crate::tensor::{autodiff_device, cpu_device};
-
-    fn bits(t: Tensor<2>) -> Vec<u32> {
-        t.into_data()
-            .try_to_vec::<f32>()
-            .expect("f32 data")
-            .iter()
-            .map(|v| v.to_bits())
-            .collect()
-    }
 
     fn inputs(device: &Device) -> Tensor<2> {
         let values: Vec<f32> = (0..4000).map(|i| (i as f32 - 2000.0) * 0.0137).collect();

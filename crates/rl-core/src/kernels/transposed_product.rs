@@ -119,16 +119,8 @@ pub fn matmul_transpose(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::test_bits as bits;
     use crate::tensor::{cpu_device, matrix};
-
-    fn bits(t: Tensor<2>) -> Vec<u32> {
-        t.into_data()
-            .try_to_vec::<f32>()
-            .expect("f32 data")
-            .iter()
-            .map(|v| v.to_bits())
-            .collect()
-    }
 
     #[test]
     fn the_products_equal_burns_bit_for_bit() {
