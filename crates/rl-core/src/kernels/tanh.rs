@@ -5,9 +5,9 @@
 //! spent more than half its cycles in libm's `tanh` and `expm1`): burn-ndarray evaluates an
 //! `f32` tanh through `f64` libm, and burn's autodiff recomputes the tanh of the input during
 //! the backward pass instead of keeping its output. [`tanh`] is a burn backend extension: on
-//! ndarray its forward uses [`tanh_f32`] (the same `f32` values, see [`super::tanh_host`]), and its
-//! backward reuses the stored output with the same `1 - y^2` as burn's. On other backends
-//! (flex) and in `f64` it evaluates the backend's own tanh.
+//! ndarray its forward uses [`tanh_f32`] (the same `f32` values, see [`super::tanh_host`]),
+//! and its backward reuses the stored output with the same `1 - y^2` as burn's. On other
+//! backends (flex) and in `f64` it evaluates the backend's own tanh.
 
 use super::has_extension;
 use super::tanh_host::{self as host, tanh_f32};
