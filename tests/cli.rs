@@ -131,23 +131,26 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A `compare` of both algorithms on the point mass, two seeds, small enough for a test.
+const SMALL_COMPARE: [&str; 9] = [
+    "compare",
+    "--env",
+    "point-mass",
+    "--seeds",
+    "0,1",
+    "--steps",
+    "1000",
+    "--eval-episodes",
+    "2",
+];
+
 #[test]
 fn compare_writes_curves_summary_and_figures() {
     let dir = scratch("compare");
     let csv = dir.join("curves.csv");
     let (ok, out) = run(binary()
-        .args([
-            "compare",
-            "--env",
-            "point-mass",
-            "--seeds",
-            "0,1",
-            "--steps",
-            "1000",
-            "--eval-episodes",
-            "2",
-            "--out",
-        ])
+        .args(SMALL_COMPARE)
+        .arg("--out")
         .arg(&csv)
         .arg("--save-dir")
         .arg(dir.join("policies")));
@@ -173,16 +176,8 @@ fn compare_into_a_run_directory() {
     let dir = scratch("compare-run-dir");
     let compare = |extra: &[&str]| {
         run(binary()
-            .args([
-                "compare",
-                "--env",
-                "point-mass",
-                "--seeds",
-                "0,1",
-                "--steps",
-                "1000",
-            ])
-            .args(["--eval-episodes", "2", "--run-dir"])
+            .args(SMALL_COMPARE)
+            .arg("--run-dir")
             .arg(&dir)
             .args(extra))
     };

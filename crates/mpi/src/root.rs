@@ -143,12 +143,7 @@ impl<E: Env + Send> MpiSampler<E> {
 /// with MPI resumes without it, and back.
 impl<E: Env + Send> rl_core::resume::Resumable for MpiSampler<E> {
     fn state(&self) -> Result<serde_json::Value> {
-        rl_core::sampler::SamplerState {
-            seed: self.seed,
-            max_path_length: self.max_path_length,
-            paths_started: self.paths_started,
-        }
-        .encode()
+        rl_core::sampler::SamplerState::of(self, self.seed).encode()
     }
 
     fn restore(&mut self, state: &serde_json::Value) -> Result<()> {

@@ -165,6 +165,7 @@ impl Baseline for MlpBaseline {
         }
         let mut order: Vec<usize> = (0..y.len()).collect();
         let mb = self.config.minibatch_size.max(1);
+        let plain = self.device.clone().without_autodiff();
         for _ in 0..self.config.epochs {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(mb) {
@@ -173,7 +174,6 @@ impl Baseline for MlpBaseline {
                     .flat_map(|&i| obs[i * od..(i + 1) * od].iter().copied())
                     .collect();
                 let t: Vec<f64> = chunk.iter().map(|&i| y[i]).collect();
-                let plain = self.device.clone().without_autodiff();
                 let x = matrix(&x, chunk.len(), od, &plain);
                 let t = vector_f64(&t, &plain).reshape([chunk.len(), 1]);
                 // The gradient of mean((V(x) - t)^2), by hand with the operations and in the

@@ -78,11 +78,8 @@ impl Mlp {
     pub fn layer_inputs(&self, x: Tensor<2>) -> Vec<Tensor<2>> {
         let mut inputs = vec![x.without_autodiff()];
         for layer in &self.layers[..self.layers.len() - 1] {
-            let (w, b) = plain_weight_and_bias(layer);
-            let [_, fan_out] = w.dims();
             let h = inputs.last().expect("the input is there").clone();
-            let z = h.matmul(w) + b.reshape([1, fan_out]);
-            inputs.push(crate::kernels::tanh(z));
+            inputs.push(crate::kernels::tanh(plain_affine(layer, h)));
         }
         inputs
     }
@@ -130,10 +127,8 @@ impl Mlp {
     /// The output for the inputs `layer_inputs` (from [`Mlp::layer_inputs`]), plain.
     pub fn output_at(&self, layer_inputs: &[Tensor<2>]) -> Tensor<2> {
         let layer = self.layers.last().expect("at least one layer");
-        let (w, b) = plain_weight_and_bias(layer);
-        let [_, fan_out] = w.dims();
         let h = layer_inputs.last().expect("the input is there").clone();
-        h.matmul(w) + b.reshape([1, fan_out])
+        plain_affine(layer, h)
     }
 
     /// `J(x)^T u` at the inputs `layer_inputs` (from [`Mlp::layer_inputs`]), laid out as
@@ -209,4 +204,11 @@ fn plain_weight_and_bias(layer: &Linear) -> (Tensor<2>, Tensor<1>) {
         layer.weight.val().without_autodiff(),
         bias.val().without_autodiff(),
     )
+}
+
+/// `h W + b` of a layer on plain tensors (the operations of burn's `Linear::forward`).
+fn plain_affine(layer: &Linear, h: Tensor<2>) -> Tensor<2> {
+    let (w, b) = plain_weight_and_bias(layer);
+    let [_, fan_out] = w.dims();
+    h.matmul(w) + b.reshape([1, fan_out])
 }

@@ -63,6 +63,16 @@ pub struct SamplerState {
 }
 
 impl SamplerState {
+    /// The state of `sampler`, whose paths are seeded from `seed`: its path length and
+    /// counter come from the [`Sampler`] trait.
+    pub fn of<S: Sampler + ?Sized>(sampler: &S, seed: u64) -> Self {
+        Self {
+            seed,
+            max_path_length: sampler.max_path_length(),
+            paths_started: sampler.paths_started(),
+        }
+    }
+
     /// As JSON.
     ///
     /// # Errors

@@ -213,12 +213,7 @@ fn worker<E: Env, A: Actor>(
 
 impl<E: Env + Send> crate::resume::Resumable for ParallelSampler<E> {
     fn state(&self) -> Result<serde_json::Value> {
-        super::SamplerState {
-            seed: self.seed,
-            max_path_length: self.max_path_length,
-            paths_started: self.paths_started,
-        }
-        .encode()
+        super::SamplerState::of(self, self.seed).encode()
     }
 
     fn restore(&mut self, state: &serde_json::Value) -> Result<()> {

@@ -92,12 +92,7 @@ impl<E: Env> Sampler for SerialSampler<E> {
 
 impl<E: Env> crate::resume::Resumable for SerialSampler<E> {
     fn state(&self) -> Result<serde_json::Value> {
-        super::SamplerState {
-            seed: self.seed,
-            max_path_length: self.max_path_length,
-            paths_started: self.paths_started,
-        }
-        .encode()
+        super::SamplerState::of(self, self.seed).encode()
     }
 
     fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
