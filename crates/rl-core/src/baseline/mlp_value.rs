@@ -7,10 +7,11 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::Baseline;
-use crate::policy::Mlp;
+use crate::optimizer::HostAdam;
+use crate::policy::{HostMlp, Mlp, MlpPasses};
 use crate::sampler::{Batch, Path};
-use crate::tensor::{autodiff_device, matrix, to_vec_f64, vector_f64};
-use crate::{FirstOrderOptimizer, Result, error::ensure_finite};
+use crate::tensor::{autodiff_device, matrix, to_vec_f64};
+use crate::{Result, error::ensure_finite};
 
 /// Settings of [`MlpBaseline`] (defaults close to Stable-Baselines3's TRPO critic).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,7 +57,7 @@ impl Default for MlpBaselineConfig {
 /// ```
 pub struct MlpBaseline {
     network: Mlp,
-    optimizer: FirstOrderOptimizer,
+    optimizer: HostAdam,
     config: MlpBaselineConfig,
     rng: ChaCha8Rng,
     device: Device,
@@ -91,7 +92,7 @@ impl MlpBaseline {
         let network = Mlp::new(&sizes, 1.0, &mut rng, &device);
         Self {
             network,
-            optimizer: FirstOrderOptimizer::adam(config.learning_rate),
+            optimizer: HostAdam::new(config.learning_rate, 2 * (sizes.len() - 1)),
             config,
             rng,
             device,
@@ -165,31 +166,35 @@ impl Baseline for MlpBaseline {
         }
         let mut order: Vec<usize> = (0..y.len()).collect();
         let mb = self.config.minibatch_size.max(1);
-        let plain = self.device.clone().without_autodiff();
+        // On the host: the same f32 steps as burn's autodiff and Adam on ndarray, without a
+        // tensor per operation (see `HostMlp`).
+        let mut network = HostMlp::of(&self.network);
+        let mut passes = MlpPasses::default();
+        let mut gradients = network.gradient_buffers();
+        let (mut x, mut output_gradient) = (Vec::new(), Vec::new());
         for _ in 0..self.config.epochs {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(mb) {
-                let x: Vec<f32> = chunk
-                    .iter()
-                    .flat_map(|&i| obs[i * od..(i + 1) * od].iter().copied())
-                    .collect();
-                let t: Vec<f64> = chunk.iter().map(|&i| y[i]).collect();
-                let x = matrix(&x, chunk.len(), od, &plain);
-                let t = vector_f64(&t, &plain).reshape([chunk.len(), 1]);
-                // The gradient of mean((V(x) - t)^2), by hand with the operations and in the
-                // order burn's autodiff uses (mean: 1/n; the square x * x: the sum of two equal
-                // products; then the network's reverse pass), so the steps are the ones autodiff
-                // would take, bit for bit, at a fraction of the cost.
-                let inputs = self.network.layer_inputs(x);
-                let residual = self.network.output_at(&inputs) - t;
-                let half = residual.mul_scalar(1.0 / chunk.len() as f64);
-                let output_grad = half.clone() + half;
-                let gradients = self.network.parameter_gradients_at(&inputs, output_grad);
-                let gradients = self.network.gradients_params(gradients);
-                let network = self.network.clone();
-                self.network = self.optimizer.step_with_gradients(network, gradients);
+                x.clear();
+                x.extend(chunk.iter().flat_map(|&i| &obs[i * od..(i + 1) * od]));
+                let values = network.forward(&x, chunk.len(), &mut passes);
+                // The gradient of mean((V(x) - t)^2) as burn's autodiff forms it: the residual
+                // times 1/n (the mean), twice (the square x * x: two equal products).
+                let scale = (1.0 / chunk.len() as f64) as f32;
+                output_gradient.clear();
+                output_gradient.extend(values.iter().zip(chunk).map(|(&v, &i)| {
+                    let half = (v - y[i] as f32) * scale;
+                    half + half
+                }));
+                network.parameter_gradients(&mut passes, &output_gradient, &mut gradients);
+                for (index, (values, gradient)) in
+                    network.parameters_mut().zip(&gradients).enumerate()
+                {
+                    self.optimizer.step(index, values, gradient);
+                }
             }
         }
+        self.network = network.write_into(self.network.clone());
         Ok(())
     }
 }
@@ -239,7 +244,9 @@ impl crate::resume::Resumable for MlpBaseline {
         crate::resume::encode(
             &MlpBaselineState {
                 network: crate::flat::ModuleState::of(&self.network),
-                optimizer: self.optimizer.state()?,
+                optimizer: self
+                    .optimizer
+                    .state(&self.network.recorded_parameters())?,
                 rng: crate::resume::RngState::of(&self.rng),
                 input_shift: self.input_shift.clone(),
                 input_scale: self.input_scale.clone(),
@@ -277,7 +284,7 @@ impl crate::resume::Resumable for MlpBaseline {
             .map_err(|e| crate::RlError::State(format!("MLP baseline: {e}")))?;
         let rng = state.rng.try_generator()?;
         let mut optimizer = self.optimizer.clone();
-        optimizer.restore(&state.optimizer)?;
+        optimizer.restore(&state.optimizer, &network.recorded_parameters())?;
         (self.network, self.optimizer, self.rng) = (network, optimizer, rng);
         (self.input_shift, self.input_scale) = (state.input_shift, state.input_scale);
         (self.output_mean, self.output_std) = (state.output_mean, state.output_std);

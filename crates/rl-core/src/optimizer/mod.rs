@@ -6,8 +6,11 @@
 //!
 //! | trait | takes | implementations | used by |
 //! |---|---|---|---|
-//! | [`GradientOptimizer`] | a burn module and a differentiable loss | [`FirstOrderOptimizer`] (Adam) | REINFORCE, [`MlpBaseline`](crate::MlpBaseline) |
+//! | [`GradientOptimizer`] | a burn module and a differentiable loss | [`FirstOrderOptimizer`] (Adam) | REINFORCE |
 //! | [`TrustRegionOptimizer`] | a [`ConstrainedProblem`] and a radius | [`ConjugateGradientOptimizer`] | TRPO |
+//!
+//! Beside them, [`HostAdam`] is burn's Adam on plain `f32` slices (the same steps and saved
+//! record), for networks trained on the host ([`MlpBaseline`](crate::MlpBaseline)'s).
 
 use burn::module::Module;
 use burn::prelude::Tensor;
@@ -16,12 +19,14 @@ use crate::Result;
 
 mod conjugate_gradient;
 mod first_order;
+mod host_adam;
 
 pub use conjugate_gradient::{
     ConjugateGradientConfig, ConjugateGradientOptimizer, ConstrainedProblem, LineSearchReport,
     conjugate_gradient,
 };
 pub use first_order::FirstOrderOptimizer;
+pub use host_adam::{AdamMoments, HostAdam, RecordedParameter};
 
 /// A first-order optimizer: one step on a scalar loss computed from a module's parameters
 /// (on an autodiff device), returning the module with new parameters.

@@ -11,6 +11,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use super::host_mlp::HostLayer;
 use crate::normalizer::{CLIP, ObservationNormalizer};
 
 /// A stochastic policy's action distribution, evaluated on the host: a diagonal Gaussian with
@@ -63,27 +64,6 @@ pub(crate) fn gaussian_sample<R: Rng + ?Sized>(
         .collect()
 }
 
-/// One affine layer of an [`MlpActor`]: `y = x W + b`, `W` row-major `[fan_in, fan_out]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct HostLayer {
-    weight: Vec<f32>,
-    bias: Vec<f32>,
-    fan_out: usize,
-}
-
-impl HostLayer {
-    fn forward(&self, x: &[f32]) -> Vec<f32> {
-        let mut y = self.bias.clone();
-        // Rows of W in turn: contiguous, so the inner loop vectorises.
-        for (xi, row) in x.iter().zip(self.weight.chunks_exact(self.fan_out)) {
-            for (yj, wij) in y.iter_mut().zip(row) {
-                *yj += xi * wij;
-            }
-        }
-        y
-    }
-}
-
 /// An [`Mlp`](super::Mlp) copied to the host: tanh hidden layers, linear output.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MlpActor {
@@ -94,23 +74,8 @@ pub struct MlpActor {
 impl MlpActor {
     /// A host copy of `mlp`'s current weights.
     pub fn new(mlp: &super::Mlp) -> Self {
-        let layers = mlp
-            .layers
-            .iter()
-            .map(|layer| {
-                let w = layer.weight.val();
-                let [_, fan_out] = w.dims();
-                HostLayer {
-                    weight: crate::tensor::to_vec_f32(w),
-                    bias: crate::tensor::to_vec_f32(
-                        layer.bias.as_ref().expect("Mlp layers have biases").val(),
-                    ),
-                    fan_out,
-                }
-            })
-            .collect();
         Self {
-            layers,
+            layers: mlp.layers.iter().map(HostLayer::of).collect(),
             input_size: mlp.input_size(),
         }
     }

@@ -7,6 +7,7 @@ use burn::optim::GradientsParams;
 use burn::prelude::*;
 use rand::Rng;
 
+use crate::optimizer::RecordedParameter;
 use crate::tensor::{to_vec_f64, vector_f64};
 
 /// `x -> tanh(x W1 + b1) -> ... -> x Wn + bn`.
@@ -179,6 +180,26 @@ impl Mlp {
             params.register(bias.id, grad_b);
         }
         params
+    }
+
+    /// The parameters as burn's optimizer record names them (id, module path and shape), in
+    /// the order of [`HostMlp::parameters_mut`](super::HostMlp::parameters_mut).
+    pub fn recorded_parameters(&self) -> Vec<RecordedParameter> {
+        let mut named = Vec::with_capacity(2 * self.layers.len());
+        for (i, layer) in self.layers.iter().enumerate() {
+            let bias = layer.bias.as_ref().expect("Mlp layers have biases");
+            named.push(RecordedParameter {
+                id: layer.weight.id.val(),
+                path: format!("layers.{i}.weight"),
+                shape: layer.weight.val().dims().to_vec(),
+            });
+            named.push(RecordedParameter {
+                id: bias.id.val(),
+                path: format!("layers.{i}.bias"),
+                shape: bias.val().dims().to_vec(),
+            });
+        }
+        named
     }
 
     /// The output layer's width.

@@ -3,11 +3,13 @@
 mod actor;
 mod distribution;
 mod gaussian_mlp;
+mod host_mlp;
 mod mlp;
 
 pub use actor::{Actor, GaussianMlpActor, MlpActor};
 pub use distribution::DiagGaussian;
 pub use gaussian_mlp::{GaussianMlpConfig, GaussianMlpPolicy};
+pub use host_mlp::{HostMlp, MlpPasses};
 pub use mlp::Mlp;
 
 use burn::module::Module;

@@ -1,0 +1,228 @@
+//! An [`Mlp`] on the host for training on minibatches: burn-ndarray's forward and reverse
+//! passes in the same `f32` operations and order, so the same values to the bit, without a
+//! tensor's allocation and bookkeeping per operation.
+//!
+//! A value network's Adam steps on 128-row minibatches were most of a Pendulum run's time,
+//! and most of each step was burn's per-operation overhead rather than arithmetic
+//! (docs/performance.md). The products go to the same `ndarray::linalg::general_mat_mul` (so
+//! the same matrixmultiply kernel) burn-ndarray's `matmul` calls, the tanh to
+//! [`crate::kernels::tanh_in_place`] (burn-ndarray's value), and every element-wise step is
+//! the one burn's autodiff takes; buffers are kept between minibatches.
+
+use burn::module::{Param, ParamId};
+use burn::nn::Linear;
+use ndarray::{ArrayView2, ArrayViewMut2};
+use serde::{Deserialize, Serialize};
+
+use super::Mlp;
+use crate::tensor::{matrix, to_vec_f32, vector};
+
+/// One affine layer on the host: `y = x W + b`, `W` row-major `[fan_in, fan_out]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct HostLayer {
+    pub(crate) weight: Vec<f32>,
+    pub(crate) bias: Vec<f32>,
+    pub(crate) fan_out: usize,
+}
+
+impl HostLayer {
+    /// A copy of `layer`'s current weight and bias.
+    pub(crate) fn of(layer: &Linear) -> Self {
+        let w = layer.weight.val();
+        let [_, fan_out] = w.dims();
+        Self {
+            weight: to_vec_f32(w),
+            bias: to_vec_f32(layer.bias.as_ref().expect("Mlp layers have biases").val()),
+            fan_out,
+        }
+    }
+
+    fn fan_in(&self) -> usize {
+        self.weight.len() / self.fan_out.max(1)
+    }
+
+    /// The layer at one input (a rollout's action; not burn's summation order).
+    pub(crate) fn forward(&self, x: &[f32]) -> Vec<f32> {
+        let mut y = self.bias.clone();
+        // Rows of W in turn: contiguous, so the inner loop vectorises.
+        for (xi, row) in x.iter().zip(self.weight.chunks_exact(self.fan_out)) {
+            for (yj, wij) in y.iter_mut().zip(row) {
+                *yj += xi * wij;
+            }
+        }
+        y
+    }
+}
+
+/// An [`Mlp`]'s weights as host vectors, trained in place ([`HostMlp::parameters_mut`]) and
+/// written back with [`HostMlp::write_into`].
+///
+/// ```
+/// use rand::SeedableRng;
+/// use rl_core::policy::{HostMlp, Mlp, MlpPasses};
+/// let device = rl_core::tensor::cpu_device();
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+/// let mlp = Mlp::new(&[3, 8, 1], 1.0, &mut rng, &device);
+/// let host = HostMlp::of(&mlp);
+/// let x = [0.1, 0.2, 0.3, -0.4, 0.5, -0.6];
+/// let mut passes = MlpPasses::default();
+/// let y = host.forward(&x, 2, &mut passes).to_vec();
+/// // The same values as burn computes, to the bit.
+/// let burn_y = rl_core::tensor::to_vec_f32(mlp.forward(rl_core::tensor::matrix(&x, 2, 3, &device)));
+/// assert_eq!(y, burn_y);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct HostMlp {
+    layers: Vec<HostLayer>,
+    input_size: usize,
+}
+
+/// One minibatch's passes through a [`HostMlp`]: every layer's input (the batch, then each
+/// hidden layer's tanh output), the output and the reverse pass's buffers, reused from one
+/// minibatch to the next.
+#[derive(Clone, Debug, Default)]
+pub struct MlpPasses {
+    rows: usize,
+    inputs: Vec<Vec<f32>>,
+    output: Vec<f32>,
+    gradient: Vec<f32>,
+    through: Vec<f32>,
+}
+
+impl HostMlp {
+    /// A host copy of `mlp`'s current weights.
+    pub fn of(mlp: &Mlp) -> Self {
+        Self {
+            layers: mlp.layers.iter().map(HostLayer::of).collect(),
+            input_size: mlp.input_size(),
+        }
+    }
+
+    /// `mlp` (of this architecture) with these weights, its parameters keeping their ids (which
+    /// optimizer state refers to).
+    pub fn write_into(&self, mut mlp: Mlp) -> Mlp {
+        for (layer, host) in mlp.layers.iter_mut().zip(&self.layers) {
+            let device = layer.weight.val().device();
+            let weight = matrix(&host.weight, host.fan_in(), host.fan_out, &device);
+            layer.weight = trainable(layer.weight.id, weight);
+            let bias = layer.bias.take().expect("Mlp layers have biases");
+            layer.bias = Some(trainable(bias.id, vector(&host.bias, &device)));
+        }
+        mlp
+    }
+
+    /// Each layer's weight and bias, input layer first: the parameters in the order of
+    /// [`HostMlp::parameter_gradients`] and [`Mlp::recorded_parameters`].
+    pub fn parameters_mut(&mut self) -> impl Iterator<Item = &mut [f32]> {
+        self.layers
+            .iter_mut()
+            .flat_map(|l| [l.weight.as_mut_slice(), l.bias.as_mut_slice()])
+    }
+
+    /// The output for `rows` row-major inputs `x` (`[rows, input]`), `[rows, output]`
+    /// row-major; `passes` keeps what [`HostMlp::parameter_gradients`] needs.
+    ///
+    /// # Panics
+    /// If `x` is not `rows` inputs long.
+    pub fn forward<'a>(&self, x: &[f32], rows: usize, passes: &'a mut MlpPasses) -> &'a [f32] {
+        assert_eq!(x.len(), rows * self.input_size, "rows of the input width");
+        passes.rows = rows;
+        passes.inputs.resize_with(self.layers.len(), Vec::new);
+        passes.inputs[0].clear();
+        passes.inputs[0].extend_from_slice(x);
+        let last = self.layers.len() - 1;
+        for (i, layer) in self.layers.iter().enumerate() {
+            let (earlier, later) = passes.inputs.split_at_mut(i + 1);
+            let out = if i < last {
+                &mut later[0]
+            } else {
+                &mut passes.output
+            };
+            let h = view(&earlier[i], rows, layer.fan_in());
+            product(h, view(&layer.weight, layer.fan_in(), layer.fan_out), out);
+            // burn's Linear: h W + b, the bias broadcast over the rows.
+            for row in out.chunks_exact_mut(layer.fan_out) {
+                for (z, &b) in row.iter_mut().zip(&layer.bias) {
+                    *z += b;
+                }
+            }
+            if i < last {
+                crate::kernels::tanh_in_place(out);
+            }
+        }
+        &passes.output
+    }
+
+    /// The gradients of every weight and bias (input layer first, as
+    /// [`HostMlp::parameters_mut`]) given `output_gradient`, the gradient of a loss with
+    /// respect to the output of the last [`HostMlp::forward`] with `passes`: the reverse pass
+    /// of burn's autodiff on these operations, as [`Mlp::parameter_gradients_at`] runs it.
+    ///
+    /// # Panics
+    /// If `output_gradient` or `gradients` do not fit the network and the forward pass.
+    pub fn parameter_gradients(
+        &self,
+        passes: &mut MlpPasses,
+        output_gradient: &[f32],
+        gradients: &mut [Vec<f32>],
+    ) {
+        assert_eq!(gradients.len(), 2 * self.layers.len(), "a weight and a bias per layer");
+        let rows = passes.rows;
+        passes.gradient.clear();
+        passes.gradient.extend_from_slice(output_gradient);
+        for (i, layer) in self.layers.iter().enumerate().rev() {
+            let (fan_in, fan_out) = (layer.fan_in(), layer.fan_out);
+            assert_eq!(passes.gradient.len(), rows * fan_out, "the layer's output");
+            let h = view(&passes.inputs[i], rows, fan_in);
+            let g = view(&passes.gradient, rows, fan_out);
+            let (weight_gradient, rest) = gradients[2 * i..].split_at_mut(1);
+            product(h.t(), g, &mut weight_gradient[0]);
+            // The bias gradient: the column sums, added row by row as burn-ndarray does.
+            let bias_gradient = &mut rest[0];
+            bias_gradient.clear();
+            bias_gradient.resize(fan_out, 0.0);
+            for row in passes.gradient.chunks_exact(fan_out) {
+                for (s, &v) in bias_gradient.iter_mut().zip(row) {
+                    *s += v;
+                }
+            }
+            if i > 0 {
+                // Through the layer (g W^T), then through the tanh that made its input, from
+                // its output y: g (1 - y^2) with burn's operations, `g * (-(y * y) + 1)`.
+                let w = view(&layer.weight, fan_in, fan_out);
+                product(g, w.t(), &mut passes.through);
+                for (t, &y) in passes.through.iter_mut().zip(&passes.inputs[i]) {
+                    *t *= -(y * y) + 1.0;
+                }
+                std::mem::swap(&mut passes.gradient, &mut passes.through);
+            }
+        }
+    }
+
+    /// Buffers for [`HostMlp::parameter_gradients`]: one per parameter.
+    pub fn gradient_buffers(&self) -> Vec<Vec<f32>> {
+        vec![Vec::new(); 2 * self.layers.len()]
+    }
+}
+
+/// A trainable parameter (as [`Param::from_tensor`] makes) with the id `id`.
+fn trainable<const D: usize>(id: ParamId, value: burn::prelude::Tensor<D>) -> Param<burn::prelude::Tensor<D>> {
+    let mut param = Param::from_tensor(value);
+    param.id = id;
+    param
+}
+
+/// `values` as a row-major `[rows, cols]` matrix.
+fn view(values: &[f32], rows: usize, cols: usize) -> ArrayView2<'_, f32> {
+    ArrayView2::from_shape((rows, cols), values).expect("the buffer holds rows x cols")
+}
+
+/// `out = a b`, row-major, through the call burn-ndarray's matmul makes.
+fn product(a: ArrayView2<'_, f32>, b: ArrayView2<'_, f32>, out: &mut Vec<f32>) {
+    let (rows, cols) = (a.nrows(), b.ncols());
+    out.clear();
+    out.resize(rows * cols, 0.0);
+    let mut c = ArrayViewMut2::from_shape((rows, cols), out.as_mut_slice())
+        .expect("the buffer holds rows x cols");
+    ndarray::linalg::general_mat_mul(1.0, &a, &b, 0.0, &mut c);
+}
