@@ -247,3 +247,132 @@ impl HostAdam {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::FirstOrderOptimizer;
+    use crate::flat::flat_params;
+    use crate::policy::{HostMlp, Mlp};
+    use crate::resume::Resumable;
+    use crate::tensor::{autodiff_device, matrix};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A network and, per step, a gradient for each of its parameters (of varied magnitudes,
+    /// some exactly zero, as a tanh network's are).
+    fn network_and_gradients(steps: usize) -> (Mlp, Vec<Vec<Vec<f32>>>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mlp = Mlp::new(&[3, 5, 4, 1], 1.0, &mut rng, &autodiff_device());
+        let sizes: Vec<usize> = mlp
+            .recorded_parameters()
+            .iter()
+            .map(|p| p.shape.iter().product())
+            .collect();
+        let gradients = (0..steps)
+            .map(|_| {
+                sizes
+                    .iter()
+                    .map(|&n| {
+                        (0..n)
+                            .map(|i| {
+                                let scale = 10f32.powi(rng.random_range(-6..3));
+                                if i % 7 == 3 { 0.0 } else { scale * rng.random_range(-1.0..1.0) }
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        (mlp, gradients)
+    }
+
+    /// Steps burn's Adam (through [`FirstOrderOptimizer`]) on `mlp` with these gradients.
+    fn burn_steps(mlp: Mlp, adam: &mut FirstOrderOptimizer, gradients: &[Vec<Vec<f32>>]) -> Mlp {
+        gradients.iter().fold(mlp, |mlp, step| {
+            let device = autodiff_device().without_autodiff();
+            let per_layer = step
+                .chunks(2)
+                .zip(&mlp.layers)
+                .map(|(pair, layer)| {
+                    let [rows, cols] = layer.weight.val().dims();
+                    let w = matrix(&pair[0], rows, cols, &device);
+                    (w, crate::tensor::vector(&pair[1], &device))
+                })
+                .collect();
+            let grads = mlp.gradients_params(per_layer);
+            adam.step_with_gradients(mlp, grads)
+        })
+    }
+
+    /// Steps [`HostAdam`] on a host copy of `mlp` with these gradients.
+    fn host_steps(mlp: Mlp, adam: &mut HostAdam, gradients: &[Vec<Vec<f32>>]) -> Mlp {
+        let mut host = HostMlp::of(&mlp);
+        for step in gradients {
+            for (index, (values, gradient)) in host.parameters_mut().zip(step).enumerate() {
+                adam.step(index, values, gradient);
+            }
+        }
+        host.write_into(mlp)
+    }
+
+    fn bits(mlp: &Mlp) -> Vec<u64> {
+        flat_params(mlp).iter().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn steps_equal_burns_adam_bit_for_bit() {
+        let (mlp, gradients) = network_and_gradients(40);
+        let by_burn = burn_steps(mlp.clone(), &mut FirstOrderOptimizer::adam(1e-3), &gradients);
+        let mut adam = HostAdam::new(1e-3, 6);
+        let by_host = host_steps(mlp, &mut adam, &gradients);
+        assert_eq!(bits(&by_host), bits(&by_burn));
+        assert_eq!(adam.moments(0).map(|m| m.time), Some(40));
+    }
+
+    #[test]
+    fn a_saved_state_continues_in_either_optimizer() {
+        let (mlp, gradients) = network_and_gradients(20);
+        let (first, second) = gradients.split_at(10);
+        let parameters = mlp.recorded_parameters();
+        let mut burn_adam = FirstOrderOptimizer::adam(1e-3);
+        let by_burn = burn_steps(mlp.clone(), &mut burn_adam, first);
+        let mut host_adam = HostAdam::new(1e-3, 6);
+        let by_host = host_steps(mlp.clone(), &mut host_adam, first);
+        let expected = bits(&burn_steps(by_burn.clone(), &mut burn_adam.clone(), second));
+
+        // burn's record into HostAdam, and HostAdam's into burn's Adam.
+        let mut from_burn = HostAdam::new(1e-3, 6);
+        from_burn.restore(&burn_adam.state().unwrap(), &parameters).unwrap();
+        assert_eq!(from_burn, host_adam);
+        assert_eq!(bits(&host_steps(by_burn, &mut from_burn, second)), expected);
+        let mut from_host = FirstOrderOptimizer::adam(1e-3);
+        from_host.restore(&host_adam.state(&parameters).unwrap()).unwrap();
+        assert_eq!(bits(&burn_steps(by_host, &mut from_host, second)), expected);
+    }
+
+    #[test]
+    fn a_state_that_does_not_fit_is_refused_and_changes_nothing() {
+        let (mlp, gradients) = network_and_gradients(3);
+        let parameters = mlp.recorded_parameters();
+        let mut adam = HostAdam::new(1e-3, 6);
+        host_steps(mlp, &mut adam, &gradients);
+        let saved = adam.state(&parameters).unwrap();
+        let message = |result: Result<()>| result.unwrap_err().to_string();
+
+        let mut other_rate = HostAdam::new(1e-2, 6);
+        assert!(message(other_rate.restore(&saved, &parameters)).contains("learning rate"));
+        let mut reshaped = parameters.clone();
+        reshaped[0].shape = vec![5, 3];
+        let mut fresh = HostAdam::new(1e-3, 6);
+        let error = message(fresh.restore(&saved, &reshaped));
+        assert!(error.contains("layers.0.weight") && error.contains("shape"), "{error}");
+        let mut renamed = parameters.clone();
+        renamed[2].id += 1;
+        let error = message(fresh.restore(&saved, &renamed));
+        assert!(error.contains("does not have"), "{error}");
+        let garbled = serde_json::json!({"learning_rate": 1e-3, "record": "AAAA"});
+        assert!(message(fresh.restore(&garbled, &parameters)).contains("Adam's record"));
+        assert_eq!(fresh, HostAdam::new(1e-3, 6));
+    }
+}

@@ -226,3 +226,62 @@ fn product(a: ArrayView2<'_, f32>, b: ArrayView2<'_, f32>, out: &mut Vec<f32>) {
         .expect("the buffer holds rows x cols");
     ndarray::linalg::general_mat_mul(1.0, &a, &b, 0.0, &mut c);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tensor::{cpu_device, to_vec_f64};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn bits(values: impl IntoIterator<Item = f64>) -> Vec<u64> {
+        values.into_iter().map(f64::to_bits).collect()
+    }
+
+    #[test]
+    fn passes_equal_burns_bit_for_bit() {
+        let device = cpu_device();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut passes = MlpPasses::default();
+        for (sizes, rows) in [
+            (vec![3, 64, 64, 1], 128),
+            (vec![3, 64, 64, 1], 104),
+            (vec![18, 32, 32, 1], 1),
+            (vec![5, 7, 2], 9),
+            (vec![4, 1], 6),
+        ] {
+            let mlp = Mlp::new(&sizes, 1.0, &mut rng, &device);
+            let host = HostMlp::of(&mlp);
+            let x: Vec<f32> = (0..rows * sizes[0]).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let out = sizes[sizes.len() - 1];
+            let u: Vec<f32> = (0..rows * out).map(|_| rng.random_range(-1.0..1.0)).collect();
+
+            let y = host.forward(&x, rows, &mut passes).iter().map(|&v| f64::from(v));
+            let inputs = mlp.layer_inputs(matrix(&x, rows, sizes[0], &device));
+            let burn_y = to_vec_f64(mlp.output_at(&inputs));
+            assert_eq!(bits(y), bits(burn_y), "output of {sizes:?} at {rows} rows");
+
+            let mut gradients = host.gradient_buffers();
+            host.parameter_gradients(&mut passes, &u, &mut gradients);
+            let ours = gradients.iter().flatten().map(|&v| f64::from(v));
+            let theirs = mlp.vjp_at(&inputs, matrix(&u, rows, out, &device));
+            assert_eq!(bits(ours), bits(theirs), "gradients of {sizes:?} at {rows} rows");
+        }
+    }
+
+    #[test]
+    fn written_back_weights_keep_the_parameter_ids() {
+        let device = cpu_device();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mlp = Mlp::new(&[2, 3, 1], 1.0, &mut rng, &device);
+        let mut host = HostMlp::of(&mlp);
+        host.parameters_mut().for_each(|p| p.iter_mut().for_each(|v| *v += 1.0));
+        let ids = crate::flat::param_ids(&mlp);
+        let before = crate::flat::flat_params(&mlp);
+        let written = host.write_into(mlp);
+        assert_eq!(crate::flat::param_ids(&written), ids);
+        let after = crate::flat::flat_params(&written);
+        assert!(before.iter().zip(&after).all(|(b, a)| (*a as f32) == (*b as f32) + 1.0));
+        assert_eq!(HostMlp::of(&written), host);
+    }
+}
