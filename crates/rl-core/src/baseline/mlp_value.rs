@@ -244,9 +244,7 @@ impl crate::resume::Resumable for MlpBaseline {
         crate::resume::encode(
             &MlpBaselineState {
                 network: crate::flat::ModuleState::of(&self.network),
-                optimizer: self
-                    .optimizer
-                    .state(&self.network.recorded_parameters())?,
+                optimizer: self.optimizer.state(&self.network.recorded_parameters())?,
                 rng: crate::resume::RngState::of(&self.rng),
                 input_shift: self.input_shift.clone(),
                 input_scale: self.input_scale.clone(),

@@ -40,6 +40,15 @@ fn has_extension(device: Device) -> bool {
     }
 }
 
+/// Whether the device is burn-ndarray's, whose arithmetic the host-side passes
+/// ([`crate::policy::HostMlp`]) reproduce to the bit.
+pub(crate) fn is_ndarray(device: Device) -> bool {
+    matches!(
+        device.without_autodiff().as_dispatch(),
+        DispatchDevice::NdArray(_)
+    )
+}
+
 /// A tensor's `f32` values as bits, for the kernels' bit-for-bit tests.
 #[cfg(test)]
 fn test_bits<const D: usize>(t: burn::prelude::Tensor<D>) -> Vec<u32> {

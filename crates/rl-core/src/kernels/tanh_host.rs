@@ -231,10 +231,10 @@ mod tests {
             .map(f32::from_bits)
             .flat_map(|x| [x, -x])
             .collect();
-        let mut paths: Vec<(&str, fn(&mut [f32]))> =
-            vec![("portable", tanh_chunks::<Separate>), ("scalar", |v| {
-                v.iter_mut().for_each(|x| *x = tanh_f32(*x))
-            })];
+        let mut paths: Vec<(&str, fn(&mut [f32]))> = vec![
+            ("portable", tanh_chunks::<Separate>),
+            ("scalar", |v| v.iter_mut().for_each(|x| *x = tanh_f32(*x))),
+        ];
         #[cfg(target_arch = "x86_64")]
         if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
             // SAFETY (both): run only where the CPU has the features.
@@ -252,7 +252,10 @@ mod tests {
                 .filter(|&(&x, &t)| !same(t, reference(x)))
                 .map(|(&x, _)| x)
                 .collect();
-            assert!(mismatches.is_empty(), "{name} differs from libm at {mismatches:?}");
+            assert!(
+                mismatches.is_empty(),
+                "{name} differs from libm at {mismatches:?}"
+            );
         }
     }
 

@@ -277,7 +277,11 @@ mod tests {
                         (0..n)
                             .map(|i| {
                                 let scale = 10f32.powi(rng.random_range(-6..3));
-                                if i % 7 == 3 { 0.0 } else { scale * rng.random_range(-1.0..1.0) }
+                                if i % 7 == 3 {
+                                    0.0
+                                } else {
+                                    scale * rng.random_range(-1.0..1.0)
+                                }
                             })
                             .collect()
                     })
@@ -323,7 +327,11 @@ mod tests {
     #[test]
     fn steps_equal_burns_adam_bit_for_bit() {
         let (mlp, gradients) = network_and_gradients(40);
-        let by_burn = burn_steps(mlp.clone(), &mut FirstOrderOptimizer::adam(1e-3), &gradients);
+        let by_burn = burn_steps(
+            mlp.clone(),
+            &mut FirstOrderOptimizer::adam(1e-3),
+            &gradients,
+        );
         let mut adam = HostAdam::new(1e-3, 6);
         let by_host = host_steps(mlp, &mut adam, &gradients);
         assert_eq!(bits(&by_host), bits(&by_burn));
@@ -343,11 +351,15 @@ mod tests {
 
         // burn's record into HostAdam, and HostAdam's into burn's Adam.
         let mut from_burn = HostAdam::new(1e-3, 6);
-        from_burn.restore(&burn_adam.state().unwrap(), &parameters).unwrap();
+        from_burn
+            .restore(&burn_adam.state().unwrap(), &parameters)
+            .unwrap();
         assert_eq!(from_burn, host_adam);
         assert_eq!(bits(&host_steps(by_burn, &mut from_burn, second)), expected);
         let mut from_host = FirstOrderOptimizer::adam(1e-3);
-        from_host.restore(&host_adam.state(&parameters).unwrap()).unwrap();
+        from_host
+            .restore(&host_adam.state(&parameters).unwrap())
+            .unwrap();
         assert_eq!(bits(&burn_steps(by_host, &mut from_host, second)), expected);
     }
 
@@ -366,7 +378,10 @@ mod tests {
         reshaped[0].shape = vec![5, 3];
         let mut fresh = HostAdam::new(1e-3, 6);
         let error = message(fresh.restore(&saved, &reshaped));
-        assert!(error.contains("layers.0.weight") && error.contains("shape"), "{error}");
+        assert!(
+            error.contains("layers.0.weight") && error.contains("shape"),
+            "{error}"
+        );
         let mut renamed = parameters.clone();
         renamed[2].id += 1;
         let error = message(fresh.restore(&saved, &renamed));

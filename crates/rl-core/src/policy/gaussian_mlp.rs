@@ -1,13 +1,15 @@
 //! rllab's `GaussianMLPPolicy`: an MLP mean and a state-independent learnable log-std.
 
+use std::cell::RefCell;
+
 use burn::module::{Module, Param};
 use burn::prelude::*;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::{DiagGaussian, Mlp, Policy};
+use super::{DiagGaussian, HostMlp, Mlp, MlpPasses, Policy};
 use crate::normalizer::{CLIP, ObservationNormalizer};
-use crate::tensor::{to_vec_f64, vector_f64};
+use crate::tensor::{to_vec_f32, to_vec_f64, vector_f64};
 use crate::{Result, RlError};
 
 /// How to build a [`GaussianMlpPolicy`].
@@ -289,32 +291,83 @@ impl super::FisherVectorProduct for GaussianMlpPolicy {
         //   log-std block: 2 I, no cross terms.
         // J v comes from a forward-mode pass, J^T u from the reverse pass, both at the network's
         // activations, which are computed once for all the products of a solve.
-        let n_mean = self.mean_network.num_params();
-        let action_dim = self.action_dim();
-        let n = observations.dims()[0];
-        let network = self.mean_network.clone();
-        let layer_inputs =
-            network.layer_inputs(self.network_input(observations.without_autodiff()));
+        let input = self.network_input(observations.without_autodiff());
         let inv_var = self
             .log_std
             .val()
             .without_autodiff()
             .mul_scalar(-2.0)
             .exp()
-            .reshape([1, action_dim]);
-        Box::new(move |v: &[f64]| {
-            assert_eq!(
-                v.len(),
-                n_mean + action_dim,
-                "Fisher-vector product: wrong vector length"
-            );
-            let jv = network.jvp_at(&layer_inputs, &v[..n_mean]);
-            let u = (jv * inv_var.clone()).div_scalar(n as f64);
-            let mut fv = network.vjp_at(&layer_inputs, u);
-            fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
-            fv
-        })
+            .reshape([1, self.action_dim()]);
+        if crate::kernels::is_ndarray(input.device()) {
+            host_fisher_operator(&self.mean_network, input, inv_var)
+        } else {
+            tensor_fisher_operator(self.mean_network.clone(), input, inv_var)
+        }
     }
+}
+
+/// [`GaussianMlpPolicy::fisher_operator`] in tensor operations, on any backend, at the
+/// network's input `input` with `inv_var = exp(-2 log_std)` as a `[1, action_dim]` row.
+fn tensor_fisher_operator(
+    network: Mlp,
+    input: Tensor<2>,
+    inv_var: Tensor<2>,
+) -> super::FisherOperator {
+    let n_mean = network.num_params();
+    let [_, action_dim] = inv_var.dims();
+    let n = input.dims()[0];
+    let layer_inputs = network.layer_inputs(input);
+    Box::new(move |v: &[f64]| {
+        assert_eq!(
+            v.len(),
+            n_mean + action_dim,
+            "Fisher-vector product: wrong vector length"
+        );
+        let jv = network.jvp_at(&layer_inputs, &v[..n_mean]);
+        let u = (jv * inv_var.clone()).div_scalar(n as f64);
+        let mut fv = network.vjp_at(&layer_inputs, u);
+        fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
+        fv
+    })
+}
+
+/// [`tensor_fisher_operator`] on the host ([`HostMlp`]): the same products, to the bit, as
+/// the tensor passes compute on burn-ndarray, without a tensor per operation.
+fn host_fisher_operator(
+    network: &Mlp,
+    input: Tensor<2>,
+    inv_var: Tensor<2>,
+) -> super::FisherOperator {
+    let [n, input_dim] = input.dims();
+    let n_mean = network.num_params();
+    let inv_var = to_vec_f32(inv_var);
+    let action_dim = inv_var.len();
+    let host = HostMlp::of(network);
+    let mut passes = MlpPasses::default();
+    host.forward(&to_vec_f32(input), n, &mut passes);
+    debug_assert_eq!(input_dim, network.input_size());
+    let scratch = RefCell::new((passes, host.gradient_buffers(), Vec::new()));
+    // burn divides by the batch size as an f32 scalar.
+    let count = n as f32;
+    Box::new(move |v: &[f64]| {
+        assert_eq!(
+            v.len(),
+            n_mean + action_dim,
+            "Fisher-vector product: wrong vector length"
+        );
+        let (passes, gradients, u) = &mut *scratch.borrow_mut();
+        let jv = host.jvp(passes, &v[..n_mean]);
+        u.clear();
+        u.extend(
+            jv.chunks_exact(action_dim)
+                .flat_map(|row| row.iter().zip(&inv_var).map(|(&j, &w)| (j * w) / count)),
+        );
+        host.parameter_gradients(passes, u, gradients);
+        let mut fv: Vec<f64> = gradients.iter().flatten().map(|&g| f64::from(g)).collect();
+        fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
+        fv
+    })
 }
 
 /// The trained state of a [`GaussianMlpPolicy`]: parameters with their ids (which a
@@ -356,5 +409,53 @@ impl crate::resume::Resumable for GaussianMlpPolicy {
         policy.normalizer = state.normalizer;
         *self = policy;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tensor::{cpu_device, matrix};
+    use rand::Rng;
+
+    #[test]
+    fn the_host_fisher_operator_equals_the_tensor_one_bit_for_bit() {
+        let device = cpu_device();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for (obs_dim, action_dim, rows, hidden) in [
+            (18, 6, 300, vec![32, 32]),
+            (3, 1, 1, vec![64, 64]),
+            (4, 2, 17, vec![8]),
+        ] {
+            let config = GaussianMlpConfig {
+                hidden_sizes: hidden,
+                init_std: 0.7,
+                ..GaussianMlpConfig::default()
+            };
+            let policy = GaussianMlpPolicy::new(obs_dim, action_dim, &config, 1, &device).unwrap();
+            let x: Vec<f32> = (0..rows * obs_dim)
+                .map(|_| rng.random_range(-2.0..2.0))
+                .collect();
+            let input = matrix(&x, rows, obs_dim, &device);
+            let inv_var = policy
+                .log_std
+                .val()
+                .mul_scalar(-2.0)
+                .exp()
+                .reshape([1, action_dim]);
+            let host = host_fisher_operator(&policy.mean_network, input.clone(), inv_var.clone());
+            let tensor = tensor_fisher_operator(policy.mean_network.clone(), input, inv_var);
+            for _ in 0..3 {
+                let v: Vec<f64> = (0..policy.num_params())
+                    .map(|_| rng.random_range(-1.0..1.0))
+                    .collect();
+                let bits = |fv: Vec<f64>| fv.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(host(&v)),
+                    bits(tensor(&v)),
+                    "{obs_dim} -> {action_dim}, {rows} rows"
+                );
+            }
+        }
     }
 }

@@ -87,6 +87,11 @@ pub struct MlpPasses {
     output: Vec<f32>,
     gradient: Vec<f32>,
     through: Vec<f32>,
+    /// The forward-mode pass's: a layer's tangent weights, the product `dh W`, and the
+    /// tangent of the layer's output.
+    tangent_weight: Vec<f32>,
+    tangent_product: Vec<f32>,
+    tangent: Vec<f32>,
 }
 
 impl HostMlp {
@@ -166,7 +171,11 @@ impl HostMlp {
         output_gradient: &[f32],
         gradients: &mut [Vec<f32>],
     ) {
-        assert_eq!(gradients.len(), 2 * self.layers.len(), "a weight and a bias per layer");
+        assert_eq!(
+            gradients.len(),
+            2 * self.layers.len(),
+            "a weight and a bias per layer"
+        );
         let rows = passes.rows;
         passes.gradient.clear();
         passes.gradient.extend_from_slice(output_gradient);
@@ -199,6 +208,61 @@ impl HostMlp {
         }
     }
 
+    /// The directional derivative of the last [`HostMlp::forward`]'s output (with `passes`)
+    /// with respect to the parameters, in the direction `tangent` (laid out as
+    /// [`crate::flat::flat_params`]): `J(x) tangent`, `[rows, output]` row-major, as
+    /// [`Mlp::jvp_at`] computes it (the tangent rounded to `f32`, the same products and sums).
+    ///
+    /// # Panics
+    /// If `tangent` is not one value per parameter.
+    pub fn jvp<'a>(&self, passes: &'a mut MlpPasses, tangent: &[f64]) -> &'a [f32] {
+        let rows = passes.rows;
+        let mut offset = 0;
+        for (i, layer) in self.layers.iter().enumerate() {
+            let (fan_in, fan_out) = (layer.fan_in(), layer.fan_out);
+            let (weights, biases) =
+                tangent[offset..offset + (fan_in + 1) * fan_out].split_at(fan_in * fan_out);
+            offset += (fan_in + 1) * fan_out;
+            passes.tangent_weight.clear();
+            passes
+                .tangent_weight
+                .extend(weights.iter().map(|&v| v as f32));
+            let h = view(&passes.inputs[i], rows, fan_in);
+            // dz = h dW + db (+ dh W below the first layer): the input does not depend on the
+            // parameters.
+            product(
+                h,
+                view(&passes.tangent_weight, fan_in, fan_out),
+                &mut passes.through,
+            );
+            for row in passes.through.chunks_exact_mut(fan_out) {
+                for (z, &b) in row.iter_mut().zip(biases) {
+                    *z += b as f32;
+                }
+            }
+            if i > 0 {
+                let w = view(&layer.weight, fan_in, fan_out);
+                product(
+                    view(&passes.tangent, rows, fan_in),
+                    w,
+                    &mut passes.tangent_product,
+                );
+                for (z, &p) in passes.through.iter_mut().zip(&passes.tangent_product) {
+                    *z += p;
+                }
+            }
+            // Through the tanh (from its output y: dz (1 - y^2), burn's operations).
+            if let Some(y) = passes.inputs.get(i + 1) {
+                for (z, &y) in passes.through.iter_mut().zip(y) {
+                    *z *= -(y * y) + 1.0;
+                }
+            }
+            std::mem::swap(&mut passes.tangent, &mut passes.through);
+        }
+        assert_eq!(offset, tangent.len(), "a tangent value per parameter");
+        &passes.tangent
+    }
+
     /// Buffers for [`HostMlp::parameter_gradients`]: one per parameter.
     pub fn gradient_buffers(&self) -> Vec<Vec<f32>> {
         vec![Vec::new(); 2 * self.layers.len()]
@@ -206,7 +270,10 @@ impl HostMlp {
 }
 
 /// A trainable parameter (as [`Param::from_tensor`] makes) with the id `id`.
-fn trainable<const D: usize>(id: ParamId, value: burn::prelude::Tensor<D>) -> Param<burn::prelude::Tensor<D>> {
+fn trainable<const D: usize>(
+    id: ParamId,
+    value: burn::prelude::Tensor<D>,
+) -> Param<burn::prelude::Tensor<D>> {
     let mut param = Param::from_tensor(value);
     param.id = id;
     param
@@ -252,20 +319,41 @@ mod tests {
         ] {
             let mlp = Mlp::new(&sizes, 1.0, &mut rng, &device);
             let host = HostMlp::of(&mlp);
-            let x: Vec<f32> = (0..rows * sizes[0]).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let x: Vec<f32> = (0..rows * sizes[0])
+                .map(|_| rng.random_range(-3.0..3.0))
+                .collect();
             let out = sizes[sizes.len() - 1];
-            let u: Vec<f32> = (0..rows * out).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let u: Vec<f32> = (0..rows * out)
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect();
 
-            let y = host.forward(&x, rows, &mut passes).iter().map(|&v| f64::from(v));
+            let y = host
+                .forward(&x, rows, &mut passes)
+                .iter()
+                .map(|&v| f64::from(v));
             let inputs = mlp.layer_inputs(matrix(&x, rows, sizes[0], &device));
             let burn_y = to_vec_f64(mlp.output_at(&inputs));
             assert_eq!(bits(y), bits(burn_y), "output of {sizes:?} at {rows} rows");
+
+            let tangent: Vec<f64> = (0..mlp.num_params())
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect();
+            let jv = host
+                .jvp(&mut passes, &tangent)
+                .iter()
+                .map(|&v| f64::from(v));
+            let burn_jv = to_vec_f64(mlp.jvp_at(&inputs, &tangent));
+            assert_eq!(bits(jv), bits(burn_jv), "J v of {sizes:?} at {rows} rows");
 
             let mut gradients = host.gradient_buffers();
             host.parameter_gradients(&mut passes, &u, &mut gradients);
             let ours = gradients.iter().flatten().map(|&v| f64::from(v));
             let theirs = mlp.vjp_at(&inputs, matrix(&u, rows, out, &device));
-            assert_eq!(bits(ours), bits(theirs), "gradients of {sizes:?} at {rows} rows");
+            assert_eq!(
+                bits(ours),
+                bits(theirs),
+                "gradients of {sizes:?} at {rows} rows"
+            );
         }
     }
 
@@ -275,13 +363,19 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
         let mlp = Mlp::new(&[2, 3, 1], 1.0, &mut rng, &device);
         let mut host = HostMlp::of(&mlp);
-        host.parameters_mut().for_each(|p| p.iter_mut().for_each(|v| *v += 1.0));
+        host.parameters_mut()
+            .for_each(|p| p.iter_mut().for_each(|v| *v += 1.0));
         let ids = crate::flat::param_ids(&mlp);
         let before = crate::flat::flat_params(&mlp);
         let written = host.write_into(mlp);
         assert_eq!(crate::flat::param_ids(&written), ids);
         let after = crate::flat::flat_params(&written);
-        assert!(before.iter().zip(&after).all(|(b, a)| (*a as f32) == (*b as f32) + 1.0));
+        assert!(
+            before
+                .iter()
+                .zip(&after)
+                .all(|(b, a)| (*a as f32) == (*b as f32) + 1.0)
+        );
         assert_eq!(HostMlp::of(&written), host);
     }
 }
