@@ -298,6 +298,7 @@ fn product(a: ArrayView2<'_, f32>, b: ArrayView2<'_, f32>, out: &mut Vec<f32>) {
 mod tests {
     use super::*;
     use crate::tensor::{cpu_device, to_vec_f64};
+    use burn::module::Module;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
