@@ -10,8 +10,8 @@ use super::Baseline;
 use crate::optimizer::HostAdam;
 use crate::policy::{HostMlp, Mlp, MlpPasses};
 use crate::sampler::{Batch, Path};
-use crate::tensor::{autodiff_device, matrix, to_vec_f64};
-use crate::{Result, error::ensure_finite};
+use crate::tensor::{autodiff_device, matrix, to_vec_f64, vector_f64};
+use crate::{FirstOrderOptimizer, Result, error::ensure_finite};
 
 /// Settings of [`MlpBaseline`] (defaults close to Stable-Baselines3's TRPO critic).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -49,7 +49,10 @@ impl Default for MlpBaselineConfig {
 }
 
 /// `V(s) = mlp(s)`, fitted by minibatch Adam on the squared error to the value targets.
-/// Minibatches are shuffled with the baseline's own seeded generator (deterministic).
+/// Minibatches are shuffled with the baseline's own seeded generator (deterministic). On
+/// burn-ndarray in `f32` (the default device) the epochs run on the host ([`HostMlp`],
+/// [`HostAdam`]): the steps tensor operations would take, bit for bit, without a tensor per
+/// operation; on any other device, in tensor operations there.
 ///
 /// ```
 /// use rl_core::{MlpBaseline, MlpBaselineConfig};
@@ -57,7 +60,7 @@ impl Default for MlpBaselineConfig {
 /// ```
 pub struct MlpBaseline {
     network: Mlp,
-    optimizer: HostAdam,
+    optimizer: Training,
     config: MlpBaselineConfig,
     rng: ChaCha8Rng,
     device: Device,
@@ -91,8 +94,8 @@ impl MlpBaseline {
         sizes.push(1);
         let network = Mlp::new(&sizes, 1.0, &mut rng, &device);
         Self {
+            optimizer: Training::for_network(&network, config.learning_rate),
             network,
-            optimizer: HostAdam::new(config.learning_rate, 2 * (sizes.len() - 1)),
             config,
             rng,
             device,
@@ -164,38 +167,139 @@ impl Baseline for MlpBaseline {
                 *v = (*v - mean) / std;
             }
         }
-        let mut order: Vec<usize> = (0..y.len()).collect();
-        let mb = self.config.minibatch_size.max(1);
-        // On the host: the same f32 steps as burn's autodiff and Adam on ndarray, without a
-        // tensor per operation (see `HostMlp`).
-        let mut network = HostMlp::of(&self.network);
+        let data = FitData {
+            observations: &obs,
+            observation_dim: od,
+            targets: &y,
+            epochs: self.config.epochs,
+            minibatch_size: self.config.minibatch_size.max(1),
+        };
+        self.network = match &mut self.optimizer {
+            Training::Host(adam) => data.fit_on_host(self.network.clone(), adam, &mut self.rng),
+            Training::Tensors(adam) => {
+                data.fit_with_tensors(self.network.clone(), adam, &mut self.rng)
+            }
+        };
+        Ok(())
+    }
+}
+
+/// How an [`MlpBaseline`]'s Adam steps are taken: on the host where that is burn-ndarray's
+/// `f32` arithmetic (the same steps, bit for bit, without a tensor per operation), else in
+/// tensor operations on the network's device (another backend, `f64`). Both keep Adam's state
+/// in burn's record format, so a saved state restores into either.
+#[derive(Clone)]
+enum Training {
+    Host(HostAdam),
+    Tensors(FirstOrderOptimizer),
+}
+
+impl Training {
+    fn for_network(network: &Mlp, learning_rate: f64) -> Self {
+        let weight = network.layers[0].weight.val();
+        if crate::kernels::is_ndarray_f32(&weight) {
+            Self::Host(HostAdam::new(learning_rate, 2 * network.layers.len()))
+        } else {
+            Self::Tensors(FirstOrderOptimizer::adam(learning_rate))
+        }
+    }
+
+    fn state(&self, network: &Mlp) -> Result<serde_json::Value> {
+        match self {
+            Self::Host(adam) => adam.state(&network.recorded_parameters()),
+            Self::Tensors(adam) => crate::resume::Resumable::state(adam),
+        }
+    }
+
+    fn restore(&mut self, state: &serde_json::Value, network: &Mlp) -> Result<()> {
+        match self {
+            Self::Host(adam) => adam.restore(state, &network.recorded_parameters()),
+            Self::Tensors(adam) => crate::resume::Resumable::restore(adam, state),
+        }
+    }
+}
+
+/// One fit's minibatch Adam epochs on the squared error to the targets.
+struct FitData<'a> {
+    /// Row-major network inputs.
+    observations: &'a [f32],
+    observation_dim: usize,
+    targets: &'a [f64],
+    epochs: usize,
+    minibatch_size: usize,
+}
+
+impl FitData<'_> {
+    /// The inputs of the minibatch `rows`, row-major, into `x`.
+    fn gather(&self, rows: &[usize], x: &mut Vec<f32>) {
+        let d = self.observation_dim;
+        x.clear();
+        x.extend(
+            rows.iter()
+                .flat_map(|&i| &self.observations[i * d..(i + 1) * d]),
+        );
+    }
+
+    /// The epochs on the host ([`HostMlp`], [`HostAdam`]).
+    fn fit_on_host(&self, network: Mlp, adam: &mut HostAdam, rng: &mut ChaCha8Rng) -> Mlp {
+        let mut host = HostMlp::of(&network);
         let mut passes = MlpPasses::default();
-        let mut gradients = network.gradient_buffers();
+        let mut gradients = host.gradient_buffers();
         let (mut x, mut output_gradient) = (Vec::new(), Vec::new());
-        for _ in 0..self.config.epochs {
-            order.shuffle(&mut self.rng);
-            for chunk in order.chunks(mb) {
-                x.clear();
-                x.extend(chunk.iter().flat_map(|&i| &obs[i * od..(i + 1) * od]));
-                let values = network.forward(&x, chunk.len(), &mut passes);
+        let mut order: Vec<usize> = (0..self.targets.len()).collect();
+        for _ in 0..self.epochs {
+            order.shuffle(rng);
+            for chunk in order.chunks(self.minibatch_size) {
+                self.gather(chunk, &mut x);
+                let values = host.forward(&x, chunk.len(), &mut passes);
                 // The gradient of mean((V(x) - t)^2) as burn's autodiff forms it: the residual
                 // times 1/n (the mean), twice (the square x * x: two equal products).
                 let scale = (1.0 / chunk.len() as f64) as f32;
                 output_gradient.clear();
                 output_gradient.extend(values.iter().zip(chunk).map(|(&v, &i)| {
-                    let half = (v - y[i] as f32) * scale;
+                    let half = (v - self.targets[i] as f32) * scale;
                     half + half
                 }));
-                network.parameter_gradients(&mut passes, &output_gradient, &mut gradients);
-                for (index, (values, gradient)) in
-                    network.parameters_mut().zip(&gradients).enumerate()
+                host.parameter_gradients(&mut passes, &output_gradient, &mut gradients);
+                for (index, (values, gradient)) in host.parameters_mut().zip(&gradients).enumerate()
                 {
-                    self.optimizer.step(index, values, gradient);
+                    adam.step(index, values, gradient);
                 }
             }
         }
-        self.network = network.write_into(self.network.clone());
-        Ok(())
+        host.write_into(network)
+    }
+
+    /// The same epochs in tensor operations on the network's device.
+    fn fit_with_tensors(
+        &self,
+        mut network: Mlp,
+        adam: &mut FirstOrderOptimizer,
+        rng: &mut ChaCha8Rng,
+    ) -> Mlp {
+        let plain = network.layers[0].weight.val().device().without_autodiff();
+        let mut x = Vec::new();
+        let mut order: Vec<usize> = (0..self.targets.len()).collect();
+        for _ in 0..self.epochs {
+            order.shuffle(rng);
+            for chunk in order.chunks(self.minibatch_size) {
+                self.gather(chunk, &mut x);
+                let t: Vec<f64> = chunk.iter().map(|&i| self.targets[i]).collect();
+                let x = matrix(&x, chunk.len(), self.observation_dim, &plain);
+                let t = vector_f64(&t, &plain).reshape([chunk.len(), 1]);
+                // The gradient of mean((V(x) - t)^2), by hand with the operations and in the
+                // order burn's autodiff uses (mean: 1/n; the square x * x: the sum of two equal
+                // products; then the network's reverse pass), so the steps are the ones
+                // autodiff would take, bit for bit, at a fraction of the cost.
+                let inputs = network.layer_inputs(x);
+                let residual = network.output_at(&inputs) - t;
+                let half = residual.mul_scalar(1.0 / chunk.len() as f64);
+                let gradients = network.parameter_gradients_at(&inputs, half.clone() + half);
+                let gradients = network.gradients_params(gradients);
+                network = adam.step_with_gradients(network, gradients);
+            }
+        }
+        network
     }
 }
 
@@ -244,7 +348,7 @@ impl crate::resume::Resumable for MlpBaseline {
         crate::resume::encode(
             &MlpBaselineState {
                 network: crate::flat::ModuleState::of(&self.network),
-                optimizer: self.optimizer.state(&self.network.recorded_parameters())?,
+                optimizer: self.optimizer.state(&self.network)?,
                 rng: crate::resume::RngState::of(&self.rng),
                 input_shift: self.input_shift.clone(),
                 input_scale: self.input_scale.clone(),
@@ -282,10 +386,85 @@ impl crate::resume::Resumable for MlpBaseline {
             .map_err(|e| crate::RlError::State(format!("MLP baseline: {e}")))?;
         let rng = state.rng.try_generator()?;
         let mut optimizer = self.optimizer.clone();
-        optimizer.restore(&state.optimizer, &network.recorded_parameters())?;
+        optimizer.restore(&state.optimizer, &network)?;
         (self.network, self.optimizer, self.rng) = (network, optimizer, rng);
         (self.input_shift, self.input_scale) = (state.input_shift, state.input_scale);
         (self.output_mean, self.output_std) = (state.output_mean, state.output_std);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flat::flat_params;
+    use crate::resume::Resumable;
+    use rand::Rng;
+
+    /// Two paths of pendulum-like observations and targets.
+    fn batch_and_targets(seed: u64) -> (Batch, Vec<Vec<f64>>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let path = |len: usize, rng: &mut ChaCha8Rng| Path {
+            observations: (0..3 * len).map(|_| rng.random_range(-8.0..8.0)).collect(),
+            actions: vec![0.0; len],
+            rewards: vec![0.0; len],
+            final_observation: vec![0.0; 3],
+            terminated: false,
+            truncated: true,
+        };
+        let paths = vec![path(200, &mut rng), path(137, &mut rng)];
+        let targets = paths
+            .iter()
+            .map(|p| {
+                (0..p.len())
+                    .map(|_| rng.random_range(-300.0..0.0))
+                    .collect()
+            })
+            .collect();
+        (
+            Batch {
+                paths,
+                observation_dim: 3,
+                action_dim: 1,
+            },
+            targets,
+        )
+    }
+
+    #[test]
+    fn host_and_tensor_fits_take_the_same_steps_bit_for_bit() {
+        for normalize in [false, true] {
+            let config = MlpBaselineConfig {
+                epochs: 3,
+                minibatch_size: 64,
+                normalize_inputs: normalize,
+                normalize_outputs: normalize,
+                ..MlpBaselineConfig::default()
+            };
+            let mut host = MlpBaseline::new(3, config.clone(), 9);
+            assert!(matches!(host.optimizer, Training::Host(_)));
+            let mut tensors = MlpBaseline::new(3, config, 9);
+            tensors.optimizer = Training::Tensors(FirstOrderOptimizer::adam(1e-3));
+            for seed in 0..2 {
+                let (batch, targets) = batch_and_targets(seed);
+                host.fit(&batch, &targets).unwrap();
+                tensors.fit(&batch, &targets).unwrap();
+            }
+            let bits = |b: &MlpBaseline| -> Vec<u64> {
+                flat_params(&b.network)
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect()
+            };
+            assert_eq!(bits(&host), bits(&tensors), "normalize {normalize}");
+            // Either one's saved Adam state restores into the other's kind.
+            let mut restored = MlpBaseline::new(3, host.config.clone(), 0);
+            restored.restore(&tensors.state().unwrap()).unwrap();
+            let (Training::Host(a), Training::Host(b)) = (&restored.optimizer, &host.optimizer)
+            else {
+                panic!("ndarray f32 baselines train on the host")
+            };
+            assert_eq!(a, b);
+        }
     }
 }

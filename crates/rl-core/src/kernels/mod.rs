@@ -40,13 +40,14 @@ fn has_extension(device: Device) -> bool {
     }
 }
 
-/// Whether the device is burn-ndarray's, whose arithmetic the host-side passes
-/// ([`crate::policy::HostMlp`]) reproduce to the bit.
-pub(crate) fn is_ndarray(device: Device) -> bool {
-    matches!(
-        device.without_autodiff().as_dispatch(),
-        DispatchDevice::NdArray(_)
-    )
+/// Whether `tensor` is an `f32` tensor of burn-ndarray, whose arithmetic the host-side passes
+/// ([`crate::policy::HostMlp`], [`crate::optimizer::HostAdam`]) reproduce to the bit.
+pub(crate) fn is_ndarray_f32<const D: usize>(tensor: &burn::prelude::Tensor<D>) -> bool {
+    tensor.dtype() == burn::tensor::DType::F32
+        && matches!(
+            tensor.device().without_autodiff().as_dispatch(),
+            DispatchDevice::NdArray(_)
+        )
 }
 
 /// A tensor's `f32` values as bits, for the kernels' bit-for-bit tests.

@@ -6,11 +6,12 @@
 //!
 //! | trait | takes | implementations | used by |
 //! |---|---|---|---|
-//! | [`GradientOptimizer`] | a burn module and a differentiable loss | [`FirstOrderOptimizer`] (Adam) | REINFORCE |
+//! | [`GradientOptimizer`] | a burn module and a differentiable loss | [`FirstOrderOptimizer`] (Adam) | REINFORCE, [`MlpBaseline`](crate::MlpBaseline) off burn-ndarray `f32` |
 //! | [`TrustRegionOptimizer`] | a [`ConstrainedProblem`] and a radius | [`ConjugateGradientOptimizer`] | TRPO |
 //!
 //! Beside them, [`HostAdam`] is burn's Adam on plain `f32` slices (the same steps and saved
-//! record), for networks trained on the host ([`MlpBaseline`](crate::MlpBaseline)'s).
+//! record), for networks trained on the host ([`MlpBaseline`](crate::MlpBaseline)'s on
+//! burn-ndarray `f32`).
 
 use burn::module::Module;
 use burn::prelude::Tensor;

@@ -299,7 +299,7 @@ impl super::FisherVectorProduct for GaussianMlpPolicy {
             .mul_scalar(-2.0)
             .exp()
             .reshape([1, self.action_dim()]);
-        if crate::kernels::is_ndarray(input.device()) {
+        if crate::kernels::is_ndarray_f32(&input) {
             host_fisher_operator(&self.mean_network, input, inv_var)
         } else {
             tensor_fisher_operator(self.mean_network.clone(), input, inv_var)
