@@ -231,7 +231,8 @@ mod tests {
             .map(f32::from_bits)
             .flat_map(|x| [x, -x])
             .collect();
-        let mut paths: Vec<(&str, fn(&mut [f32]))> = vec![
+        type Path = (&'static str, fn(&mut [f32]));
+        let mut paths: Vec<Path> = vec![
             ("portable", tanh_chunks::<Separate>),
             ("scalar", |v| v.iter_mut().for_each(|x| *x = tanh_f32(*x))),
         ];
