@@ -86,27 +86,11 @@ impl crate::resume::Resumable for FirstOrderOptimizer {
             .to_record()
             .into_bytes()
             .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
-        Ok(serde_json::json!({
-            "learning_rate": self.learning_rate,
-            "record": crate::resume::to_base64(&bytes),
-        }))
+        Ok(super::host_adam::saved_state(self.learning_rate, &bytes))
     }
 
     fn restore(&mut self, state: &serde_json::Value) -> crate::Result<()> {
-        #[derive(serde::Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Saved {
-            learning_rate: f64,
-            record: String,
-        }
-        let saved: Saved = crate::resume::decode(state, "Adam")?;
-        crate::resume::ensure(saved.learning_rate == self.learning_rate, || {
-            format!(
-                "Adam: saved with learning rate {}, this run has {}",
-                saved.learning_rate, self.learning_rate
-            )
-        })?;
-        let bytes = crate::resume::from_base64(&saved.record, "Adam's record")?;
+        let bytes = super::host_adam::saved_record(state, self.learning_rate)?;
         let record = OptimizerRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes))
             .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
         self.inner = self.inner.clone().load_record(record);

@@ -165,10 +165,7 @@ impl HostAdam {
         let bytes = writer
             .into_bytes()
             .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
-        Ok(serde_json::json!({
-            "learning_rate": self.learning_rate,
-            "record": to_base64(&bytes),
-        }))
+        Ok(saved_state(self.learning_rate, &bytes))
     }
 
     /// Restores a state saved by [`HostAdam::state`] or by [`crate::FirstOrderOptimizer`] on
@@ -183,20 +180,7 @@ impl HostAdam {
         state: &serde_json::Value,
         parameters: &[RecordedParameter],
     ) -> Result<()> {
-        #[derive(serde::Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Saved {
-            learning_rate: f64,
-            record: String,
-        }
-        let saved: Saved = crate::resume::decode(state, "Adam")?;
-        ensure(saved.learning_rate == self.learning_rate, || {
-            format!(
-                "Adam: saved with learning rate {}, this run has {}",
-                saved.learning_rate, self.learning_rate
-            )
-        })?;
-        let bytes = from_base64(&saved.record, "Adam's record")?;
+        let bytes = saved_record(state, self.learning_rate)?;
         let bad = |e: burn_pack::Error| crate::RlError::State(format!("Adam's record: {e}"));
         let reader = Reader::from_bytes(Bytes::from_bytes_vec(bytes)).map_err(bad)?;
         let times = reader.scalars().clone();
@@ -246,6 +230,33 @@ impl HostAdam {
         self.moments = restored;
         Ok(())
     }
+}
+
+/// `{"learning_rate", "record"}`, burn's optimizer record as base64: how both this module's
+/// and [`crate::FirstOrderOptimizer`]'s Adam save their state.
+pub(super) fn saved_state(learning_rate: f64, record: &[u8]) -> serde_json::Value {
+    serde_json::json!({
+        "learning_rate": learning_rate,
+        "record": to_base64(record),
+    })
+}
+
+/// The record bytes of a state saved by [`saved_state`], which must be for `learning_rate`.
+pub(super) fn saved_record(state: &serde_json::Value, learning_rate: f64) -> Result<Vec<u8>> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Saved {
+        learning_rate: f64,
+        record: String,
+    }
+    let saved: Saved = crate::resume::decode(state, "Adam")?;
+    ensure(saved.learning_rate == learning_rate, || {
+        format!(
+            "Adam: saved with learning rate {}, this run has {learning_rate}",
+            saved.learning_rate
+        )
+    })?;
+    from_base64(&saved.record, "Adam's record")
 }
 
 #[cfg(test)]
