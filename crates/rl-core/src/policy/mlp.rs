@@ -183,7 +183,29 @@ impl Mlp {
     }
 
     /// The parameters as burn's optimizer record names them (id, module path and shape), in
-    /// the order of [`HostMlp::parameters_mut`](super::HostMlp::parameters_mut).
+    /// the order of [`HostMlp::parameters_mut`](super::HostMlp::parameters_mut): what
+    /// [`HostAdam`](crate::optimizer::HostAdam) saves its state under.
+    ///
+    /// ```
+    /// use rand::SeedableRng;
+    /// use rl_core::optimizer::HostAdam;
+    /// use rl_core::policy::{HostMlp, Mlp};
+    /// let device = rl_core::tensor::cpu_device();
+    /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    /// let mlp = Mlp::new(&[3, 4, 1], 1.0, &mut rng, &device);
+    /// let named = mlp.recorded_parameters();
+    /// assert_eq!((named[0].path.as_str(), named[0].shape.as_slice()), ("layers.0.weight", &[3, 4][..]));
+    ///
+    /// let mut host = HostMlp::of(&mlp);
+    /// let mut adam = HostAdam::new(1e-3, named.len());
+    /// for (i, values) in host.parameters_mut().enumerate() {
+    ///     let gradient = vec![1.0; values.len()];
+    ///     adam.step(i, values, &gradient);
+    /// }
+    /// let mut restored = HostAdam::new(1e-3, named.len());
+    /// restored.restore(&adam.state(&named).unwrap(), &named).unwrap();
+    /// assert_eq!(restored, adam);
+    /// ```
     pub fn recorded_parameters(&self) -> Vec<RecordedParameter> {
         let mut named = Vec::with_capacity(2 * self.layers.len());
         for (i, layer) in self.layers.iter().enumerate() {
