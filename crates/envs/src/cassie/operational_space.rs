@@ -21,7 +21,10 @@
 //! torque held for 5 ms can follow), a planted foot for every foot that touches the ground
 //! (x, z and pitch of its foot-mid site held: flat on the ground; with only point contacts the
 //! foot could roll about one point and its commands would fight the centre of mass), and, on
-//! a test rig that holds the pelvis, the three pelvis joints.
+//! a test rig that holds the pelvis, the three pelvis joints. The held joints' rows are unit
+//! rows (`qdd_k = 0`); rather than carried in `C`, they are eliminated exactly: the system is
+//! solved in the remaining free joints, with the free block of `M` (dense, by Cholesky) and
+//! the free columns of the other constraints, and the held joints' rows of `N` are zero.
 //! The task accelerations are then affine in the torques, `xdd = G tau + b` with
 //! `G = J N S^T` and `b = -J N h + Jdot qdot` (`J`: the 7 task Jacobian rows; `Jdot qdot` by
 //! differencing `J` over the last control step). The torques minimise
@@ -43,7 +46,6 @@
 
 use std::sync::Arc;
 
-use mujoco_rs::mujoco_c::mj_solveM;
 use mujoco_rs::prelude::*;
 use nalgebra::{DMatrix, DVector};
 use rl_core::{Result, RlError};
@@ -123,8 +125,38 @@ pub struct OperationalSpaceController {
     connects: Vec<Connect>,
     posture: [f64; 6],
     nv: usize,
+    /// The joints the dynamics are solved in, without and with the pelvis held.
+    free: [FreeJoints; 2],
     /// The task Jacobian and the time at which it was taken, for `Jdot qdot`.
     previous: Option<(f64, DMatrix<f64>)>,
+    /// The dense mass matrix, reused from call to call.
+    full_mass: Vec<f64>,
+}
+
+/// The degrees of freedom the controller solves the dynamics in: all but the ones it holds
+/// fixed (qdd = 0: the locked joints and springs, and on a rig the pelvis). Their constraint
+/// rows would be unit rows; they are eliminated instead.
+#[derive(Clone, Debug)]
+struct FreeJoints {
+    dofs: Vec<usize>,
+    /// Where each motor's dof is in `dofs`.
+    motor_columns: [usize; 6],
+}
+
+impl FreeJoints {
+    fn new(nv: usize, indices: &ControllerIndices, pelvis_held: bool) -> Self {
+        let held = |k: &usize| indices.locked_dofs.contains(k) || (pelvis_held && *k < 3);
+        let dofs: Vec<usize> = (0..nv).filter(|k| !held(k)).collect();
+        let motor_columns = indices.motor_dofs.map(|m| {
+            dofs.iter()
+                .position(|&d| d == m)
+                .expect("the motors are not held")
+        });
+        Self {
+            dofs,
+            motor_columns,
+        }
+    }
 }
 
 impl OperationalSpaceController {
@@ -147,11 +179,13 @@ impl OperationalSpaceController {
         let nv = model.ffi().nv as usize;
         Self {
             gains,
+            free: [false, true].map(|held| FreeJoints::new(nv, &indices, held)),
             indices,
             connects,
             posture: [0.0; 6],
             nv,
             previous: None,
+            full_mass: vec![0.0; nv * nv],
         }
     }
 
@@ -196,11 +230,11 @@ impl OperationalSpaceController {
                 .map(|(b, p)| b - p),
         );
 
-        // Rigid constraints C.
+        let free = &self.free[usize::from(pelvis_held)];
+        let nf = free.dofs.len();
+
+        // The other rigid constraints C.
         let mut rows: Vec<f64> = Vec::with_capacity(32 * nv);
-        let unit = |rows: &mut Vec<f64>, dof: usize| {
-            rows.extend((0..nv).map(|k| if k == dof { 1.0 } else { 0.0 }));
-        };
         for c in &self.connects {
             // World positions of the anchors: body position + rotation x local anchor.
             let p: [[f64; 3]; 2] = std::array::from_fn(|s| {
@@ -213,14 +247,6 @@ impl OperationalSpaceController {
             let (j1, _) = data.jac(true, false, &p[0], c.bodies[0]);
             let (j2, _) = data.jac(true, false, &p[1], c.bodies[1]);
             rows.extend(j1.iter().zip(&j2).map(|(a, b)| a - b));
-        }
-        for &dof in &idx.locked_dofs {
-            unit(&mut rows, dof);
-        }
-        if pelvis_held {
-            for dof in 0..3 {
-                unit(&mut rows, dof);
-            }
         }
         // The feet's site Jacobians (translation, rotation): task rows, and constraint rows
         // for a foot that touches the ground, which is planted flat (x, z and pitch held).
@@ -259,28 +285,54 @@ impl OperationalSpaceController {
         }
         task[(6, 2)] = 1.0;
 
-        // N = M^-1 - M^-1 C^T (C M^-1 C^T + eps I)^-1 C M^-1 (eps: in case rows are redundant).
-        // Only N R^T is needed, for R = the 7 task rows and the 6 motor joints' unit rows: N
-        // is symmetric, so its columns give the rows R N.
-        let minv_ct = solve_mass(data, constraint.transpose());
-        let mut phi = &constraint * &minv_ct;
+        // In the free joints F: N = M^-1 - M^-1 C^T (C M^-1 C^T + eps I)^-1 C M^-1 with M the
+        // free block of the mass matrix and C the constraints' free columns (eps: in case rows
+        // are redundant); the held joints do not move, so their rows of N are zero. Only
+        // N R^T is needed, for R = the 7 task rows and the 6 motor joints' unit rows: N is
+        // symmetric, so its columns give the rows R N. With M = L L^T, A = L^-1 C^T and
+        // B = L^-1 R^T: N R^T = L^-T (B - A (A^T A + eps I)^-1 A^T B).
+        let full_mass = &mut self.full_mass;
+        data.full_m(full_mass)
+            .map_err(|e| RlError::Dimension(format!("operational-space controller: {e:?}")))?;
+        let dofs = &free.dofs;
+        let mass = DMatrix::from_fn(nf, nf, |r, c| full_mass[dofs[r] * nv + dofs[c]]);
+        let mass = mass.cholesky().ok_or_else(|| singular("the mass matrix"))?;
+        let mut rhs = DMatrix::zeros(nf, m + 13);
+        for (c, &dof) in dofs.iter().enumerate() {
+            for r in 0..m {
+                rhs[(c, r)] = constraint[(r, dof)];
+            }
+            for r in 0..7 {
+                rhs[(c, m + r)] = task[(r, dof)];
+            }
+        }
+        for (motor, &c) in free.motor_columns.iter().enumerate() {
+            rhs[(c, m + 7 + motor)] = 1.0;
+        }
+        substitute_mut(mass.l_dirty(), &mut rhs, Substitution::Forward);
+        if rhs.as_slice().iter().any(|x| !x.is_finite()) {
+            return Err(singular("the mass matrix"));
+        }
+        let (a, b) = (rhs.columns(0, m), rhs.columns(m, 13));
+        // (nalgebra's `tr_mul` runs dot products one entry at a time; a transposed copy and
+        // a product are several times faster here.)
+        let a_t = a.transpose();
+        let mut phi = &a_t * a;
         let eps = 1e-9 * phi.diagonal().mean().max(1e-12);
         for i in 0..m {
             phi[(i, i)] += eps;
         }
-        let mut rows_t = DMatrix::zeros(nv, 13);
-        rows_t.columns_mut(0, 7).copy_from(&task.transpose());
-        for (r, &dof) in idx.motor_dofs.iter().enumerate() {
-            rows_t[(dof, 7 + r)] = 1.0;
-        }
-        let y = solve_mass(data, rows_t);
-        if minv_ct.iter().chain(y.iter()).any(|x| !x.is_finite()) {
-            return Err(singular("the mass matrix"));
-        }
-        let phi_chol = phi
+        let phi = phi
             .cholesky()
             .ok_or_else(|| singular("the constraint inertia"))?;
-        let n_rt = &y - &minv_ct * phi_chol.solve(&(&constraint * &y));
+        let mut t = &a_t * b;
+        substitute_mut(phi.l_dirty(), &mut t, Substitution::Both);
+        let mut n_rt_free = b - a * t;
+        substitute_mut(mass.l_dirty(), &mut n_rt_free, Substitution::Backward);
+        let mut n_rt = DMatrix::zeros(nv, 13);
+        for (r, &dof) in dofs.iter().enumerate() {
+            n_rt.row_mut(dof).copy_from(&n_rt_free.row(r));
+        }
         let rnh = n_rt.tr_mul(&h);
 
         // Task map G = J N S^T, offset b = -J N h + Jdot qdot.
@@ -324,22 +376,156 @@ impl OperationalSpaceController {
     }
 }
 
-/// `M^-1 X` for the columns of `X` (nv x k), with the sparse factorisation of the mass matrix
-/// MuJoCo computed in the last step or forward pass (`mj_solveM`).
-fn solve_mass(data: &mut Data, rhs: DMatrix<f64>) -> DMatrix<f64> {
-    let (nv, k) = rhs.shape();
-    let mut x = DMatrix::zeros(nv, k);
-    // SAFETY: both buffers hold k contiguous vectors of nv values (column-major), the layout
-    // mj_solveM reads and writes; the model is the data's own.
-    unsafe {
-        let model = data.model().ffi() as *const _;
-        mj_solveM(
-            model,
-            data.ffi_mut(),
-            x.as_mut_ptr(),
-            rhs.as_ptr(),
-            k as i32,
-        );
+/// Which triangular systems [`substitute_mut`] solves, for `L` lower triangular.
+#[derive(Clone, Copy, PartialEq)]
+enum Substitution {
+    /// `L y = b`.
+    Forward,
+    /// `L^T x = b`.
+    Backward,
+    /// `L L^T x = b` (both, forward first): a Cholesky solve.
+    Both,
+}
+
+/// Solves `which` system for every column of `b` in place, `L` the lower triangle of `l`
+/// (as nalgebra's `Cholesky::l_dirty` holds it). nalgebra's own solves go one column after
+/// another with short strided loops, which made them most of the controller's time; this
+/// applies each step to all columns at once, with the CPU's widest vectors.
+fn substitute_mut(l: &DMatrix<f64>, b: &mut DMatrix<f64>, which: Substitution) {
+    let (n, k) = b.shape();
+    // Row-major, each row padded with zero columns to whole vectors of 8 (zero columns stay
+    // zero and touch no other column), so that a row's values are contiguous.
+    let width = k.div_ceil(8) * 8;
+    let mut x = vec![0.0; n * width];
+    for (c, values) in b.as_slice().chunks_exact(n.max(1)).enumerate() {
+        for (r, &v) in values.iter().enumerate() {
+            x[r * width + c] = v;
+        }
     }
-    x
+    let (forward, backward) = (
+        which != Substitution::Backward,
+        which != Substitution::Forward,
+    );
+    substitute(l.as_slice(), n, &mut x, width, forward, backward);
+    for (c, values) in b.as_mut_slice().chunks_exact_mut(n.max(1)).enumerate() {
+        for (r, v) in values.iter_mut().enumerate() {
+            *v = x[r * width + c];
+        }
+    }
+}
+
+/// The substitutions of [`substitute_mut`] on row-major `x` (`n` rows of `width`), with the
+/// CPU's widest vectors. Products, differences and quotients only, never fused, so every
+/// path gives the same values.
+fn substitute(l: &[f64], n: usize, x: &mut [f64], width: usize, forward: bool, backward: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU supports the features the function is compiled for.
+        return unsafe { substitute_avx512(l, n, x, width, forward, backward) };
+    }
+    #[cfg(target_arch = "x86_64")]
+    if is_x86_feature_detected!("avx2") {
+        // SAFETY: as above.
+        return unsafe { substitute_avx2(l, n, x, width, forward, backward) };
+    }
+    substitute_portable(l, n, x, width, forward, backward);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn substitute_avx512(
+    l: &[f64],
+    n: usize,
+    x: &mut [f64],
+    width: usize,
+    forward: bool,
+    backward: bool,
+) {
+    substitute_portable(l, n, x, width, forward, backward);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn substitute_avx2(
+    l: &[f64],
+    n: usize,
+    x: &mut [f64],
+    width: usize,
+    forward: bool,
+    backward: bool,
+) {
+    substitute_portable(l, n, x, width, forward, backward);
+}
+
+#[inline(always)]
+fn substitute_portable(
+    l: &[f64],
+    n: usize,
+    x: &mut [f64],
+    width: usize,
+    forward: bool,
+    backward: bool,
+) {
+    // Column i of L (column-major, n x n), from the diagonal down.
+    let column = |i: usize| &l[i * n + i..(i + 1) * n];
+    // L y = b, top down: y_i = b_i / L_ii, then b_j -= y_i L_ji below.
+    for i in (0..n).filter(|_| forward) {
+        let (diagonal, below_diagonal) = column(i).split_first().expect("a square factor");
+        let (above, below) = x.split_at_mut((i + 1) * width);
+        let row = &mut above[i * width..];
+        row.iter_mut().for_each(|v| *v /= diagonal);
+        for (target, &factor) in below.chunks_exact_mut(width).zip(below_diagonal) {
+            for (t, &v) in target.iter_mut().zip(row.iter()) {
+                *t -= v * factor;
+            }
+        }
+    }
+    // L^T x = y, bottom up: x_i = (y_i - sum_j L_ji x_j) / L_ii over j > i.
+    let mut dot = vec![0.0; width];
+    for i in (0..n).rev().filter(|_| backward) {
+        let (diagonal, below_diagonal) = column(i).split_first().expect("a square factor");
+        let (head, rest) = x.split_at_mut((i + 1) * width);
+        dot.iter_mut().for_each(|d| *d = 0.0);
+        for (row, &factor) in rest.chunks_exact(width).zip(below_diagonal) {
+            for (d, &v) in dot.iter_mut().zip(row) {
+                *d += factor * v;
+            }
+        }
+        for (v, &d) in head[i * width..].iter_mut().zip(&dot) {
+            *v = (*v - d) / diagonal;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn the_substitutions_solve_their_systems() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for n in [1, 2, 7, 8, 9, 21, 26] {
+            for k in [1, 5, 13, 27] {
+                let a = DMatrix::from_fn(n, n + 3, |_, _| rng.random_range(-1.0..1.0));
+                let spd = &a * a.transpose() + DMatrix::identity(n, n) * 0.1;
+                let b = DMatrix::from_fn(n, k, |_, _| rng.random_range(-10.0..10.0));
+                let cholesky = spd.clone().cholesky().expect("positive definite");
+                let l = cholesky.l();
+                for (which, system) in [
+                    (Substitution::Forward, l.clone()),
+                    (Substitution::Backward, l.transpose()),
+                    (Substitution::Both, spd.clone()),
+                ] {
+                    let mut x = b.clone();
+                    substitute_mut(cholesky.l_dirty(), &mut x, which);
+                    let residual = (&system * &x - &b).abs().max();
+                    assert!(
+                        residual < 1e-9,
+                        "{n} x {n}, {k} columns: residual {residual:e}"
+                    );
+                }
+            }
+        }
+    }
 }
