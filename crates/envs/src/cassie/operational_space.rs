@@ -46,6 +46,7 @@
 
 use std::sync::Arc;
 
+use mujoco_rs::mujoco_c::{mj_jac, mj_jacSite};
 use mujoco_rs::prelude::*;
 use nalgebra::{DMatrix, DVector};
 use rl_core::{Result, RlError};
@@ -129,8 +130,68 @@ pub struct OperationalSpaceController {
     free: [FreeJoints; 2],
     /// The task Jacobian and the time at which it was taken, for `Jdot qdot`.
     previous: Option<(f64, DMatrix<f64>)>,
-    /// The dense mass matrix, reused from call to call.
+    /// MuJoCo's outputs, reused from call to call.
+    scratch: Scratch,
+}
+
+/// Buffers for what MuJoCo writes (Jacobians: 3 x nv each, row-major; the dense mass
+/// matrix) and the constraint rows, reused from one control step to the next.
+#[derive(Clone, Debug)]
+struct Scratch {
+    anchors: [Vec<f64>; 2],
+    feet: [[Vec<f64>; 2]; 2],
+    com: Vec<f64>,
+    rows: Vec<f64>,
     full_mass: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(nv: usize) -> Self {
+        let jacobian = || vec![0.0; 3 * nv];
+        Self {
+            anchors: [jacobian(), jacobian()],
+            feet: [[jacobian(), jacobian()], [jacobian(), jacobian()]],
+            com: jacobian(),
+            rows: Vec::with_capacity(32 * nv),
+            full_mass: vec![0.0; nv * nv],
+        }
+    }
+}
+
+/// The translational Jacobian of `point` (world frame) on `body`, into `jacp` (3 x nv).
+fn point_jacobian(data: &Data, point: &[f64; 3], body: usize, jacp: &mut [f64]) {
+    assert_eq!(jacp.len(), 3 * data.model().ffi().nv as usize);
+    assert!(body < data.model().ffi().nbody as usize);
+    // SAFETY: `jacp` holds the 3 nv values mj_jac writes (it writes nothing through the null
+    // rotation pointer) and `body` is one of the model's bodies.
+    unsafe {
+        mj_jac(
+            data.model().ffi(),
+            data.ffi(),
+            jacp.as_mut_ptr(),
+            std::ptr::null_mut(),
+            point,
+            body as i32,
+        );
+    }
+}
+
+/// The translational and rotational Jacobians of `site` into `jac` (3 x nv each).
+fn site_jacobian(data: &Data, site: usize, jac: &mut [Vec<f64>; 2]) {
+    let nv = data.model().ffi().nv as usize;
+    assert!(jac.iter().all(|j| j.len() == 3 * nv));
+    assert!(site < data.model().ffi().nsite as usize);
+    let [jacp, jacr] = jac;
+    // SAFETY: both buffers hold the 3 nv values mj_jacSite writes; `site` is the model's.
+    unsafe {
+        mj_jacSite(
+            data.model().ffi(),
+            data.ffi(),
+            jacp.as_mut_ptr(),
+            jacr.as_mut_ptr(),
+            site as i32,
+        );
+    }
 }
 
 /// The degrees of freedom the controller solves the dynamics in: all but the ones it holds
@@ -185,7 +246,7 @@ impl OperationalSpaceController {
             posture: [0.0; 6],
             nv,
             previous: None,
-            full_mass: vec![0.0; nv * nv],
+            scratch: Scratch::new(nv),
         }
     }
 
@@ -234,7 +295,9 @@ impl OperationalSpaceController {
         let nf = free.dofs.len();
 
         // The other rigid constraints C.
-        let mut rows: Vec<f64> = Vec::with_capacity(32 * nv);
+        let scratch = &mut self.scratch;
+        let rows = &mut scratch.rows;
+        rows.clear();
         for c in &self.connects {
             // World positions of the anchors: body position + rotation x local anchor.
             let p: [[f64; 3]; 2] = std::array::from_fn(|s| {
@@ -244,41 +307,43 @@ impl OperationalSpaceController {
                     x[i] + r[3 * i] * a[0] + r[3 * i + 1] * a[1] + r[3 * i + 2] * a[2]
                 })
             });
-            let (j1, _) = data.jac(true, false, &p[0], c.bodies[0]);
-            let (j2, _) = data.jac(true, false, &p[1], c.bodies[1]);
-            rows.extend(j1.iter().zip(&j2).map(|(a, b)| a - b));
+            let [j1, j2] = &mut scratch.anchors;
+            point_jacobian(data, &p[0], c.bodies[0], j1);
+            point_jacobian(data, &p[1], c.bodies[1], j2);
+            rows.extend(j1.iter().zip(j2.iter()).map(|(a, b)| a - b));
         }
         // The feet's site Jacobians (translation, rotation): task rows, and constraint rows
         // for a foot that touches the ground, which is planted flat (x, z and pitch held).
-        let feet = idx.foot_sites.map(|site| data.jac_site(true, true, site));
+        for (site, jac) in idx.foot_sites.iter().zip(&mut scratch.feet) {
+            site_jacobian(data, *site, jac);
+        }
+        let feet = &scratch.feet;
         let geom_body = data.model().geom_bodyid();
-        let touching: Vec<usize> = (0..2)
-            .filter(|&f| {
-                data.contact().iter().any(|con| {
-                    con.geom
-                        .iter()
-                        .any(|&g| geom_body[g as usize] as usize == idx.foot_bodies[f])
-                })
-            })
-            .collect();
-        for f in touching {
-            let (jacp, jacr) = &feet[f];
-            rows.extend_from_slice(&jacp[..nv]);
-            rows.extend_from_slice(&jacp[2 * nv..]);
-            rows.extend_from_slice(&jacr[nv..2 * nv]);
+        for (f, [jacp, jacr]) in feet.iter().enumerate() {
+            let touching = data.contact().iter().any(|con| {
+                con.geom
+                    .iter()
+                    .any(|&g| geom_body[g as usize] as usize == idx.foot_bodies[f])
+            });
+            if touching {
+                rows.extend_from_slice(&jacp[..nv]);
+                rows.extend_from_slice(&jacp[2 * nv..]);
+                rows.extend_from_slice(&jacr[nv..2 * nv]);
+            }
         }
         let m = rows.len() / nv;
         let constraint = DMatrix::from_row_slice(m, nv, &rows);
 
         // Task Jacobian J: feet (x, z), centre of mass (x, z), pelvis pitch.
         let mut task = DMatrix::zeros(7, nv);
-        for (f, (jacp, _)) in feet.iter().enumerate() {
+        for (f, [jacp, _]) in feet.iter().enumerate() {
             for k in 0..nv {
                 task[(2 * f, k)] = jacp[k];
                 task[(2 * f + 1, k)] = jacp[2 * nv + k];
             }
         }
-        let com = data.jac_subtree_com(idx.pelvis);
+        let com = &mut scratch.com;
+        data.jac_subtree_com_into(idx.pelvis, com);
         for k in 0..nv {
             task[(4, k)] = com[k];
             task[(5, k)] = com[2 * nv + k];
@@ -291,7 +356,7 @@ impl OperationalSpaceController {
         // N R^T is needed, for R = the 7 task rows and the 6 motor joints' unit rows: N is
         // symmetric, so its columns give the rows R N. With M = L L^T, A = L^-1 C^T and
         // B = L^-1 R^T: N R^T = L^-T (B - A (A^T A + eps I)^-1 A^T B).
-        let full_mass = &mut self.full_mass;
+        let full_mass = &mut scratch.full_mass;
         data.full_m(full_mass)
             .map_err(|e| RlError::Dimension(format!("operational-space controller: {e:?}")))?;
         let dofs = &free.dofs;
@@ -398,8 +463,8 @@ fn substitute_mut(l: &DMatrix<f64>, b: &mut DMatrix<f64>, which: Substitution) {
     let width = k.div_ceil(8) * 8;
     let mut x = vec![0.0; n * width];
     for (c, values) in b.as_slice().chunks_exact(n.max(1)).enumerate() {
-        for (r, &v) in values.iter().enumerate() {
-            x[r * width + c] = v;
+        for (x, &v) in x[c..].iter_mut().step_by(width).zip(values) {
+            *x = v;
         }
     }
     let (forward, backward) = (
@@ -408,8 +473,8 @@ fn substitute_mut(l: &DMatrix<f64>, b: &mut DMatrix<f64>, which: Substitution) {
     );
     substitute(l.as_slice(), n, &mut x, width, forward, backward);
     for (c, values) in b.as_mut_slice().chunks_exact_mut(n.max(1)).enumerate() {
-        for (r, v) in values.iter_mut().enumerate() {
-            *v = x[r * width + c];
+        for (v, &x) in values.iter_mut().zip(x[c..].iter().step_by(width)) {
+            *v = x;
         }
     }
 }
