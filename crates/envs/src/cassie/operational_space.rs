@@ -332,7 +332,7 @@ impl OperationalSpaceController {
             }
         }
         let m = rows.len() / nv;
-        let constraint = DMatrix::from_row_slice(m, nv, &rows);
+        let constraint = DMatrix::from_row_slice(m, nv, rows);
 
         // Task Jacobian J: feet (x, z), centre of mass (x, z), pelvis pitch.
         let mut task = DMatrix::zeros(7, nv);
