@@ -471,7 +471,14 @@ fn substitute_mut(l: &DMatrix<f64>, b: &mut DMatrix<f64>, which: Substitution) {
         which != Substitution::Backward,
         which != Substitution::Forward,
     );
-    substitute(l.as_slice(), n, &mut x, width, forward, backward);
+    let job = Substitutions {
+        l: l.as_slice(),
+        n,
+        width,
+        forward,
+        backward,
+    };
+    job.run(&mut x);
     for (c, values) in b.as_mut_slice().chunks_exact_mut(n.max(1)).enumerate() {
         for (v, &x) in values.iter_mut().zip(x[c..].iter().step_by(width)) {
             *v = x;
@@ -479,85 +486,76 @@ fn substitute_mut(l: &DMatrix<f64>, b: &mut DMatrix<f64>, which: Substitution) {
     }
 }
 
-/// The substitutions of [`substitute_mut`] on row-major `x` (`n` rows of `width`), with the
-/// CPU's widest vectors. Products, differences and quotients only, never fused, so every
-/// path gives the same values.
-fn substitute(l: &[f64], n: usize, x: &mut [f64], width: usize, forward: bool, backward: bool) {
-    #[cfg(target_arch = "x86_64")]
-    if is_x86_feature_detected!("avx512f") {
-        // SAFETY: the CPU supports the features the function is compiled for.
-        return unsafe { substitute_avx512(l, n, x, width, forward, backward) };
+/// The substitutions of [`substitute_mut`] on a row-major `x` of `n` rows of `width`, `l`
+/// the factor (column-major, `n x n`).
+struct Substitutions<'a> {
+    l: &'a [f64],
+    n: usize,
+    width: usize,
+    forward: bool,
+    backward: bool,
+}
+
+impl Substitutions<'_> {
+    /// Runs them with the CPU's widest vectors. Products, differences and quotients only,
+    /// never fused, so every path gives the same values.
+    fn run(&self, x: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports the features the function is compiled for.
+            return unsafe { self.run_avx512(x) };
+        }
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx2") {
+            // SAFETY: as above.
+            return unsafe { self.run_avx2(x) };
+        }
+        self.run_portable(x);
     }
+
     #[cfg(target_arch = "x86_64")]
-    if is_x86_feature_detected!("avx2") {
-        // SAFETY: as above.
-        return unsafe { substitute_avx2(l, n, x, width, forward, backward) };
+    #[target_feature(enable = "avx512f")]
+    unsafe fn run_avx512(&self, x: &mut [f64]) {
+        self.run_portable(x);
     }
-    substitute_portable(l, n, x, width, forward, backward);
-}
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn substitute_avx512(
-    l: &[f64],
-    n: usize,
-    x: &mut [f64],
-    width: usize,
-    forward: bool,
-    backward: bool,
-) {
-    substitute_portable(l, n, x, width, forward, backward);
-}
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&self, x: &mut [f64]) {
+        self.run_portable(x);
+    }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn substitute_avx2(
-    l: &[f64],
-    n: usize,
-    x: &mut [f64],
-    width: usize,
-    forward: bool,
-    backward: bool,
-) {
-    substitute_portable(l, n, x, width, forward, backward);
-}
-
-#[inline(always)]
-fn substitute_portable(
-    l: &[f64],
-    n: usize,
-    x: &mut [f64],
-    width: usize,
-    forward: bool,
-    backward: bool,
-) {
-    // Column i of L (column-major, n x n), from the diagonal down.
-    let column = |i: usize| &l[i * n + i..(i + 1) * n];
-    // L y = b, top down: y_i = b_i / L_ii, then b_j -= y_i L_ji below.
-    for i in (0..n).filter(|_| forward) {
-        let (diagonal, below_diagonal) = column(i).split_first().expect("a square factor");
-        let (above, below) = x.split_at_mut((i + 1) * width);
-        let row = &mut above[i * width..];
-        row.iter_mut().for_each(|v| *v /= diagonal);
-        for (target, &factor) in below.chunks_exact_mut(width).zip(below_diagonal) {
-            for (t, &v) in target.iter_mut().zip(row.iter()) {
-                *t -= v * factor;
+    #[inline(always)]
+    fn run_portable(&self, x: &mut [f64]) {
+        let (l, n, width) = (self.l, self.n, self.width);
+        // Column i of L (column-major, n x n), from the diagonal down.
+        let column = |i: usize| &l[i * n + i..(i + 1) * n];
+        // L y = b, top down: y_i = b_i / L_ii, then b_j -= y_i L_ji below.
+        for i in (0..n).filter(|_| self.forward) {
+            let (diagonal, below_diagonal) = column(i).split_first().expect("a square factor");
+            let (above, below) = x.split_at_mut((i + 1) * width);
+            let row = &mut above[i * width..];
+            row.iter_mut().for_each(|v| *v /= diagonal);
+            for (target, &factor) in below.chunks_exact_mut(width).zip(below_diagonal) {
+                for (t, &v) in target.iter_mut().zip(row.iter()) {
+                    *t -= v * factor;
+                }
             }
         }
-    }
-    // L^T x = y, bottom up: x_i = (y_i - sum_j L_ji x_j) / L_ii over j > i.
-    let mut dot = vec![0.0; width];
-    for i in (0..n).rev().filter(|_| backward) {
-        let (diagonal, below_diagonal) = column(i).split_first().expect("a square factor");
-        let (head, rest) = x.split_at_mut((i + 1) * width);
-        dot.iter_mut().for_each(|d| *d = 0.0);
-        for (row, &factor) in rest.chunks_exact(width).zip(below_diagonal) {
-            for (d, &v) in dot.iter_mut().zip(row) {
-                *d += factor * v;
+        // L^T x = y, bottom up: x_i = (y_i - sum_j L_ji x_j) / L_ii over j > i.
+        let mut dot = vec![0.0; width];
+        for i in (0..n).rev().filter(|_| self.backward) {
+            let (diagonal, below_diagonal) = column(i).split_first().expect("a square factor");
+            let (head, rest) = x.split_at_mut((i + 1) * width);
+            dot.iter_mut().for_each(|d| *d = 0.0);
+            for (row, &factor) in rest.chunks_exact(width).zip(below_diagonal) {
+                for (d, &v) in dot.iter_mut().zip(row) {
+                    *d += factor * v;
+                }
             }
-        }
-        for (v, &d) in head[i * width..].iter_mut().zip(&dot) {
-            *v = (*v - d) / diagonal;
+            for (v, &d) in head[i * width..].iter_mut().zip(&dot) {
+                *v = (*v - d) / diagonal;
+            }
         }
     }
 }
