@@ -219,7 +219,7 @@ fn fetch(dir: &Path) -> Result<(), String> {
 /// [`REGRESSION_MIN_RETURN`] and the final mean-action evaluation must stand. Deterministic:
 /// on this project's reference machine the same command gives the same numbers (see
 /// docs/results.md for the measured value).
-const REGRESSION_STEPS: &str = "270000";
+const REGRESSION_STEPS: &str = "370000";
 /// Measured: see docs/results.md ("Regression check"); set below the measured value by a
 /// margin that a change of floating-point summation order cannot cross but a real regression
 /// (a slower climb of the exploring return) does.
