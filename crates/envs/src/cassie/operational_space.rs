@@ -332,7 +332,6 @@ impl OperationalSpaceController {
             }
         }
         let m = rows.len() / nv;
-        let constraint = DMatrix::from_row_slice(m, nv, rows);
 
         // Task Jacobian J: feet (x, z), centre of mass (x, z), pelvis pitch.
         let mut task = DMatrix::zeros(7, nv);
@@ -365,7 +364,7 @@ impl OperationalSpaceController {
         let mut rhs = DMatrix::zeros(nf, m + 13);
         for (c, &dof) in dofs.iter().enumerate() {
             for r in 0..m {
-                rhs[(c, r)] = constraint[(r, dof)];
+                rhs[(c, r)] = rows[r * nv + dof];
             }
             for r in 0..7 {
                 rhs[(c, m + r)] = task[(r, dof)];

@@ -33,12 +33,8 @@ impl ColumnSumOps for NdArray {
             // the loop below.
             if let (2, Some(values)) = (view.ndim(), view.as_slice()) {
                 let cols = view.shape()[1];
-                let mut sums = vec![0.0f32; cols];
-                for row in values.chunks_exact(cols.max(1)) {
-                    for (s, &v) in sums.iter_mut().zip(row) {
-                        *s += v;
-                    }
-                }
+                let mut sums = Vec::new();
+                column_sums_into(values, cols, &mut sums);
                 let array = ndarray::ArrayD::from_shape_vec(vec![1, cols], sums)
                     .expect("one row of the input's width");
                 return NdArrayTensor::F32(array.into_shared().into());
@@ -50,6 +46,18 @@ impl ColumnSumOps for NdArray {
 
 #[cfg(feature = "flex")]
 impl ColumnSumOps for Flex {}
+
+/// The column sums of row-major `values` (rows of `cols`) into `sums`, added from zero, row 0
+/// first: burn-ndarray's order, so its sums to the bit.
+pub(crate) fn column_sums_into(values: &[f32], cols: usize, sums: &mut Vec<f32>) {
+    sums.clear();
+    sums.resize(cols, 0.0);
+    for row in values.chunks_exact(cols.max(1)) {
+        for (s, &v) in sums.iter_mut().zip(row) {
+            *s += v;
+        }
+    }
+}
 
 /// The sums of the columns of a plain (not autodiff) `[rows, cols]` tensor, shape `[1, cols]`:
 /// `x.sum_dim(0)`, the same values to the bit.

@@ -20,9 +20,12 @@ mod tanh;
 pub mod tanh_host;
 mod transposed_product;
 
+pub(crate) use column_sum::column_sums_into;
 pub use column_sum::{ColumnSumOps, column_sums};
+pub(crate) use tanh::tanh_backward_in_place;
 pub use tanh::{ActivationOps, tanh, tanh_backward};
 pub use tanh_host::{tanh_f32, tanh_in_place};
+pub(crate) use transposed_product::product_into;
 pub use transposed_product::{TransposedProductOps, matmul_transpose, transpose_matmul};
 
 use burn::backend::DispatchDevice;

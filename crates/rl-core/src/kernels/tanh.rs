@@ -64,11 +64,8 @@ impl ActivationOps for NdArray {
             if let (Some(ys), Some(gs)) = (y.as_slice(), g.as_slice())
                 && y.shape() == g.shape()
             {
-                let values: Vec<f32> = ys
-                    .iter()
-                    .zip(gs)
-                    .map(|(&y, &g)| g * (-(y * y) + 1.0))
-                    .collect();
+                let mut values = gs.to_vec();
+                tanh_backward_in_place(ys, &mut values);
                 let array = ndarray::ArrayD::from_shape_vec(y.raw_dim(), values)
                     .expect("the shape of the inputs");
                 return NdArrayTensor::F32(array.into_shared().into());
@@ -82,6 +79,14 @@ impl ActivationOps for NdArray {
 
 #[cfg(feature = "flex")]
 impl ActivationOps for Flex {}
+
+/// `grad = grad * (1 - output^2)` element by element, in burn's tanh-backward operations
+/// (`grad * (-(y * y) + 1)`), so its values to the bit.
+pub(crate) fn tanh_backward_in_place(output: &[f32], grad: &mut [f32]) {
+    for (g, &y) in grad.iter_mut().zip(output) {
+        *g *= -(y * y) + 1.0;
+    }
+}
 
 impl<B: Backend + ActivationOps, C: CheckpointStrategy> ActivationOps for Autodiff<B, C> {
     fn exact_tanh(x: FloatTensor<Self>) -> FloatTensor<Self> {

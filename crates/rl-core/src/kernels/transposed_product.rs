@@ -48,9 +48,22 @@ fn matrices<'a>(
 
 /// `lhs rhs` into a fresh row-major matrix, as burn-ndarray calls the kernel.
 fn product(lhs: ArrayView2<'_, f32>, rhs: ArrayView2<'_, f32>) -> NdArrayTensor {
-    let mut out = Array2::<f32>::zeros((lhs.nrows(), rhs.ncols()));
-    ndarray::linalg::general_mat_mul(1.0, &lhs, &rhs, 0.0, &mut out);
+    let (rows, cols) = (lhs.nrows(), rhs.ncols());
+    let mut out = Vec::new();
+    product_into(lhs, rhs, &mut out);
+    let out = Array2::from_shape_vec((rows, cols), out).expect("rows x cols values");
     NdArrayTensor::F32(out.into_dyn().into_shared().into())
+}
+
+/// `lhs rhs` into `out` (row-major, resized), through the call burn-ndarray's matmul makes
+/// (`general_mat_mul` into zeros), so its product to the bit.
+pub(crate) fn product_into(lhs: ArrayView2<'_, f32>, rhs: ArrayView2<'_, f32>, out: &mut Vec<f32>) {
+    let (rows, cols) = (lhs.nrows(), rhs.ncols());
+    out.clear();
+    out.resize(rows * cols, 0.0);
+    let mut c = ndarray::ArrayViewMut2::from_shape((rows, cols), out.as_mut_slice())
+        .expect("the buffer holds rows x cols");
+    ndarray::linalg::general_mat_mul(1.0, &lhs, &rhs, 0.0, &mut c);
 }
 
 impl TransposedProductOps for NdArray {

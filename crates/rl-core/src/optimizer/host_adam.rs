@@ -90,22 +90,22 @@ impl HostAdam {
     pub fn step(&mut self, index: usize, values: &mut [f32], gradient: &[f32]) {
         assert_eq!(values.len(), gradient.len(), "a gradient per value");
         let (keep_1, keep_2) = (1.0 - BETA_1, 1.0 - BETA_2);
-        let state = self.moments[index].get_or_insert_with(|| AdamMoments {
-            time: 0,
-            first: Vec::new(),
-            second: Vec::new(),
-        });
-        if state.time == 0 {
-            // burn's first step starts the moments from the gradient alone.
-            state.first = gradient.iter().map(|&g| g * keep_1).collect();
-            state.second = gradient.iter().map(|&g| (g * g) * keep_2).collect();
-        } else {
-            assert_eq!(state.first.len(), gradient.len(), "the state's length");
-            for ((m, v), &g) in state.first.iter_mut().zip(&mut state.second).zip(gradient) {
-                *m = *m * BETA_1 + g * keep_1;
-                *v = *v * BETA_2 + (g * g) * keep_2;
+        let state = match &mut self.moments[index] {
+            Some(state) => {
+                assert_eq!(state.first.len(), gradient.len(), "the state's length");
+                for ((m, v), &g) in state.first.iter_mut().zip(&mut state.second).zip(gradient) {
+                    *m = *m * BETA_1 + g * keep_1;
+                    *v = *v * BETA_2 + (g * g) * keep_2;
+                }
+                state
             }
-        }
+            // burn's first step starts the moments from the gradient alone.
+            slot @ None => slot.insert(AdamMoments {
+                time: 0,
+                first: gradient.iter().map(|&g| g * keep_1).collect(),
+                second: gradient.iter().map(|&g| (g * g) * keep_2).collect(),
+            }),
+        };
         state.time += 1;
         let time = state.time as i32;
         let correction_2 = (1.0 - BETA_2.powi(time)).sqrt();

@@ -339,14 +339,13 @@ fn host_fisher_operator(
     input: Tensor<2>,
     inv_var: Tensor<2>,
 ) -> super::FisherOperator {
-    let [n, input_dim] = input.dims();
+    let [n, _] = input.dims();
     let n_mean = network.num_params();
     let inv_var = to_vec_f32(inv_var);
     let action_dim = inv_var.len();
     let host = HostMlp::of(network);
     let mut passes = MlpPasses::default();
     host.forward(&to_vec_f32(input), n, &mut passes);
-    debug_assert_eq!(input_dim, network.input_size());
     let scratch = RefCell::new((passes, host.gradient_buffers(), Vec::new()));
     // burn divides by the batch size as an f32 scalar.
     let count = n as f32;

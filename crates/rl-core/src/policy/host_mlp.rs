@@ -11,10 +11,11 @@
 
 use burn::module::{Param, ParamId};
 use burn::nn::Linear;
-use ndarray::{ArrayView2, ArrayViewMut2};
+use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
 use super::Mlp;
+use crate::kernels::{column_sums_into, product_into, tanh_backward_in_place};
 use crate::tensor::{matrix, to_vec_f32, vector};
 
 /// One affine layer on the host: `y = x W + b`, `W` row-major `[fan_in, fan_out]`.
@@ -87,9 +88,9 @@ pub struct MlpPasses {
     output: Vec<f32>,
     gradient: Vec<f32>,
     through: Vec<f32>,
-    /// The forward-mode pass's: a layer's tangent weights, the product `dh W`, and the
-    /// tangent of the layer's output.
-    tangent_weight: Vec<f32>,
+    /// The forward-mode pass's: a layer's tangent weights and biases in `f32`, the product
+    /// `dh W`, and the tangent of the layer's output.
+    layer_tangent_f32: Vec<f32>,
     tangent_product: Vec<f32>,
     tangent: Vec<f32>,
 }
@@ -144,13 +145,9 @@ impl HostMlp {
                 &mut passes.output
             };
             let h = view(&earlier[i], rows, layer.fan_in());
-            product(h, view(&layer.weight, layer.fan_in(), layer.fan_out), out);
+            product_into(h, view(&layer.weight, layer.fan_in(), layer.fan_out), out);
             // burn's Linear: h W + b, the bias broadcast over the rows.
-            for row in out.chunks_exact_mut(layer.fan_out) {
-                for (z, &b) in row.iter_mut().zip(&layer.bias) {
-                    *z += b;
-                }
-            }
+            add_to_every_row(out, &layer.bias);
             if i < last {
                 crate::kernels::tanh_in_place(out);
             }
@@ -185,24 +182,14 @@ impl HostMlp {
             let h = view(&passes.inputs[i], rows, fan_in);
             let g = view(&passes.gradient, rows, fan_out);
             let (weight_gradient, rest) = gradients[2 * i..].split_at_mut(1);
-            product(h.t(), g, &mut weight_gradient[0]);
-            // The bias gradient: the column sums, added row by row as burn-ndarray does.
-            let bias_gradient = &mut rest[0];
-            bias_gradient.clear();
-            bias_gradient.resize(fan_out, 0.0);
-            for row in passes.gradient.chunks_exact(fan_out) {
-                for (s, &v) in bias_gradient.iter_mut().zip(row) {
-                    *s += v;
-                }
-            }
+            product_into(h.t(), g, &mut weight_gradient[0]);
+            column_sums_into(&passes.gradient, fan_out, &mut rest[0]);
             if i > 0 {
                 // Through the layer (g W^T), then through the tanh that made its input, from
-                // its output y: g (1 - y^2) with burn's operations, `g * (-(y * y) + 1)`.
+                // its output.
                 let w = view(&layer.weight, fan_in, fan_out);
-                product(g, w.t(), &mut passes.through);
-                for (t, &y) in passes.through.iter_mut().zip(&passes.inputs[i]) {
-                    *t *= -(y * y) + 1.0;
-                }
+                product_into(g, w.t(), &mut passes.through);
+                tanh_backward_in_place(&passes.inputs[i], &mut passes.through);
                 std::mem::swap(&mut passes.gradient, &mut passes.through);
             }
         }
@@ -220,29 +207,22 @@ impl HostMlp {
         let mut offset = 0;
         for (i, layer) in self.layers.iter().enumerate() {
             let (fan_in, fan_out) = (layer.fan_in(), layer.fan_out);
-            let (weights, biases) =
-                tangent[offset..offset + (fan_in + 1) * fan_out].split_at(fan_in * fan_out);
-            offset += (fan_in + 1) * fan_out;
-            passes.tangent_weight.clear();
+            // The layer's tangent weights and biases, rounded to f32 as burn rounds them.
+            let layer_tangent = &tangent[offset..offset + (fan_in + 1) * fan_out];
+            offset += layer_tangent.len();
+            passes.layer_tangent_f32.clear();
             passes
-                .tangent_weight
-                .extend(weights.iter().map(|&v| v as f32));
+                .layer_tangent_f32
+                .extend(layer_tangent.iter().map(|&v| v as f32));
+            let (dw, db) = passes.layer_tangent_f32.split_at(fan_in * fan_out);
             let h = view(&passes.inputs[i], rows, fan_in);
             // dz = h dW + db (+ dh W below the first layer): the input does not depend on the
             // parameters.
-            product(
-                h,
-                view(&passes.tangent_weight, fan_in, fan_out),
-                &mut passes.through,
-            );
-            for row in passes.through.chunks_exact_mut(fan_out) {
-                for (z, &b) in row.iter_mut().zip(biases) {
-                    *z += b as f32;
-                }
-            }
+            product_into(h, view(dw, fan_in, fan_out), &mut passes.through);
+            add_to_every_row(&mut passes.through, db);
             if i > 0 {
                 let w = view(&layer.weight, fan_in, fan_out);
-                product(
+                product_into(
                     view(&passes.tangent, rows, fan_in),
                     w,
                     &mut passes.tangent_product,
@@ -251,11 +231,9 @@ impl HostMlp {
                     *z += p;
                 }
             }
-            // Through the tanh (from its output y: dz (1 - y^2), burn's operations).
+            // Through the tanh, from its output.
             if let Some(y) = passes.inputs.get(i + 1) {
-                for (z, &y) in passes.through.iter_mut().zip(y) {
-                    *z *= -(y * y) + 1.0;
-                }
+                tanh_backward_in_place(y, &mut passes.through);
             }
             std::mem::swap(&mut passes.tangent, &mut passes.through);
         }
@@ -284,14 +262,13 @@ fn view(values: &[f32], rows: usize, cols: usize) -> ArrayView2<'_, f32> {
     ArrayView2::from_shape((rows, cols), values).expect("the buffer holds rows x cols")
 }
 
-/// `out = a b`, row-major, through the call burn-ndarray's matmul makes.
-fn product(a: ArrayView2<'_, f32>, b: ArrayView2<'_, f32>, out: &mut Vec<f32>) {
-    let (rows, cols) = (a.nrows(), b.ncols());
-    out.clear();
-    out.resize(rows * cols, 0.0);
-    let mut c = ArrayViewMut2::from_shape((rows, cols), out.as_mut_slice())
-        .expect("the buffer holds rows x cols");
-    ndarray::linalg::general_mat_mul(1.0, &a, &b, 0.0, &mut c);
+/// `matrix[r] += row` for every row `r` of row-major `matrix` (a bias broadcast over a batch).
+fn add_to_every_row(matrix: &mut [f32], row: &[f32]) {
+    for target in matrix.chunks_exact_mut(row.len().max(1)) {
+        for (z, &b) in target.iter_mut().zip(row) {
+            *z += b;
+        }
+    }
 }
 
 #[cfg(test)]
