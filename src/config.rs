@@ -12,7 +12,8 @@
 //!   "threads": 2,
 //!   "baseline": { "kind": "mlp", "epochs": 5 },
 //!   "trpo": { "policy": { "init_std": 0.5 } },
-//!   "reinforce": { "learning_rate": 0.01 }
+//!   "reinforce": { "learning_rate": 0.01 },
+//!   "ppo": { "epochs": 10, "clip_range": 0.2 }
 //! }
 //! ```
 //!
@@ -25,7 +26,7 @@
 
 use std::path::{Path, PathBuf};
 
-use rl_algos::{ReinforceConfig, TrpoConfig};
+use rl_algos::{PpoConfig, ReinforceConfig, TrpoConfig};
 use rl_core::{MlpBaselineConfig, Result, RlError};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -33,7 +34,7 @@ use serde_json::{Map, Value};
 use crate::experiment::{ActionSpace, EnvName};
 
 /// Top-level keys a config file may have.
-const SECTIONS: [&str; 8] = [
+const SECTIONS: [&str; 9] = [
     "extends",
     "description",
     "env",
@@ -42,6 +43,7 @@ const SECTIONS: [&str; 8] = [
     "baseline",
     "trpo",
     "reinforce",
+    "ppo",
 ];
 
 /// The value function that reduces the variance of the policy gradient.
@@ -265,6 +267,14 @@ impl RunConfig {
         self.section("reinforce", default)
     }
 
+    /// PPO's settings: `default` with the file's `ppo` section merged in.
+    ///
+    /// # Errors
+    /// As [`RunConfig::trpo`].
+    pub fn ppo(&self, default: PpoConfig) -> Result<PpoConfig> {
+        self.section("ppo", default)
+    }
+
     /// The baseline: `default`, or the file's `baseline` section over the defaults of the
     /// kind it names.
     ///
@@ -295,17 +305,13 @@ impl RunConfig {
     ///
     /// # Errors
     /// As [`RunConfig::trpo`].
-    pub fn resolved_json(
-        &self,
-        trpo: TrpoConfig,
-        reinforce: ReinforceConfig,
-        baseline: BaselineConfig,
-    ) -> Result<Value> {
+    pub fn resolved_json(&self, defaults: crate::experiment::EnvDefaults) -> Result<Value> {
         Ok(serde_json::json!({
             "env": self.env,
-            "baseline": self.baseline(baseline)?,
-            "trpo": self.trpo(trpo)?,
-            "reinforce": self.reinforce(reinforce)?,
+            "baseline": self.baseline(defaults.baseline)?,
+            "trpo": self.trpo(defaults.trpo)?,
+            "reinforce": self.reinforce(defaults.reinforce)?,
+            "ppo": self.ppo(defaults.ppo)?,
         }))
     }
 

@@ -3,7 +3,7 @@
 //! on. Adding an env to the command line is a variant of [`EnvName`] and its arm in
 //! [`EnvName::entry`]; an env that needs no options is a [`SimpleEnv`].
 
-use rl_algos::{ReinforceConfig, TrpoConfig};
+use rl_algos::{PpoConfig, ReinforceConfig, TrpoConfig};
 use rl_core::{Env, MlpBaselineConfig, Result};
 use rl_envs::{Pendulum, PointMass};
 
@@ -98,7 +98,26 @@ fn pendulum_defaults() -> EnvDefaults {
     EnvDefaults {
         trpo: TrpoConfig::for_env(Pendulum::preset()),
         reinforce: ReinforceConfig::for_env(Pendulum::preset()),
+        ppo: pendulum_ppo(),
         baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
+    }
+}
+
+/// PPO on Pendulum-v1: RL Zoo's PPO settings for it (4 envs x 1024 steps = batches of 4096,
+/// gamma 0.9, GAE 0.95, 10 epochs, Adam at 1e-3, clip 0.2) on the pendulum's 64 x 64 policy.
+/// RL Zoo also uses gSDE (state-dependent exploration), which this policy does not have.
+fn pendulum_ppo() -> PpoConfig {
+    let preset = Pendulum::preset();
+    PpoConfig {
+        learning_rate: 1e-3,
+        ..PpoConfig::for_env(rl_core::PolicyGradientConfig {
+            batch_size: 4096,
+            advantage: rl_core::AdvantageConfig {
+                discount: 0.9,
+                ..preset.advantage
+            },
+            ..preset
+        })
     }
 }
 
@@ -111,6 +130,7 @@ fn point_mass_defaults() -> EnvDefaults {
             ..TrpoConfig::for_env(PointMass::preset())
         },
         reinforce: ReinforceConfig::for_env(PointMass::preset()),
+        ppo: PpoConfig::for_env(PointMass::preset()),
         baseline: BaselineConfig::Mlp(MlpBaselineConfig::default()),
     }
 }
@@ -125,6 +145,7 @@ impl CatalogEnv for CassieStandEnv {
         EnvDefaults {
             trpo: TrpoConfig::default(),
             reinforce: ReinforceConfig::default(),
+            ppo: PpoConfig::default(),
             baseline: BaselineConfig::Linear,
         }
     }

@@ -4,7 +4,8 @@ use std::ops::ControlFlow;
 use std::time::Instant;
 
 use rl_algos::{
-    IterationStats, Reinforce, ReinforceConfig, ResumableAgent, TrainingState, Trpo, TrpoConfig,
+    IterationStats, Ppo, PpoConfig, Reinforce, ReinforceConfig, ResumableAgent, TrainingState,
+    Trpo, TrpoConfig,
 };
 use rl_core::{Env, GaussianMlpPolicy, LinearFeatureBaseline, MlpBaseline, Result, ZeroBaseline};
 use serde::{Deserialize, Serialize};
@@ -25,6 +26,22 @@ pub enum Algorithm {
     Trpo,
     /// Vanilla policy gradient.
     Reinforce,
+    /// Proximal Policy Optimization (clipped surrogate).
+    Ppo,
+}
+
+impl Algorithm {
+    /// Every algorithm, in the order `compare` runs them.
+    pub const ALL: [Algorithm; 3] = [Algorithm::Trpo, Algorithm::Reinforce, Algorithm::Ppo];
+
+    /// The name configs, checkpoints and the command line use (`trpo`): its config section.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Trpo => "trpo",
+            Algorithm::Reinforce => "reinforce",
+            Algorithm::Ppo => "ppo",
+        }
+    }
 }
 
 /// The envs the runner knows.
@@ -126,13 +143,16 @@ pub fn make_agent(spec: &RunSpec) -> Result<DynAgent> {
     spec.env.entry().agent(spec)
 }
 
-/// An env's own settings, before any config file: its TRPO and REINFORCE presets and baseline.
+/// An env's own settings, before any config file: its TRPO, REINFORCE and PPO presets and
+/// baseline.
 #[derive(Clone, Debug)]
 pub struct EnvDefaults {
     /// TRPO's.
     pub trpo: TrpoConfig,
     /// REINFORCE's.
     pub reinforce: ReinforceConfig,
+    /// PPO's.
+    pub ppo: PpoConfig,
     /// The baseline.
     pub baseline: BaselineConfig,
 }
@@ -285,6 +305,13 @@ fn algorithm_with<
             config.validate()?;
             let sampler = sampler(config.common.max_path_length)?;
             Box::new(Reinforce::with_sampler(factory, baseline, sampler, config)?)
+        }
+        Algorithm::Ppo => {
+            let mut config = spec.config.ppo(defaults.ppo.clone())?;
+            config.common.seed = seed;
+            config.validate()?;
+            let sampler = sampler(config.common.max_path_length)?;
+            Box::new(Ppo::with_sampler(factory, baseline, sampler, config)?)
         }
     })
 }

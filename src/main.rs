@@ -944,15 +944,14 @@ fn train(args: TrainArgs) -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     let (algo, seed) = (args.algo, args.seed);
-    let unused = match algo {
-        Algorithm::Trpo => "reinforce",
-        Algorithm::Reinforce => "trpo",
-    };
-    if config.has_section(unused) {
-        eprintln!(
-            "note: {}'s {unused} section does not apply to a {algo:?} run (it is kept for compare)",
-            config.source()
-        );
+    for unused in Algorithm::ALL.iter().filter(|a| **a != algo).map(|a| a.name()) {
+        if config.has_section(unused) {
+            eprintln!(
+                "note: {}'s {unused} section does not apply to a {} run (it is kept for compare)",
+                config.source(),
+                algo.name()
+            );
+        }
     }
     let run_dir = args
         .run_dir
@@ -1078,7 +1077,7 @@ fn resolved_config(
     threads: usize,
 ) -> rl_core::Result<String> {
     let d = cassie_rl::experiment::env_defaults(env);
-    let mut resolved = config.resolved_json(d.trpo, d.reinforce, d.baseline)?;
+    let mut resolved = config.resolved_json(d)?;
     resolved["env"] = serde_json::json!({
         "name": env,
         "action_space": cassie.action_space,

@@ -43,13 +43,17 @@ impl ProgressCsv {
         };
         let text = std::fs::read_to_string(path).map_err(io)?;
         let mut lines = text.lines();
-        let header = lines.next().unwrap_or_default();
-        if format!("{header}\n") != CSV_HEADER {
+        let header = format!("{}\n", lines.next().unwrap_or_default());
+        let before_ppo = header == HEADER_BEFORE_PPO;
+        if header != CSV_HEADER && !before_ppo {
             return Err(io(std::io::Error::other(
                 "its header is not this version's progress.csv header",
             )));
         }
-        let kept: Vec<&str> = lines.take(rows).collect();
+        let kept: Vec<String> = lines
+            .take(rows)
+            .map(|l| if before_ppo { with_ppo_columns(l) } else { l.to_string() })
+            .collect();
         if kept.len() < rows {
             return Err(io(std::io::Error::other(format!(
                 "holds {} rows, the checkpoint covers {rows}",
@@ -99,13 +103,30 @@ impl ProgressCsv {
 }
 
 /// The columns of `progress.csv` and of `compare`'s curves: rllab's names for the iteration
-/// statistics, then the evaluation's.
-pub const CSV_HEADER: &str = "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,MaxReturn,MinReturn,NumTrajs,AveragePolicyStd,Entropy,MeanKL,ExplainedVariance,LineSearchSteps,StepAccepted,EvalReturn,EvalFullLength,EvalHeightError,EvalStands,TimeSampling,TimeBaseline,TimeUpdate,TimeEvaluation,ItrTime\n";
+/// statistics (PPO's `ClipFraction`, `ApproxKL` and `Epochs` empty or 0 for the others),
+/// then the evaluation's.
+pub const CSV_HEADER: &str = "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,MaxReturn,MinReturn,NumTrajs,AveragePolicyStd,Entropy,MeanKL,ExplainedVariance,LineSearchSteps,StepAccepted,ClipFraction,ApproxKL,Epochs,ValueLoss,EvalReturn,EvalFullLength,EvalHeightError,EvalStands,TimeSampling,TimeBaseline,TimeUpdate,TimeEvaluation,ItrTime\n";
+
+/// The header before PPO's columns and `ValueLoss` were added after `StepAccepted`: such a
+/// run resumes, its kept rows given empty values there.
+const HEADER_BEFORE_PPO: &str = "algorithm,env,seed,Iteration,TotalEnvSteps,WallTime,AverageReturn,StdReturn,MaxReturn,MinReturn,NumTrajs,AveragePolicyStd,Entropy,MeanKL,ExplainedVariance,LineSearchSteps,StepAccepted,EvalReturn,EvalFullLength,EvalHeightError,EvalStands,TimeSampling,TimeBaseline,TimeUpdate,TimeEvaluation,ItrTime\n";
+
+/// Where the columns added with PPO begin, and how many there are.
+const PPO_COLUMNS: (usize, usize) = (17, 4);
+
+/// A row of a `progress.csv` with [`HEADER_BEFORE_PPO`], with empty values in the new columns.
+fn with_ppo_columns(line: &str) -> String {
+    let mut fields: Vec<&str> = line.split(',').collect();
+    let (at, count) = PPO_COLUMNS;
+    let at = at.min(fields.len());
+    fields.splice(at..at, std::iter::repeat_n("", count));
+    fields.join(",")
+}
 
 pub fn csv_line(p: &CurvePoint) -> String {
     let s = &p.stats;
     format!(
-        "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.6},{:.4},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
+        "{:?},{:?},{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{},{:.5},{:.5},{:.6},{:.4},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
         p.algorithm,
         p.env,
         p.seed,
@@ -123,6 +144,10 @@ pub fn csv_line(p: &CurvePoint) -> String {
         s.explained_variance,
         s.line_search_steps,
         s.step_accepted,
+        optional_precise(s.clip_fraction),
+        optional_precise(s.approx_kl),
+        s.epochs,
+        optional(s.value_loss),
         optional(p.eval_return),
         optional(p.eval_full_length_fraction),
         optional(p.eval_height_error),
@@ -177,6 +202,7 @@ pub fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
         let algorithm = match f.get(algo).copied() {
             Some("Trpo") => Algorithm::Trpo,
             Some("Reinforce") => Algorithm::Reinforce,
+            Some("Ppo") => Algorithm::Ppo,
             _ => return Err(row("unknown algorithm")),
         };
         let env = EnvName::ALL
@@ -202,6 +228,12 @@ pub fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
             explained_variance: get(col("ExplainedVariance")),
             line_search_steps: col("LineSearchSteps").map_or(Ok(0), int)?,
             step_accepted: col("StepAccepted").and_then(|c| f.get(c)) == Some(&"true"),
+            clip_fraction: Some(get(col("ClipFraction"))).filter(|x| x.is_finite()),
+            approx_kl: Some(get(col("ApproxKL"))).filter(|x| x.is_finite()),
+            epochs: col("Epochs").map_or(Ok(0), |c| {
+                if f.get(c).is_some_and(|v| v.is_empty()) { Ok(0) } else { int(c) }
+            })?,
+            value_loss: get(col("ValueLoss")),
             total_env_steps: int(steps)?,
             wall_time: get(Some(wall)),
             times: rl_algos::IterationTimes {
@@ -236,6 +268,11 @@ pub fn write_csv(path: &std::path::Path, points: &[CurvePoint]) -> std::io::Resu
         text.push_str(&csv_line(p));
     }
     rl_core::checkpoint::write_atomically(path, text.as_bytes())
+}
+
+/// A small value for the CSV (a fraction, a KL): six decimals, empty when absent.
+fn optional_precise(x: Option<f64>) -> String {
+    x.map_or_else(String::new, |x| format!("{x:.6}"))
 }
 
 /// A value for the CSV: empty when NaN (not measured).

@@ -16,7 +16,7 @@ use crate::stats::{IterationStats, IterationTimes, UpdateSummary};
 use crate::training_state::TrainingState;
 use rl_core::resume::{Resumable, encode};
 
-/// The shared state of [`Trpo`](crate::Trpo) and [`Reinforce`](crate::Reinforce).
+/// The state every [`PolicyGradient`](crate::PolicyGradient) agent keeps besides its parts.
 pub(crate) struct AgentCore<F, P> {
     pub factory: F,
     pub policy: P,

@@ -7,17 +7,18 @@
 //! 3. take one Adam step on `-mean(log pi(a|s) * A)`.
 
 use std::collections::BTreeMap;
-use std::time::Instant;
 
+use rl_core::resume::Resumable;
 use rl_core::tensor::{scalar, vector_f64};
 use rl_core::{
-    Baseline, Env, EnvFactory, FirstOrderOptimizer, GaussianMlpPolicy, GradientOptimizer,
-    LinearFeatureBaseline, Policy, PolicyGradientConfig, Result, Sampler, SerialSampler,
+    Batch, FirstOrderOptimizer, GaussianMlpPolicy, GradientOptimizer, LinearFeatureBaseline,
+    Policy, PolicyGradientConfig, ProcessedSamples, Result, SerialSampler,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::core::{AgentCore, gaussian_mlp_for};
-use crate::stats::{IterationStats, UpdateSummary};
+use crate::policy_gradient::PolicyGradient;
+use crate::stats::UpdateSummary;
+use crate::update_rule::{AlgorithmConfig, ResumableUpdate, UpdateFromConfig, UpdateRule};
 use rl_core::error::require;
 use rl_core::policy_gradient::{deserialize_flattened, reject_unknown_fields};
 
@@ -93,155 +94,96 @@ impl ReinforceConfig {
     }
 }
 
-/// A REINFORCE agent: policy, baseline, sampler and first-order optimizer, each a type
-/// parameter with a default.
+impl AlgorithmConfig for ReinforceConfig {
+    fn common(&self) -> &PolicyGradientConfig {
+        &self.common
+    }
+    fn validate(&self) -> Result<()> {
+        ReinforceConfig::validate(self)
+    }
+}
+
+/// A REINFORCE agent: the shared [`PolicyGradient`] loop with [`ReinforceUpdate`]. Policy,
+/// baseline, sampler and first-order optimizer are type parameters with defaults.
 ///
 /// ```no_run
 /// use rl_algos::{Agent, Reinforce, ReinforceConfig};
 /// let mut agent = Reinforce::new(rl_envs::Pendulum::new, ReinforceConfig::for_env(rl_envs::Pendulum::preset())).unwrap();
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// ```
-pub struct Reinforce<
-    F: EnvFactory,
-    B: Baseline = LinearFeatureBaseline,
-    S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
-    P: Policy = GaussianMlpPolicy,
-    O: GradientOptimizer = FirstOrderOptimizer,
-> {
-    pub(crate) core: AgentCore<F, P>,
-    pub(crate) baseline: B,
-    pub(crate) sampler: S,
-    pub(crate) optimizer: O,
-    pub(crate) config: ReinforceConfig,
+pub type Reinforce<
+    F,
+    B = LinearFeatureBaseline,
+    S = SerialSampler<<F as rl_core::EnvFactory>::Env>,
+    P = GaussianMlpPolicy,
+    O = FirstOrderOptimizer,
+> = PolicyGradient<F, B, S, P, ReinforceUpdate<O>>;
+
+/// REINFORCE's step: one step of a first-order optimizer (Adam) on `-mean(log pi(a|s) A)`.
+pub struct ReinforceUpdate<O = FirstOrderOptimizer> {
+    config: ReinforceConfig,
+    optimizer: O,
 }
 
-impl<F: EnvFactory> Reinforce<F> {
-    /// An agent with a fresh policy, the linear feature baseline and a serial sampler.
-    ///
-    /// # Errors
-    /// If the config is invalid.
-    pub fn new(factory: F, config: ReinforceConfig) -> Result<Self> {
-        let baseline = LinearFeatureBaseline::new(factory.make().observation_space().dim());
-        Self::with_baseline(factory, baseline, config)
-    }
-}
+impl<P: Policy, O: GradientOptimizer> UpdateRule<P> for ReinforceUpdate<O> {
+    const NAME: &'static str = "reinforce";
+    type Config = ReinforceConfig;
+    type Optimizer = O;
 
-impl<F: EnvFactory, B: Baseline> Reinforce<F, B> {
-    /// An agent with the given baseline ([`rl_core::ZeroBaseline`] for none).
-    ///
-    /// # Errors
-    /// If the config is invalid.
-    pub fn with_baseline(factory: F, baseline: B, config: ReinforceConfig) -> Result<Self> {
-        config.validate()?;
-        let sampler =
-            SerialSampler::new(&factory, config.common.max_path_length, config.common.seed)?;
-        Self::with_sampler(factory, baseline, sampler, config)
-    }
-}
-
-impl<F: EnvFactory, B: Baseline, S: Sampler> Reinforce<F, B, S> {
-    /// An agent with the given baseline and sampler (see
-    /// [`Trpo::with_sampler`](crate::Trpo::with_sampler)).
-    ///
-    /// # Errors
-    /// If the config is invalid, or the sampler's longest path differs from the config's.
-    pub fn with_sampler(
-        factory: F,
-        baseline: B,
-        sampler: S,
-        config: ReinforceConfig,
-    ) -> Result<Self> {
-        config.validate()?;
-        let policy = gaussian_mlp_for(&factory, &config.common.policy, config.common.seed)?;
-        let optimizer = FirstOrderOptimizer::adam(config.learning_rate);
-        Self::with_parts(factory, policy, baseline, sampler, optimizer, config)
-    }
-}
-
-impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, O: GradientOptimizer>
-    Reinforce<F, B, S, P, O>
-{
-    /// An agent from all its parts. `config.common.policy` and `config.learning_rate` describe the
-    /// default policy and optimizer and are not used here; the rest of the config is.
-    ///
-    /// # Errors
-    /// If the config is invalid, the policy does not fit the env, or the sampler's longest
-    /// path differs from the config's.
-    pub fn with_parts(
-        factory: F,
-        policy: P,
-        baseline: B,
-        sampler: S,
-        optimizer: O,
-        config: ReinforceConfig,
-    ) -> Result<Self> {
-        config.validate()?;
-        Ok(Self {
-            core: AgentCore::new(
-                factory,
-                policy,
-                sampler.max_path_length(),
-                config.common.max_path_length,
-            )?,
-            baseline,
-            sampler,
-            optimizer,
-            config,
-        })
+    fn new(config: ReinforceConfig, optimizer: O) -> Self {
+        Self { config, optimizer }
     }
 
-    /// The settings it trains with.
-    pub fn config(&self) -> &ReinforceConfig {
+    fn config(&self) -> &ReinforceConfig {
         &self.config
     }
 
-    /// One iteration: sample, estimate advantages, refit the baseline, one Adam step.
-    ///
-    /// # Errors
-    /// If the batch or the update is non-finite (the policy is then left unchanged), or the
-    /// env rejects an action.
-    pub fn train_iteration(&mut self) -> Result<IterationStats> {
-        let start = Instant::now();
-
-        // 1-2. Sample; advantages; refit the baseline.
-        let (batch, samples) = self.core.sample_and_estimate(
-            &mut self.sampler,
-            &mut self.baseline,
-            self.config.common.batch_size,
-            &self.config.common.advantage,
-        )?;
-
-        // 3. Policy gradient step: minimise -mean(log pi(a|s) A).
-        let device = self.core.policy.device(); // the policy's (autodiff) device
+    fn update(
+        &mut self,
+        policy: &P,
+        batch: &Batch,
+        samples: &ProcessedSamples,
+    ) -> Result<(P, UpdateSummary)> {
+        // The policy gradient step: minimise -mean(log pi(a|s) A).
+        let device = policy.device(); // the policy's (autodiff) device
         let observations = batch.observations(&device);
-        let old = self
-            .core
-            .policy
+        let old = policy
             .valid()
             .distribution(observations.clone().without_autodiff());
-        let log_likelihood = self
-            .core
-            .policy
+        let log_likelihood = policy
             .distribution(observations.clone())
             .log_likelihood(batch.actions(&device));
         let loss = (log_likelihood * vector_f64(&samples.advantages, &device))
             .mean()
             .neg();
         // A non-finite step (an overflowing gradient) is an error; the policy stays as it was.
-        self.core.policy = self
-            .optimizer
-            .step(self.core.policy.clone(), loss)
-            .project()?;
+        let new_policy = self.optimizer.step(policy.clone(), loss).project()?;
 
-        // 4. Statistics.
-        let plain = self.core.policy.valid();
-        let observations = observations.without_autodiff();
-        let new = plain.distribution(observations);
-        let update = UpdateSummary {
+        let new = new_policy
+            .valid()
+            .distribution(observations.without_autodiff());
+        let summary = UpdateSummary {
             mean_kl: scalar(old.kl(&new).mean()),
             line_search_steps: 0,
             step_accepted: true,
+            ..UpdateSummary::default()
         };
-        Ok(self.core.finish_iteration(start, &batch, &samples, update))
+        Ok((new_policy, summary))
+    }
+}
+
+impl<P: Policy> UpdateFromConfig<P> for ReinforceUpdate {
+    fn from_config(config: ReinforceConfig) -> Result<Self> {
+        let optimizer = FirstOrderOptimizer::adam(config.learning_rate);
+        Ok(<Self as UpdateRule<P>>::new(config, optimizer))
+    }
+}
+
+impl<P: Policy, O: GradientOptimizer + Resumable> ResumableUpdate<P> for ReinforceUpdate<O> {
+    fn resumable_parts(&self) -> (&dyn Resumable, Option<&dyn Resumable>) {
+        (&self.optimizer, None)
+    }
+    fn resumable_parts_mut(&mut self) -> (&mut dyn Resumable, Option<&mut dyn Resumable>) {
+        (&mut self.optimizer, None)
     }
 }

@@ -38,6 +38,19 @@ pub struct IterationStats {
     pub line_search_steps: usize,
     /// Whether the update was applied (TRPO rejects steps that break the trust region).
     pub step_accepted: bool,
+    /// PPO: the fraction of the last epoch's samples whose probability ratio left the clip
+    /// range (none for the other algorithms).
+    pub clip_fraction: Option<f64>,
+    /// PPO: the estimate `mean((r - 1) - ln r)` of KL(old || new) over the last epoch, the
+    /// one its early stop watches (none for the other algorithms).
+    #[serde(rename = "ApproxKL")]
+    pub approx_kl: Option<f64>,
+    /// PPO: epochs over the batch it ran (fewer than asked when the KL target stopped it;
+    /// 0 for the other algorithms).
+    pub epochs: usize,
+    /// Mean squared error of the baseline's predictions (before refitting) for the value
+    /// targets: the value function's loss on this batch.
+    pub value_loss: f64,
     /// Env steps since training started.
     pub total_env_steps: usize,
     /// Wall-clock seconds since training started.
@@ -81,8 +94,9 @@ impl IterationStats {
     }
 }
 
-/// What the policy update itself reports, for [`IterationStats::new`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// What the policy update itself reports, for [`IterationStats::new`]. [`Default`]: no KL, no
+/// step, nothing of PPO's.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UpdateSummary {
     /// Mean KL(old || new).
     pub mean_kl: f64,
@@ -90,6 +104,12 @@ pub struct UpdateSummary {
     pub line_search_steps: usize,
     /// Whether the update was applied.
     pub step_accepted: bool,
+    /// PPO's clip fraction (none for the other rules).
+    pub clip_fraction: Option<f64>,
+    /// PPO's approximate KL (none for the other rules).
+    pub approx_kl: Option<f64>,
+    /// Epochs over the batch (0 for rules that take one step).
+    pub epochs: usize,
 }
 
 impl IterationStats {
@@ -130,6 +150,10 @@ impl IterationStats {
             explained_variance: samples.explained_variance(),
             line_search_steps: update.line_search_steps,
             step_accepted: update.step_accepted,
+            clip_fraction: update.clip_fraction,
+            approx_kl: update.approx_kl,
+            epochs: update.epochs,
+            value_loss: samples.value_loss(),
             total_env_steps,
             wall_time,
             times: IterationTimes::default(),
@@ -153,8 +177,7 @@ impl fmt::Display for IterationStats {
         write!(
             f,
             "iter {:>4} | steps {:>8} | {:>7.1}s | AverageReturn {:>9.2} | StdReturn {:>8.2} | \
-             NumTrajs {:>4} | AveragePolicyStd {:.3} | MeanKL {:.5} | ExplainedVariance {:>6.3} | \
-             LineSearchSteps {:>2} | StepAccepted {} | time sample/baseline/update {:.3}/{:.3}/{:.3}s",
+             NumTrajs {:>4} | AveragePolicyStd {:.3} | MeanKL {:.5} | ExplainedVariance {:>6.3} | ",
             self.iteration,
             self.total_env_steps,
             self.wall_time,
@@ -164,11 +187,27 @@ impl fmt::Display for IterationStats {
             self.average_policy_std,
             self.mean_kl,
             self.explained_variance,
-            self.line_search_steps,
-            self.step_accepted,
-            self.times.time_sampling,
-            self.times.time_baseline,
-            self.times.time_update,
+        )?;
+        if self.epochs > 0 {
+            // PPO's minibatch epochs.
+            write!(
+                f,
+                "Epochs {:>2} | ClipFraction {:.3} | ApproxKL {:.5}",
+                self.epochs,
+                self.clip_fraction.unwrap_or(f64::NAN),
+                self.approx_kl.unwrap_or(f64::NAN)
+            )?;
+        } else {
+            write!(
+                f,
+                "LineSearchSteps {:>2} | StepAccepted {}",
+                self.line_search_steps, self.step_accepted
+            )?;
+        }
+        write!(
+            f,
+            " | time sample/baseline/update {:.3}/{:.3}/{:.3}s",
+            self.times.time_sampling, self.times.time_baseline, self.times.time_update,
         )
     }
 }

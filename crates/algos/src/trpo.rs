@@ -9,21 +9,22 @@
 //!    accepts only an improving step inside the radius, else keeps the old policy.
 
 use std::collections::BTreeMap;
-use std::time::Instant;
 
 use rand::SeedableRng;
 use rand::seq::index::sample as sample_indices;
 use rand_chacha::ChaCha8Rng;
+use rl_core::resume::Resumable;
 use rl_core::{
-    Baseline, ConjugateGradientConfig, ConjugateGradientOptimizer, Env, EnvFactory,
-    FisherVectorProduct, GaussianMlpPolicy, LinearFeatureBaseline, PolicyGradientConfig, Result,
-    Sampler, SerialSampler, TrustRegionOptimizer,
+    Batch, ConjugateGradientConfig, ConjugateGradientOptimizer, FisherVectorProduct,
+    GaussianMlpPolicy, LinearFeatureBaseline, PolicyGradientConfig, ProcessedSamples, Result,
+    SerialSampler, TrustRegionOptimizer,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::core::{AgentCore, gaussian_mlp_for};
-use crate::stats::{IterationStats, UpdateSummary};
+use crate::policy_gradient::PolicyGradient;
+use crate::stats::UpdateSummary;
 use crate::surrogate::SurrogateProblem;
+use crate::update_rule::{AlgorithmConfig, ResumableUpdate, UpdateFromConfig, UpdateRule};
 use rl_core::error::require;
 use rl_core::policy_gradient::{deserialize_flattened, reject_unknown_fields};
 
@@ -143,8 +144,17 @@ impl TrpoConfig {
     }
 }
 
-/// A TRPO agent: policy, baseline, sampler and optimizer, each a type parameter with the
-/// study's choice as its default.
+impl AlgorithmConfig for TrpoConfig {
+    fn common(&self) -> &PolicyGradientConfig {
+        &self.common
+    }
+    fn validate(&self) -> Result<()> {
+        TrpoConfig::validate(self)
+    }
+}
+
+/// A TRPO agent: the shared [`PolicyGradient`] loop with [`TrpoUpdate`]. Policy, baseline,
+/// sampler and optimizer are type parameters with the study's choices as defaults.
 ///
 /// ```no_run
 /// use rl_algos::{Agent, Trpo, TrpoConfig};
@@ -152,129 +162,50 @@ impl TrpoConfig {
 /// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
 /// agent.save("pendulum-trpo.json").unwrap();
 /// ```
-pub struct Trpo<
-    F: EnvFactory,
-    B: Baseline = LinearFeatureBaseline,
-    S: Sampler = SerialSampler<<F as EnvFactory>::Env>,
-    P: FisherVectorProduct = GaussianMlpPolicy,
-    O: TrustRegionOptimizer = ConjugateGradientOptimizer,
-> {
-    pub(crate) core: AgentCore<F, P>,
-    pub(crate) baseline: B,
-    pub(crate) sampler: S,
-    pub(crate) optimizer: O,
-    pub(crate) config: TrpoConfig,
-    pub(crate) rng: ChaCha8Rng,
+pub type Trpo<
+    F,
+    B = LinearFeatureBaseline,
+    S = SerialSampler<<F as rl_core::EnvFactory>::Env>,
+    P = GaussianMlpPolicy,
+    O = ConjugateGradientOptimizer,
+> = PolicyGradient<F, B, S, P, TrpoUpdate<O>>;
+
+/// TRPO's step: maximise the surrogate `mean(pi/pi_old * A)` subject to
+/// `mean KL(pi_old || pi) <= step_size` with a trust-region optimizer (the conjugate
+/// gradient's natural-gradient direction on exact Fisher-vector products over a subsample
+/// of the batch, scaled to the radius, then a backtracking line search that accepts only
+/// an improving step inside the radius, else keeps the old policy).
+pub struct TrpoUpdate<O = ConjugateGradientOptimizer> {
+    config: TrpoConfig,
+    optimizer: O,
+    /// Draws the Fisher subsample.
+    rng: ChaCha8Rng,
 }
 
-impl<F: EnvFactory> Trpo<F> {
-    /// An agent with a fresh [`GaussianMlpPolicy`], rllab's linear feature baseline and a
-    /// serial sampler.
-    ///
-    /// # Errors
-    /// If the config is invalid.
-    pub fn new(factory: F, config: TrpoConfig) -> Result<Self> {
-        let env = factory.make();
-        let baseline = LinearFeatureBaseline::new(env.observation_space().dim());
-        Self::with_baseline(factory, baseline, config)
-    }
-}
+impl<P: FisherVectorProduct, O: TrustRegionOptimizer> UpdateRule<P> for TrpoUpdate<O> {
+    const NAME: &'static str = "trpo";
+    type Config = TrpoConfig;
+    type Optimizer = O;
 
-impl<F: EnvFactory, B: Baseline> Trpo<F, B> {
-    /// An agent with the given baseline (e.g. [`rl_core::MlpBaseline`]).
-    ///
-    /// # Errors
-    /// If the config is invalid.
-    pub fn with_baseline(factory: F, baseline: B, config: TrpoConfig) -> Result<Self> {
-        config.validate()?;
-        let sampler =
-            SerialSampler::new(&factory, config.common.max_path_length, config.common.seed)?;
-        Self::with_sampler(factory, baseline, sampler, config)
-    }
-}
-
-impl<F: EnvFactory, B: Baseline, S: Sampler> Trpo<F, B, S> {
-    /// An agent with the given baseline and sampler, e.g. a
-    /// [`ParallelSampler`](rl_core::ParallelSampler) on every core. Seed the sampler with
-    /// `config.common.seed` for a run that the seed alone reproduces.
-    ///
-    /// ```
-    /// use rl_algos::{Trpo, TrpoConfig};
-    /// use rl_core::{LinearFeatureBaseline, ParallelSampler, PolicyGradientConfig};
-    /// let common = PolicyGradientConfig { batch_size: 400, ..rl_envs::Pendulum::preset() };
-    /// let sampler = ParallelSampler::new(&rl_envs::Pendulum::new, 2, common.max_path_length, common.seed).unwrap();
-    /// let config = TrpoConfig::for_env(common);
-    /// let mut agent = Trpo::with_sampler(rl_envs::Pendulum::new, LinearFeatureBaseline::new(3), sampler, config).unwrap();
-    /// assert_eq!(agent.train_iteration().unwrap().num_trajs, 2);
-    /// ```
-    ///
-    /// # Errors
-    /// If the config is invalid, or the sampler's longest path differs from the config's.
-    pub fn with_sampler(factory: F, baseline: B, sampler: S, config: TrpoConfig) -> Result<Self> {
-        config.validate()?;
-        let policy = gaussian_mlp_for(&factory, &config.common.policy, config.common.seed)?;
-        let optimizer = ConjugateGradientOptimizer::new(config.optimizer.clone());
-        Self::with_parts(factory, policy, baseline, sampler, optimizer, config)
-    }
-}
-
-impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustRegionOptimizer>
-    Trpo<F, B, S, P, O>
-{
-    /// An agent from all its parts: any policy with a Fisher-vector product, baseline,
-    /// sampler and trust-region optimizer. `config.common.policy` and `config.optimizer` describe
-    /// the default parts and are not used here; the rest of the config is.
-    ///
-    /// # Errors
-    /// If the config is invalid, the policy does not fit the env, or the sampler's longest
-    /// path differs from the config's.
-    pub fn with_parts(
-        factory: F,
-        policy: P,
-        baseline: B,
-        sampler: S,
-        optimizer: O,
-        config: TrpoConfig,
-    ) -> Result<Self> {
-        config.validate()?;
-        Ok(Self {
-            core: AgentCore::new(
-                factory,
-                policy,
-                sampler.max_path_length(),
-                config.common.max_path_length,
-            )?,
-            baseline,
-            sampler,
-            optimizer,
+    fn new(config: TrpoConfig, optimizer: O) -> Self {
+        Self {
             rng: ChaCha8Rng::seed_from_u64(config.common.seed ^ 0x7472_706f),
             config,
-        })
+            optimizer,
+        }
     }
 
-    /// The settings it trains with.
-    pub fn config(&self) -> &TrpoConfig {
+    fn config(&self) -> &TrpoConfig {
         &self.config
     }
 
-    /// One iteration: sample, estimate advantages, refit the baseline, take the trust-region step.
-    ///
-    /// # Errors
-    /// If the batch holds non-finite rewards or observations (the policy is left unchanged),
-    /// or the env rejects an action.
-    pub fn train_iteration(&mut self) -> Result<IterationStats> {
-        let start = Instant::now();
-
-        // 1-2. Sample with the current policy; advantages under the current baseline, which
-        // is then refit to this batch.
-        let (batch, samples) = self.core.sample_and_estimate(
-            &mut self.sampler,
-            &mut self.baseline,
-            self.config.common.batch_size,
-            &self.config.common.advantage,
-        )?;
-
-        // 3. The trust-region step on the surrogate.
+    fn update(
+        &mut self,
+        policy: &P,
+        batch: &Batch,
+        samples: &ProcessedSamples,
+    ) -> Result<(P, UpdateSummary)> {
+        // The rows on which the Fisher matrix is estimated.
         let n = batch.num_steps();
         let fisher_count = ((n as f64 * self.config.fisher_subsample).ceil() as usize).clamp(1, n);
         let mut fisher_rows = if fisher_count == n {
@@ -283,23 +214,37 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: FisherVectorProduct, O: TrustReg
             sample_indices(&mut self.rng, n, fisher_count).into_vec()
         };
         fisher_rows.sort_unstable();
-        let mut problem = SurrogateProblem::new(
-            self.core.policy.clone(),
-            &batch,
-            &samples.advantages,
-            &fisher_rows,
-        );
+
+        // The trust-region step on the surrogate.
+        let mut problem =
+            SurrogateProblem::new(policy.clone(), batch, &samples.advantages, &fisher_rows);
         let report = self
             .optimizer
             .optimize(&mut problem, self.config.step_size)?;
-        self.core.policy = problem.into_policy();
-
-        // 4. Statistics.
-        let update = UpdateSummary {
+        let summary = UpdateSummary {
             mean_kl: report.constraint_after,
             line_search_steps: report.steps_tried,
             step_accepted: report.accepted,
+            ..UpdateSummary::default()
         };
-        Ok(self.core.finish_iteration(start, &batch, &samples, update))
+        Ok((problem.into_policy(), summary))
+    }
+}
+
+impl<P: FisherVectorProduct> UpdateFromConfig<P> for TrpoUpdate {
+    fn from_config(config: TrpoConfig) -> Result<Self> {
+        let optimizer = ConjugateGradientOptimizer::new(config.optimizer.clone());
+        Ok(<Self as UpdateRule<P>>::new(config, optimizer))
+    }
+}
+
+impl<P: FisherVectorProduct, O: TrustRegionOptimizer + Resumable> ResumableUpdate<P>
+    for TrpoUpdate<O>
+{
+    fn resumable_parts(&self) -> (&dyn Resumable, Option<&dyn Resumable>) {
+        (&self.optimizer, Some(&self.rng))
+    }
+    fn resumable_parts_mut(&mut self) -> (&mut dyn Resumable, Option<&mut dyn Resumable>) {
+        (&mut self.optimizer, Some(&mut self.rng))
     }
 }

@@ -1,12 +1,12 @@
-//! The policy updates at the Cassie study's scale, without MuJoCo: one TRPO and one REINFORCE
-//! iteration at batch 15000 with Cassie's dimensions (18 observations, 7 actions, paths of
+//! The policy updates at the Cassie study's scale, without MuJoCo: one TRPO, one REINFORCE and
+//! one PPO (10 epochs of minibatches of 64) iteration at batch 15000 with Cassie's dimensions (18 observations, 7 actions, paths of
 //! 1000) on a free env whose step costs next to nothing, so the iteration's time is the
 //! update's (the run's own `TimeUpdate` says the same); a full Pendulum-v1 TRPO iteration; and
 //! the hidden layers' tanh (burn's against `rl_core::kernels::tanh`, the same values).
 //! `cargo bench` at the repository root.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use rl_algos::{Reinforce, ReinforceConfig, Trpo, TrpoConfig};
+use rl_algos::{Ppo, PpoConfig, Reinforce, ReinforceConfig, Trpo, TrpoConfig};
 use rl_core::{BoxSpace, Env, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, Result, Step};
 use rl_envs::Pendulum;
 
@@ -82,6 +82,15 @@ fn updates(c: &mut Criterion) {
             FreeEnv::new,
             LinearFeatureBaseline::new(18),
             ReinforceConfig::default(),
+        )
+        .unwrap();
+        b.iter(|| std::hint::black_box(agent.train_iteration().unwrap()))
+    });
+    group.bench_function("ppo", |b| {
+        let mut agent = Ppo::with_baseline(
+            FreeEnv::new,
+            LinearFeatureBaseline::new(18),
+            PpoConfig::default(),
         )
         .unwrap();
         b.iter(|| std::hint::black_box(agent.train_iteration().unwrap()))

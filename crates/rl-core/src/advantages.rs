@@ -111,6 +111,20 @@ impl ProcessedSamples {
     }
 }
 
+impl ProcessedSamples {
+    /// Mean squared error of the baseline's predictions for the value targets: the value
+    /// function's loss on this batch, before it is refit.
+    pub fn value_loss(&self) -> f64 {
+        let targets = self.value_targets.iter().flatten();
+        let n = self.baseline_predictions.len().max(1) as f64;
+        targets
+            .zip(&self.baseline_predictions)
+            .map(|(y, p)| (y - p).powi(2))
+            .sum::<f64>()
+            / n
+    }
+}
+
 /// Advantages for every transition of `batch` under `baseline`: the value at the end of a path
 /// is bootstrapped from the baseline when the path was truncated and zero when it terminated.
 pub fn process_samples<B: Baseline + ?Sized>(

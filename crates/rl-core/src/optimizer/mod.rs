@@ -6,7 +6,7 @@
 //!
 //! | trait | takes | implementations | used by |
 //! |---|---|---|---|
-//! | [`GradientOptimizer`] | a burn module and a differentiable loss | [`FirstOrderOptimizer`] (Adam) | REINFORCE, [`MlpBaseline`](crate::MlpBaseline) off burn-ndarray `f32` |
+//! | [`GradientOptimizer`] | a burn module and a differentiable loss (or its gradients, e.g. clipped by [`clip_gradient_norm`]) | [`FirstOrderOptimizer`] (Adam) | REINFORCE, PPO, [`MlpBaseline`](crate::MlpBaseline) off burn-ndarray `f32` |
 //! | [`TrustRegionOptimizer`] | a [`ConstrainedProblem`] and a radius | [`ConjugateGradientOptimizer`] | TRPO |
 //!
 //! Beside them, [`HostAdam`] is burn's Adam on plain `f32` slices (the same steps and saved
@@ -14,12 +14,14 @@
 //! burn-ndarray `f32`).
 
 use burn::module::Module;
+use burn::optim::GradientsParams;
 use burn::prelude::Tensor;
 
 use crate::Result;
 
 mod conjugate_gradient;
 mod first_order;
+mod gradient_clipping;
 mod host_adam;
 
 pub use conjugate_gradient::{
@@ -27,6 +29,7 @@ pub use conjugate_gradient::{
     conjugate_gradient,
 };
 pub use first_order::FirstOrderOptimizer;
+pub use gradient_clipping::clip_gradient_norm;
 pub use host_adam::{AdamMoments, HostAdam, RecordedParameter};
 
 /// A first-order optimizer: one step on a scalar loss computed from a module's parameters
@@ -34,6 +37,10 @@ pub use host_adam::{AdamMoments, HostAdam, RecordedParameter};
 pub trait GradientOptimizer {
     /// One step on `loss`.
     fn step<M: Module>(&mut self, module: M, loss: Tensor<1>) -> M;
+
+    /// One step with gradients computed (and perhaps clipped) elsewhere, keyed by the ids
+    /// of `module`'s parameters.
+    fn step_with_gradients<M: Module>(&mut self, module: M, grads: GradientsParams) -> M;
 }
 
 /// An optimizer of a problem with a constraint: minimise the problem's loss while keeping
@@ -54,6 +61,9 @@ pub trait TrustRegionOptimizer {
 impl GradientOptimizer for FirstOrderOptimizer {
     fn step<M: Module>(&mut self, module: M, loss: Tensor<1>) -> M {
         FirstOrderOptimizer::step(self, module, loss)
+    }
+    fn step_with_gradients<M: Module>(&mut self, module: M, grads: GradientsParams) -> M {
+        FirstOrderOptimizer::step_with_gradients(self, module, grads)
     }
 }
 

@@ -1,0 +1,389 @@
+//! Proximal Policy Optimization (Schulman et al., 2017), the clipped-surrogate variant, as in
+//! Stable-Baselines3.
+//!
+//! Each iteration:
+//! 1. sample at least `batch_size` steps with the current policy;
+//! 2. estimate advantages with the baseline (GAE), then refit the baseline (PPO's value
+//!    function is the agent's baseline, trained on the same lambda-returns);
+//! 3. for `epochs` passes over the batch in shuffled minibatches of `minibatch_size`, take an
+//!    Adam step on the clipped surrogate
+//!    `-mean min(r A, clip(r, 1 - eps, 1 + eps) A) - c_H H`, `r = pi / pi_old`, its gradient
+//!    clipped to the global norm `max_grad_norm`; with a `target_kl`, stop as soon as a
+//!    minibatch's approximate KL `mean((r - 1) - ln r)` exceeds 1.5 times it (before its step).
+//!
+//! Where the defaults come from: clip range 0.2, 10 epochs, minibatches of 64, Adam at 3e-4,
+//! GAE lambda 0.95 and gamma 0.99 are the PPO paper's MuJoCo settings (Table 3), which
+//! Stable-Baselines3 keeps as its defaults; the gradient clip at 0.5, no entropy bonus and no
+//! KL target are Stable-Baselines3's.
+
+use std::collections::BTreeMap;
+
+use burn::optim::GradientsParams;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use rl_core::resume::Resumable;
+use rl_core::tensor::{matrix, scalar, to_vec_f64, vector_f64};
+use rl_core::{
+    AdvantageConfig, Batch, FirstOrderOptimizer, GaussianMlpPolicy, GradientOptimizer,
+    LinearFeatureBaseline, Policy, PolicyGradientConfig, ProcessedSamples, Result, SerialSampler,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::clipped_surrogate::clipped_surrogate_loss;
+use crate::policy_gradient::PolicyGradient;
+use crate::stats::UpdateSummary;
+use crate::update_rule::{AlgorithmConfig, ResumableUpdate, UpdateFromConfig, UpdateRule};
+use rl_core::error::require;
+use rl_core::optimizer::clip_gradient_norm;
+use rl_core::policy_gradient::{deserialize_flattened, reject_unknown_fields};
+
+/// PPO's settings: the shared [`PolicyGradientConfig`] (batches, advantages, policy, seed)
+/// and PPO's own. [`PpoConfig::default`] is the Cassie study's batches with the PPO paper's
+/// update; [`PpoConfig::for_env`] puts the same update on an env's preset.
+///
+/// In a config file all fields sit in one flat `ppo` section.
+///
+/// ```
+/// let config = rl_algos::PpoConfig::for_env(rl_envs::Pendulum::preset());
+/// assert_eq!((config.clip_range, config.epochs, config.minibatch_size), (0.2, 10, 64));
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PpoConfigFields")]
+pub struct PpoConfig {
+    /// Batches, advantage estimation, the policy network and the seed (which also seeds the
+    /// minibatch shuffles).
+    #[serde(flatten)]
+    pub common: PolicyGradientConfig,
+    /// Adam's learning rate (PPO paper: 3e-4).
+    pub learning_rate: f64,
+    /// The clip range epsilon of the probability ratio (PPO paper: 0.2).
+    pub clip_range: f64,
+    /// Passes over each batch (PPO paper: 10).
+    pub epochs: usize,
+    /// Steps per minibatch (PPO paper: 64); the batch's last minibatch may be smaller.
+    pub minibatch_size: usize,
+    /// The global gradient norm a step's gradient is clipped to (Stable-Baselines3: 0.5).
+    pub max_grad_norm: f64,
+    /// Weight of the entropy bonus (Stable-Baselines3: 0).
+    pub entropy_coefficient: f64,
+    /// Stop the epochs once a minibatch's approximate KL exceeds 1.5 times this (none by
+    /// default, as in Stable-Baselines3).
+    pub target_kl: Option<f64>,
+}
+
+/// How a [`PpoConfig`] is read: its fields plus whatever no field took, which is rejected.
+#[derive(Deserialize)]
+struct PpoConfigFields {
+    #[serde(flatten, deserialize_with = "deserialize_flattened")]
+    common: PolicyGradientConfig,
+    learning_rate: f64,
+    clip_range: f64,
+    epochs: usize,
+    minibatch_size: usize,
+    max_grad_norm: f64,
+    entropy_coefficient: f64,
+    #[serde(default)]
+    target_kl: Option<f64>,
+    #[serde(flatten)]
+    left_over: BTreeMap<String, serde_json::Value>,
+}
+
+impl TryFrom<PpoConfigFields> for PpoConfig {
+    type Error = String;
+
+    fn try_from(fields: PpoConfigFields) -> std::result::Result<Self, String> {
+        reject_unknown_fields(
+            &fields.left_over,
+            &[
+                "learning_rate",
+                "clip_range",
+                "epochs",
+                "minibatch_size",
+                "max_grad_norm",
+                "entropy_coefficient",
+                "target_kl",
+            ],
+        )?;
+        Ok(Self {
+            common: fields.common,
+            learning_rate: fields.learning_rate,
+            clip_range: fields.clip_range,
+            epochs: fields.epochs,
+            minibatch_size: fields.minibatch_size,
+            max_grad_norm: fields.max_grad_norm,
+            entropy_coefficient: fields.entropy_coefficient,
+            target_kl: fields.target_kl,
+        })
+    }
+}
+
+/// The study's batches (15000 steps, paths of 1000, gamma 0.99, initial std 2.0) with GAE
+/// lambda 0.95 and the PPO paper's update.
+impl Default for PpoConfig {
+    fn default() -> Self {
+        let common = PolicyGradientConfig::default();
+        Self::for_env(PolicyGradientConfig {
+            advantage: AdvantageConfig {
+                gae_lambda: 0.95,
+                ..common.advantage
+            },
+            ..common
+        })
+    }
+}
+
+impl PpoConfig {
+    /// PPO on an env's preset (`rl_envs::Pendulum::preset()`, ...): the PPO paper's update
+    /// (clip 0.2, 10 epochs of minibatches of 64, Adam at 3e-4) with Stable-Baselines3's
+    /// gradient clip (0.5). Meant with [`rl_core::MlpBaseline`].
+    pub fn for_env(common: PolicyGradientConfig) -> Self {
+        Self {
+            common,
+            learning_rate: 3e-4,
+            clip_range: 0.2,
+            epochs: 10,
+            minibatch_size: 64,
+            max_grad_norm: 0.5,
+            entropy_coefficient: 0.0,
+            target_kl: None,
+        }
+    }
+
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`rl_core::RlError::InvalidConfig`] naming the bad field.
+    pub fn validate(&self) -> Result<()> {
+        self.common.validate()?;
+        require(
+            self.learning_rate > 0.0 && self.learning_rate.is_finite(),
+            "learning_rate must be positive",
+        )?;
+        require(
+            self.clip_range > 0.0,
+            "clip_range must be positive (infinity: no clipping)",
+        )?;
+        require(self.epochs > 0, "epochs must be positive")?;
+        require(self.minibatch_size > 0, "minibatch_size must be positive")?;
+        require(
+            self.max_grad_norm > 0.0,
+            "max_grad_norm must be positive (infinity: no clipping)",
+        )?;
+        require(
+            self.entropy_coefficient.is_finite(),
+            "entropy_coefficient must be finite",
+        )?;
+        require(
+            self.target_kl.is_none_or(|kl| kl > 0.0 && kl.is_finite()),
+            "target_kl must be positive (or null for none)",
+        )
+    }
+}
+
+impl AlgorithmConfig for PpoConfig {
+    fn common(&self) -> &PolicyGradientConfig {
+        &self.common
+    }
+    fn validate(&self) -> Result<()> {
+        PpoConfig::validate(self)
+    }
+}
+
+/// A PPO agent: the shared [`PolicyGradient`] loop with [`PpoUpdate`]. Policy, baseline,
+/// sampler and first-order optimizer are type parameters with defaults; on small tasks give
+/// it an [`rl_core::MlpBaseline`] (its value function).
+///
+/// ```no_run
+/// use rl_algos::{Agent, Ppo, PpoConfig};
+/// use rl_core::{MlpBaseline, MlpBaselineConfig};
+/// let config = PpoConfig::for_env(rl_envs::Pendulum::preset());
+/// let critic = MlpBaseline::new(3, MlpBaselineConfig::default(), 0);
+/// let mut agent = Ppo::with_baseline(rl_envs::Pendulum::new, critic, config).unwrap();
+/// agent.learn(100_000, |stats| println!("{stats}")).unwrap();
+/// agent.save("pendulum-ppo.json").unwrap();
+/// ```
+pub type Ppo<
+    F,
+    B = LinearFeatureBaseline,
+    S = SerialSampler<<F as rl_core::EnvFactory>::Env>,
+    P = GaussianMlpPolicy,
+    O = FirstOrderOptimizer,
+> = PolicyGradient<F, B, S, P, PpoUpdate<O>>;
+
+/// PPO's step: minibatch epochs of the clipped surrogate (see the [module](self)).
+pub struct PpoUpdate<O = FirstOrderOptimizer> {
+    config: PpoConfig,
+    optimizer: O,
+    /// Shuffles the batch before each epoch.
+    rng: ChaCha8Rng,
+}
+
+/// One minibatch's rows of the batch, gathered on the host.
+struct Minibatch {
+    observations: Vec<f32>,
+    actions: Vec<f32>,
+    advantages: Vec<f64>,
+    old_log_likelihood: Vec<f64>,
+    rows: usize,
+}
+
+impl Minibatch {
+    fn gather(
+        rows: &[usize],
+        batch_obs: &[f32],
+        batch_actions: &[f32],
+        advantages: &[f64],
+        old_log_likelihood: &[f64],
+        (od, ad): (usize, usize),
+    ) -> Self {
+        let mut m = Self {
+            observations: Vec::with_capacity(rows.len() * od),
+            actions: Vec::with_capacity(rows.len() * ad),
+            advantages: Vec::with_capacity(rows.len()),
+            old_log_likelihood: Vec::with_capacity(rows.len()),
+            rows: rows.len(),
+        };
+        for &r in rows {
+            m.observations
+                .extend_from_slice(&batch_obs[r * od..(r + 1) * od]);
+            m.actions
+                .extend_from_slice(&batch_actions[r * ad..(r + 1) * ad]);
+            m.advantages.push(advantages[r]);
+            m.old_log_likelihood.push(old_log_likelihood[r]);
+        }
+        m
+    }
+}
+
+impl<P: Policy, O: GradientOptimizer> UpdateRule<P> for PpoUpdate<O> {
+    const NAME: &'static str = "ppo";
+    type Config = PpoConfig;
+    type Optimizer = O;
+
+    fn new(config: PpoConfig, optimizer: O) -> Self {
+        Self {
+            rng: ChaCha8Rng::seed_from_u64(config.common.seed ^ 0x7070_6f00),
+            config,
+            optimizer,
+        }
+    }
+
+    fn config(&self) -> &PpoConfig {
+        &self.config
+    }
+
+    fn update(
+        &mut self,
+        policy: &P,
+        batch: &Batch,
+        samples: &ProcessedSamples,
+    ) -> Result<(P, UpdateSummary)> {
+        let c = &self.config;
+        let device = policy.device(); // the policy's (autodiff) device
+        let plain = device.clone().without_autodiff();
+        let n = batch.num_steps();
+        let dims = (batch.observation_dim, batch.action_dim);
+        let batch_obs: Vec<f32> = batch.paths.iter().flat_map(|p| p.observations.iter().copied()).collect();
+        let batch_actions: Vec<f32> = batch.paths.iter().flat_map(|p| p.actions.iter().copied()).collect();
+
+        // The old policy's log-likelihoods: constants of the whole update.
+        let observations = batch.observations(&plain);
+        let old = policy.valid().distribution(observations.clone());
+        let old_log_likelihood = to_vec_f64(old.log_likelihood(batch.actions(&plain)));
+
+        let mut policy = policy.clone();
+        let mut order: Vec<usize> = (0..n).collect();
+        let mut epochs = 0;
+        // The clip fraction and approximate KL of the last epoch that took a step.
+        let mut reported = EpochRatios::default();
+        'epochs: for _ in 0..c.epochs {
+            order.shuffle(&mut self.rng);
+            let mut epoch = EpochRatios::default();
+            for rows in order.chunks(c.minibatch_size) {
+                let m = Minibatch::gather(
+                    rows,
+                    &batch_obs,
+                    &batch_actions,
+                    &samples.advantages,
+                    &old_log_likelihood,
+                    dims,
+                );
+                let distribution = policy.distribution(matrix(&m.observations, m.rows, dims.0, &device));
+                let (loss, ratio) = clipped_surrogate_loss(
+                    &distribution,
+                    matrix(&m.actions, m.rows, dims.1, &device),
+                    vector_f64(&m.old_log_likelihood, &device),
+                    vector_f64(&m.advantages, &device),
+                    c.clip_range,
+                    c.entropy_coefficient,
+                );
+                let ratio = to_vec_f64(ratio.without_autodiff());
+                // Schulman's estimator of KL(old || new): unbiased and never negative.
+                let kl = ratio.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>();
+                if let Some(target) = c.target_kl
+                    && kl / m.rows as f64 > 1.5 * target
+                {
+                    reported = reported.or(epoch);
+                    break 'epochs;
+                }
+                epoch.kl_sum += kl;
+                epoch.seen += m.rows;
+                epoch.clipped += ratio.iter().filter(|r| (*r - 1.0).abs() > c.clip_range).count();
+
+                let mut grads = GradientsParams::from_grads(loss.backward(), &policy);
+                clip_gradient_norm(&policy, &mut grads, c.max_grad_norm);
+                // A non-finite step (an overflowing gradient) is an error; the caller keeps
+                // the policy it had before the update.
+                policy = self.optimizer.step_with_gradients(policy, grads).project()?;
+            }
+            epochs += 1;
+            reported = reported.or(epoch);
+        }
+
+        // The exact mean KL of the whole update, as the other algorithms report it.
+        let new = policy.valid().distribution(observations);
+        let summary = UpdateSummary {
+            mean_kl: scalar(old.kl(&new).mean()),
+            line_search_steps: 0,
+            step_accepted: true,
+            // None when the KL target stopped the first minibatch.
+            clip_fraction: (reported.seen > 0)
+                .then(|| reported.clipped as f64 / reported.seen as f64),
+            approx_kl: (reported.seen > 0).then(|| reported.kl_sum / reported.seen as f64),
+            epochs,
+        };
+        Ok((policy, summary))
+    }
+}
+
+/// What one epoch's minibatches saw of the probability ratios before their steps.
+#[derive(Clone, Copy, Default)]
+struct EpochRatios {
+    clipped: usize,
+    seen: usize,
+    kl_sum: f64,
+}
+
+impl EpochRatios {
+    /// `next` if it saw any sample, else `self`.
+    fn or(self, next: Self) -> Self {
+        if next.seen > 0 { next } else { self }
+    }
+}
+
+impl<P: Policy> UpdateFromConfig<P> for PpoUpdate {
+    fn from_config(config: PpoConfig) -> Result<Self> {
+        let optimizer = FirstOrderOptimizer::adam(config.learning_rate);
+        Ok(<Self as UpdateRule<P>>::new(config, optimizer))
+    }
+}
+
+impl<P: Policy, O: GradientOptimizer + Resumable> ResumableUpdate<P> for PpoUpdate<O> {
+    fn resumable_parts(&self) -> (&dyn Resumable, Option<&dyn Resumable>) {
+        (&self.optimizer, Some(&self.rng))
+    }
+    fn resumable_parts_mut(&mut self) -> (&mut dyn Resumable, Option<&mut dyn Resumable>) {
+        (&mut self.optimizer, Some(&mut self.rng))
+    }
+}
