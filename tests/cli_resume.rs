@@ -63,20 +63,37 @@ fn eval_rows(dir: &Path) -> Vec<String> {
 #[cfg(unix)]
 #[test]
 fn a_run_stopped_by_ctrl_c_resumes_to_the_uninterrupted_rows() {
+    ctrl_c_then_resume("resume", &[]);
+}
+
+/// The same for PPO: Adam's moments and the minibatch shuffler resume with the run.
+#[cfg(unix)]
+#[test]
+fn a_ppo_run_stopped_by_ctrl_c_resumes_to_the_uninterrupted_rows() {
+    let ppo = ["--algo", "ppo", "--set", "ppo.batch_size=1000", "--set", "ppo.epochs=4"];
+    ctrl_c_then_resume("resume-ppo", &ppo);
+}
+
+#[cfg(unix)]
+fn ctrl_c_then_resume(name: &str, algo: &[&str]) {
     let args = [
-        "--env",
-        "pendulum",
-        "--steps",
-        "24000",
-        "--seed",
-        "2",
-        "--checkpoint-every",
-        "3",
-    ];
-    let whole = scratch("resume-whole");
+        &[
+            "--env",
+            "pendulum",
+            "--steps",
+            "24000",
+            "--seed",
+            "2",
+            "--checkpoint-every",
+            "3",
+        ][..],
+        algo,
+    ]
+    .concat();
+    let whole = scratch(&format!("{name}-whole"));
     train(&whole, &[&args[..], &["--threads", "1"]].concat());
 
-    let stopped = scratch("resume-stopped");
+    let stopped = scratch(&format!("{name}-stopped"));
     let status = train_and_signal(
         &stopped,
         &[&args[..], &["--threads", "2"]].concat(),

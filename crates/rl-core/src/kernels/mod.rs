@@ -45,7 +45,7 @@ fn has_extension(device: Device) -> bool {
 
 /// Whether `tensor` is an `f32` tensor of burn-ndarray, whose arithmetic the host-side passes
 /// ([`crate::policy::HostMlp`], [`crate::optimizer::HostAdam`]) reproduce to the bit.
-pub(crate) fn is_ndarray_f32<const D: usize>(tensor: &burn::prelude::Tensor<D>) -> bool {
+pub fn is_ndarray_f32<const D: usize>(tensor: &burn::prelude::Tensor<D>) -> bool {
     tensor.dtype() == burn::tensor::DType::F32
         && matches!(
             tensor.device().without_autodiff().as_dispatch(),

@@ -16,27 +16,28 @@
 //! Stable-Baselines3 keeps as its defaults; the gradient clip at 0.5, no entropy bonus and no
 //! KL target are Stable-Baselines3's.
 
+use std::any::Any;
 use std::collections::BTreeMap;
 
-use burn::optim::GradientsParams;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use rl_core::resume::Resumable;
-use rl_core::tensor::{matrix, scalar, to_vec_f64, vector_f64};
+use rl_core::tensor::{scalar, to_vec_f64};
 use rl_core::{
     AdvantageConfig, Batch, FirstOrderOptimizer, GaussianMlpPolicy, GradientOptimizer,
     LinearFeatureBaseline, Policy, PolicyGradientConfig, ProcessedSamples, Result, SerialSampler,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::clipped_surrogate::clipped_surrogate_loss;
 use crate::policy_gradient::PolicyGradient;
 use crate::stats::UpdateSummary;
 use crate::update_rule::{AlgorithmConfig, ResumableUpdate, UpdateFromConfig, UpdateRule};
 use rl_core::error::require;
-use rl_core::optimizer::clip_gradient_norm;
 use rl_core::policy_gradient::{deserialize_flattened, reject_unknown_fields};
+
+mod host_step;
+mod tensor_step;
 
 /// PPO's settings: the shared [`PolicyGradientConfig`] (batches, advantages, policy, seed)
 /// and PPO's own. [`PpoConfig::default`] is the Cassie study's batches with the PPO paper's
@@ -256,7 +257,7 @@ impl Minibatch {
     }
 }
 
-impl<P: Policy, O: GradientOptimizer> UpdateRule<P> for PpoUpdate<O> {
+impl<P: Policy + 'static, O: GradientOptimizer + 'static> UpdateRule<P> for PpoUpdate<O> {
     const NAME: &'static str = "ppo";
     type Config = PpoConfig;
     type Optimizer = O;
@@ -279,67 +280,30 @@ impl<P: Policy, O: GradientOptimizer> UpdateRule<P> for PpoUpdate<O> {
         batch: &Batch,
         samples: &ProcessedSamples,
     ) -> Result<(P, UpdateSummary)> {
-        let c = &self.config;
-        let device = policy.device(); // the policy's (autodiff) device
-        let plain = device.clone().without_autodiff();
-        let n = batch.num_steps();
-        let dims = (batch.observation_dim, batch.action_dim);
-        let batch_obs: Vec<f32> = batch.paths.iter().flat_map(|p| p.observations.iter().copied()).collect();
-        let batch_actions: Vec<f32> = batch.paths.iter().flat_map(|p| p.actions.iter().copied()).collect();
-
         // The old policy's log-likelihoods: constants of the whole update.
+        let plain = policy.device().without_autodiff();
         let observations = batch.observations(&plain);
         let old = policy.valid().distribution(observations.clone());
         let old_log_likelihood = to_vec_f64(old.log_likelihood(batch.actions(&plain)));
 
-        let mut policy = policy.clone();
-        let mut order: Vec<usize> = (0..n).collect();
-        let mut epochs = 0;
-        // The clip fraction and approximate KL of the last epoch that took a step.
-        let mut reported = EpochRatios::default();
-        'epochs: for _ in 0..c.epochs {
-            order.shuffle(&mut self.rng);
-            let mut epoch = EpochRatios::default();
-            for rows in order.chunks(c.minibatch_size) {
-                let m = Minibatch::gather(
-                    rows,
-                    &batch_obs,
-                    &batch_actions,
-                    &samples.advantages,
-                    &old_log_likelihood,
-                    dims,
-                );
-                let distribution = policy.distribution(matrix(&m.observations, m.rows, dims.0, &device));
-                let (loss, ratio) = clipped_surrogate_loss(
-                    &distribution,
-                    matrix(&m.actions, m.rows, dims.1, &device),
-                    vector_f64(&m.old_log_likelihood, &device),
-                    vector_f64(&m.advantages, &device),
-                    c.clip_range,
-                    c.entropy_coefficient,
-                );
-                let ratio = to_vec_f64(ratio.without_autodiff());
-                // Schulman's estimator of KL(old || new): unbiased and never negative.
-                let kl = ratio.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>();
-                if let Some(target) = c.target_kl
-                    && kl / m.rows as f64 > 1.5 * target
-                {
-                    reported = reported.or(epoch);
-                    break 'epochs;
-                }
-                epoch.kl_sum += kl;
-                epoch.seen += m.rows;
-                epoch.clipped += ratio.iter().filter(|r| (*r - 1.0).abs() > c.clip_range).count();
-
-                let mut grads = GradientsParams::from_grads(loss.backward(), &policy);
-                clip_gradient_norm(&policy, &mut grads, c.max_grad_norm);
-                // A non-finite step (an overflowing gradient) is an error; the caller keeps
-                // the policy it had before the update.
-                policy = self.optimizer.step_with_gradients(policy, grads).project()?;
+        // burn-ndarray f32 with the default policy and Adam: the same steps on the host.
+        let host = (policy as &dyn Any).downcast_ref::<GaussianMlpPolicy>().filter(|p| {
+            rl_core::kernels::is_ndarray_f32(&p.log_std.val())
+        });
+        let adam = (&mut self.optimizer as &mut dyn Any).downcast_mut::<FirstOrderOptimizer>();
+        let (policy, epochs, ratios) = match (host, adam) {
+            (Some(gaussian), Some(adam)) => {
+                let step = host_step::HostStep::new(gaussian.clone(), adam, &self.config)?;
+                let (new, epochs, ratios) =
+                    run_epochs(step, &self.config, &mut self.rng, batch, samples, &old_log_likelihood)?;
+                let new: Box<dyn Any> = Box::new(new);
+                (*new.downcast::<P>().expect("P is GaussianMlpPolicy"), epochs, ratios)
             }
-            epochs += 1;
-            reported = reported.or(epoch);
-        }
+            _ => {
+                let step = tensor_step::TensorStep::new(policy.clone(), &mut self.optimizer, &self.config);
+                run_epochs(step, &self.config, &mut self.rng, batch, samples, &old_log_likelihood)?
+            }
+        };
 
         // The exact mean KL of the whole update, as the other algorithms report it.
         let new = policy.valid().distribution(observations);
@@ -348,13 +312,69 @@ impl<P: Policy, O: GradientOptimizer> UpdateRule<P> for PpoUpdate<O> {
             line_search_steps: 0,
             step_accepted: true,
             // None when the KL target stopped the first minibatch.
-            clip_fraction: (reported.seen > 0)
-                .then(|| reported.clipped as f64 / reported.seen as f64),
-            approx_kl: (reported.seen > 0).then(|| reported.kl_sum / reported.seen as f64),
+            clip_fraction: (ratios.seen > 0).then(|| ratios.clipped as f64 / ratios.seen as f64),
+            approx_kl: (ratios.seen > 0).then(|| ratios.kl_sum / ratios.seen as f64),
             epochs,
         };
         Ok((policy, summary))
     }
+}
+
+/// How the epochs step the policy on one minibatch: burn's autodiff
+/// ([`tensor_step::TensorStep`]) or the host passes ([`host_step::HostStep`]).
+trait MinibatchStep {
+    type Policy;
+    /// The probability ratios `pi / pi_old` of the minibatch at the current parameters (the
+    /// forward pass of the step to come).
+    fn ratios(&mut self, minibatch: &Minibatch) -> Vec<f64>;
+    /// The clipped-gradient Adam step on the last minibatch given to `ratios`.
+    fn step(&mut self) -> Result<()>;
+    /// The policy at the final parameters.
+    fn finish(self) -> Result<Self::Policy>;
+}
+
+/// PPO's epochs: shuffle, then a step on each minibatch, stopping before a step whose
+/// minibatch's approximate KL exceeds 1.5 times the target. Returns the policy, the epochs
+/// run and what the last epoch that stepped saw of the ratios.
+fn run_epochs<S: MinibatchStep>(
+    mut step: S,
+    config: &PpoConfig,
+    rng: &mut ChaCha8Rng,
+    batch: &Batch,
+    samples: &ProcessedSamples,
+    old_log_likelihood: &[f64],
+) -> Result<(S::Policy, usize, EpochRatios)> {
+    let dims = (batch.observation_dim, batch.action_dim);
+    let observations: Vec<f32> = batch.paths.iter().flat_map(|p| p.observations.iter().copied()).collect();
+    let actions: Vec<f32> = batch.paths.iter().flat_map(|p| p.actions.iter().copied()).collect();
+    let mut order: Vec<usize> = (0..batch.num_steps()).collect();
+    let mut epochs = 0;
+    let mut reported = EpochRatios::default();
+    'epochs: for _ in 0..config.epochs {
+        order.shuffle(rng);
+        let mut epoch = EpochRatios::default();
+        for rows in order.chunks(config.minibatch_size) {
+            let m = Minibatch::gather(rows, &observations, &actions, &samples.advantages, old_log_likelihood, dims);
+            let ratio = step.ratios(&m);
+            // Schulman's estimator of KL(old || new): unbiased and never negative.
+            let kl = ratio.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>();
+            if let Some(target) = config.target_kl
+                && kl / m.rows as f64 > 1.5 * target
+            {
+                reported = reported.or(epoch);
+                break 'epochs;
+            }
+            epoch.kl_sum += kl;
+            epoch.seen += m.rows;
+            epoch.clipped += ratio.iter().filter(|r| (*r - 1.0).abs() > config.clip_range).count();
+            // A non-finite step (an overflowing gradient) is an error; the caller keeps the
+            // policy it had before the update.
+            step.step()?;
+        }
+        epochs += 1;
+        reported = reported.or(epoch);
+    }
+    Ok((step.finish()?, epochs, reported))
 }
 
 /// What one epoch's minibatches saw of the probability ratios before their steps.
@@ -372,18 +392,81 @@ impl EpochRatios {
     }
 }
 
-impl<P: Policy> UpdateFromConfig<P> for PpoUpdate {
+impl<P: Policy + 'static> UpdateFromConfig<P> for PpoUpdate {
     fn from_config(config: PpoConfig) -> Result<Self> {
         let optimizer = FirstOrderOptimizer::adam(config.learning_rate);
         Ok(<Self as UpdateRule<P>>::new(config, optimizer))
     }
 }
 
-impl<P: Policy, O: GradientOptimizer + Resumable> ResumableUpdate<P> for PpoUpdate<O> {
+impl<P: Policy + 'static, O: GradientOptimizer + Resumable + 'static> ResumableUpdate<P>
+    for PpoUpdate<O>
+{
     fn resumable_parts(&self) -> (&dyn Resumable, Option<&dyn Resumable>) {
         (&self.optimizer, Some(&self.rng))
     }
     fn resumable_parts_mut(&mut self) -> (&mut dyn Resumable, Option<&mut dyn Resumable>) {
         (&mut self.optimizer, Some(&mut self.rng))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::prelude::*;
+    use rl_core::{Env, LinearFeatureBaseline, Sampler, process_samples};
+
+    /// The host passes take the tensor path's steps: the same shuffles, ratios and clipping,
+    /// the parameters equal up to `f32` rounding.
+    #[test]
+    fn host_steps_match_tensor_steps() {
+        for (normalize, entropy_coefficient) in [(false, 0.0), (true, 0.01)] {
+            let mut config = PpoConfig {
+                epochs: 3,
+                minibatch_size: 64,
+                learning_rate: 3e-3,
+                max_grad_norm: 0.5,
+                entropy_coefficient,
+                ..PpoConfig::for_env(PolicyGradientConfig {
+                    batch_size: 400,
+                    ..rl_envs::Pendulum::preset()
+                })
+            };
+            config.common.policy.normalize_observations = normalize;
+            let factory = rl_envs::Pendulum::new;
+            let mut policy = crate::core::gaussian_mlp_for(&factory, &config.common.policy, 3).unwrap();
+            let mut sampler = SerialSampler::new(&factory, 200, 3).unwrap();
+            let batch = sampler.obtain_samples(&policy, 400).unwrap();
+            policy.observe_batch(&batch);
+            let baseline = LinearFeatureBaseline::new(factory().observation_space().dim());
+            let samples = process_samples(&batch, &baseline, &config.common.advantage);
+            let plain = policy.device().without_autodiff();
+            let old_logp = to_vec_f64(
+                policy
+                    .valid()
+                    .distribution(batch.observations(&plain))
+                    .log_likelihood(batch.actions(&plain)),
+            );
+            let rng = ChaCha8Rng::seed_from_u64(1);
+            let (mut adam_host, mut adam_tensor) =
+                (FirstOrderOptimizer::adam(config.learning_rate), FirstOrderOptimizer::adam(config.learning_rate));
+            let host = host_step::HostStep::new(policy.clone(), &mut adam_host, &config).unwrap();
+            let (a, epochs_a, ra) =
+                run_epochs(host, &config, &mut rng.clone(), &batch, &samples, &old_logp).unwrap();
+            let tensor = tensor_step::TensorStep::new(policy.clone(), &mut adam_tensor, &config);
+            let (b, epochs_b, rb) =
+                run_epochs(tensor, &config, &mut rng.clone(), &batch, &samples, &old_logp).unwrap();
+            assert_eq!((epochs_a, ra.seen, ra.clipped), (epochs_b, rb.seen, rb.clipped));
+            assert!((ra.kl_sum - rb.kl_sum).abs() < 1e-4 * rb.kl_sum.abs().max(1e-3));
+            let (pa, pb, p0) = (a.flat_params(), b.flat_params(), policy.flat_params());
+            let moved = p0.iter().zip(&pb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let worst = pa.iter().zip(&pb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(moved > 1e-2, "the epochs moved the parameters by {moved}");
+            assert!(worst < 1e-4, "host and tensor parameters differ by {worst} (normalize {normalize})");
+            // The host path leaves burn's Adam with moments of the same steps.
+            let mut resumed = FirstOrderOptimizer::adam(config.learning_rate);
+            resumed.restore(&adam_host.state().unwrap()).unwrap();
+            assert!(adam_host.state().unwrap() != FirstOrderOptimizer::adam(config.learning_rate).state().unwrap());
+        }
     }
 }
