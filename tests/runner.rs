@@ -14,7 +14,8 @@ fn invalid_config_files_are_clear_errors_naming_the_file_and_the_field() {
     let defaults = cassie_rl::experiment::env_defaults(EnvName::Pendulum);
     let cases = [
         ("syntax.json", "{ not json", "not valid JSON"),
-        ("unknown.json", r#"{"ppo": {}}"#, "unknown section \"ppo\""),
+        ("unknown.json", r#"{"sac": {}}"#, "unknown section \"sac\""),
+        ("ppo.json", r#"{"ppo": {"clip": 0.3}}"#, "clip"),
         ("field.json", r#"{"trpo": {"stepsize": 0.1}}"#, "stepsize"),
         (
             "nested.json",
@@ -40,6 +41,7 @@ fn invalid_config_files_are_clear_errors_naming_the_file_and_the_field() {
         let err = RunConfig::load(&path)
             .and_then(|c| {
                 c.trpo(defaults.trpo.clone())?;
+                c.ppo(defaults.ppo.clone())?;
                 c.baseline(defaults.baseline.clone())?;
                 c.steps()?;
                 Ok(())
