@@ -944,7 +944,11 @@ fn train(args: TrainArgs) -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     let (algo, seed) = (args.algo, args.seed);
-    for unused in Algorithm::ALL.iter().filter(|a| **a != algo).map(|a| a.name()) {
+    for unused in Algorithm::ALL
+        .iter()
+        .filter(|a| **a != algo)
+        .map(|a| a.name())
+    {
         if config.has_section(unused) {
             eprintln!(
                 "note: {}'s {unused} section does not apply to a {} run (it is kept for compare)",

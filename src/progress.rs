@@ -52,7 +52,13 @@ impl ProgressCsv {
         }
         let kept: Vec<String> = lines
             .take(rows)
-            .map(|l| if before_ppo { with_ppo_columns(l) } else { l.to_string() })
+            .map(|l| {
+                if before_ppo {
+                    with_ppo_columns(l)
+                } else {
+                    l.to_string()
+                }
+            })
             .collect();
         if kept.len() < rows {
             return Err(io(std::io::Error::other(format!(
@@ -231,7 +237,11 @@ pub fn read_csv(path: &std::path::Path) -> rl_core::Result<Vec<CurvePoint>> {
             clip_fraction: Some(get(col("ClipFraction"))).filter(|x| x.is_finite()),
             approx_kl: Some(get(col("ApproxKL"))).filter(|x| x.is_finite()),
             epochs: col("Epochs").map_or(Ok(0), |c| {
-                if f.get(c).is_some_and(|v| v.is_empty()) { Ok(0) } else { int(c) }
+                if f.get(c).is_some_and(|v| v.is_empty()) {
+                    Ok(0)
+                } else {
+                    int(c)
+                }
             })?,
             value_loss: get(col("ValueLoss")),
             total_env_steps: int(steps)?,

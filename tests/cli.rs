@@ -314,9 +314,16 @@ fn sigint_stops_train_cleanly_with_everything_saved() {
     let iterations = rows.lines().count() - 1;
     assert!(iterations >= 2, "{rows}");
     let last = rows.lines().last().unwrap();
-    let eval_column = rows.lines().next().unwrap().split(',').position(|c| c == "EvalReturn");
+    let eval_column = rows
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "EvalReturn");
     assert!(
-        last.split(',').nth(eval_column.unwrap()).is_some_and(|eval| !eval.is_empty()),
+        last.split(',')
+            .nth(eval_column.unwrap())
+            .is_some_and(|eval| !eval.is_empty()),
         "the last iteration is evaluated: {last}"
     );
     let checkpoint = rl_core_checkpoint(&dir.join("policy.json"));

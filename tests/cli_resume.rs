@@ -70,7 +70,14 @@ fn a_run_stopped_by_ctrl_c_resumes_to_the_uninterrupted_rows() {
 #[cfg(unix)]
 #[test]
 fn a_ppo_run_stopped_by_ctrl_c_resumes_to_the_uninterrupted_rows() {
-    let ppo = ["--algo", "ppo", "--set", "ppo.batch_size=1000", "--set", "ppo.epochs=4"];
+    let ppo = [
+        "--algo",
+        "ppo",
+        "--set",
+        "ppo.batch_size=1000",
+        "--set",
+        "ppo.epochs=4",
+    ];
     ctrl_c_then_resume("resume-ppo", &ppo);
 }
 

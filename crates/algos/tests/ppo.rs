@@ -61,14 +61,20 @@ fn ppo_improves_on_point_mass() {
             ..PointMass::preset()
         })
     };
-    let mut agent =
-        Ppo::with_baseline(PointMass::new, MlpBaseline::new(4, MlpBaselineConfig::default(), 0), config)
-            .unwrap();
+    let mut agent = Ppo::with_baseline(
+        PointMass::new,
+        MlpBaseline::new(4, MlpBaselineConfig::default(), 0),
+        config,
+    )
+    .unwrap();
     let before = mean(&agent.evaluate(10, 77).unwrap());
     let stats = agent.learn(10_000, |_| {}).unwrap();
     let after = mean(&agent.evaluate(10, 77).unwrap());
     eprintln!("point mass PPO: before {before:.2}, after {after:.2}");
-    assert!(after > before + 0.5 * before.abs(), "PPO did not improve: {before} -> {after}");
+    assert!(
+        after > before + 0.5 * before.abs(),
+        "PPO did not improve: {before} -> {after}"
+    );
     // Ten epochs ran every iteration (no KL target), and the statistics are in range.
     for s in &stats {
         assert_eq!(s.epochs, 10);
@@ -99,7 +105,13 @@ fn a_kl_target_stops_the_epochs_early() {
         ..small_config(3)
     };
     let mut agent = Ppo::with_baseline(Pendulum::new, critic(3, 3), unlimited).unwrap();
-    assert!(agent.learn(900, |_| {}).unwrap().iter().all(|s| s.epochs == 3));
+    assert!(
+        agent
+            .learn(900, |_| {})
+            .unwrap()
+            .iter()
+            .all(|s| s.epochs == 3)
+    );
 }
 
 #[test]
@@ -136,7 +148,9 @@ fn ppo_resumed_at_any_iteration_matches_the_uninterrupted_run() {
         let text = serde_json::to_string(&agent.training_state().unwrap()).unwrap();
         drop(agent);
         let mut resumed = make();
-        resumed.restore(&serde_json::from_str(&text).unwrap()).unwrap();
+        resumed
+            .restore(&serde_json::from_str(&text).unwrap())
+            .unwrap();
         stats.extend((stop_at..4).map(|_| resumed.train_iteration().unwrap().without_times()));
         assert_eq!(stats, expected, "stopped at {stop_at}");
         assert_eq!(bits(&resumed.policy().flat_params()), expected_params);
@@ -155,25 +169,79 @@ fn a_ppo_state_restores_only_into_ppo_with_its_config() {
     };
     let mut wrong = Ppo::with_baseline(Pendulum::new, critic(3, 7), other).unwrap();
     let err = wrong.restore(&state).unwrap_err();
-    assert!(err.to_string().contains("ppo.clip_range was 0.2, is 0.1"), "{err}");
+    assert!(
+        err.to_string().contains("ppo.clip_range was 0.2, is 0.1"),
+        "{err}"
+    );
     let trpo_config = rl_algos::TrpoConfig::for_env(small_config(7).common);
     let mut trpo = rl_algos::Trpo::with_baseline(Pendulum::new, critic(3, 7), trpo_config).unwrap();
     let err = trpo.restore(&state).unwrap_err();
-    assert!(err.to_string().contains("saved by ppo, restored into trpo"), "{err}");
+    assert!(
+        err.to_string().contains("saved by ppo, restored into trpo"),
+        "{err}"
+    );
 }
 
 #[test]
 fn invalid_ppo_configs_are_clear_errors() {
     let base = || PpoConfig::for_env(Pendulum::preset());
     let bad = [
-        (PpoConfig { clip_range: 0.0, ..base() }, "clip_range"),
-        (PpoConfig { clip_range: f64::NAN, ..base() }, "clip_range"),
-        (PpoConfig { epochs: 0, ..base() }, "epochs"),
-        (PpoConfig { minibatch_size: 0, ..base() }, "minibatch_size"),
-        (PpoConfig { learning_rate: -1.0, ..base() }, "learning_rate"),
-        (PpoConfig { max_grad_norm: 0.0, ..base() }, "max_grad_norm"),
-        (PpoConfig { entropy_coefficient: f64::INFINITY, ..base() }, "entropy_coefficient"),
-        (PpoConfig { target_kl: Some(0.0), ..base() }, "target_kl"),
+        (
+            PpoConfig {
+                clip_range: 0.0,
+                ..base()
+            },
+            "clip_range",
+        ),
+        (
+            PpoConfig {
+                clip_range: f64::NAN,
+                ..base()
+            },
+            "clip_range",
+        ),
+        (
+            PpoConfig {
+                epochs: 0,
+                ..base()
+            },
+            "epochs",
+        ),
+        (
+            PpoConfig {
+                minibatch_size: 0,
+                ..base()
+            },
+            "minibatch_size",
+        ),
+        (
+            PpoConfig {
+                learning_rate: -1.0,
+                ..base()
+            },
+            "learning_rate",
+        ),
+        (
+            PpoConfig {
+                max_grad_norm: 0.0,
+                ..base()
+            },
+            "max_grad_norm",
+        ),
+        (
+            PpoConfig {
+                entropy_coefficient: f64::INFINITY,
+                ..base()
+            },
+            "entropy_coefficient",
+        ),
+        (
+            PpoConfig {
+                target_kl: Some(0.0),
+                ..base()
+            },
+            "target_kl",
+        ),
     ];
     for (config, field) in bad {
         match Ppo::new(Pendulum::new, config) {
@@ -185,7 +253,9 @@ fn invalid_ppo_configs_are_clear_errors() {
     // In a file: unknown fields are named.
     let mut json = serde_json::to_value(base()).unwrap();
     json["clip"] = 0.3.into();
-    let err = serde_json::from_value::<PpoConfig>(json).unwrap_err().to_string();
+    let err = serde_json::from_value::<PpoConfig>(json)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("unknown field `clip`"), "{err}");
 }
 

@@ -2,16 +2,21 @@
 //! the clip range at infinity, one epoch and one minibatch, PPO's first step is the vanilla
 //! policy gradient's (REINFORCE's) at the same parameters.
 
+use burn::prelude::*;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rl_algos::clipped_surrogate::clipped_surrogate_loss;
-use burn::prelude::*;
 use rl_algos::{Ppo, PpoConfig, Reinforce, ReinforceConfig};
 use rl_core::tensor::{autodiff_device, matrix, scalar, to_vec_f64, vector_f64};
 use rl_core::{GaussianMlpConfig, GaussianMlpPolicy, Policy, PolicyGradientConfig, ZeroBaseline};
 
 /// A random batch: observations `[n, od]`, actions `[n, ad]`, advantages `[n]`.
-fn random_batch(rng: &mut impl Rng, n: usize, od: usize, ad: usize) -> (Vec<f32>, Vec<f32>, Vec<f64>) {
+fn random_batch(
+    rng: &mut impl Rng,
+    n: usize,
+    od: usize,
+    ad: usize,
+) -> (Vec<f32>, Vec<f32>, Vec<f64>) {
     (
         (0..n * od).map(|_| rng.random_range(-2.0..2.0)).collect(),
         (0..n * ad).map(|_| rng.random_range(-2.0..2.0)).collect(),
@@ -97,14 +102,28 @@ fn unclipped_single_minibatch_ppo_takes_the_vanilla_policy_gradient_step() {
         Reinforce::with_baseline(rl_envs::Pendulum::new, ZeroBaseline, reinforce_config).unwrap();
     assert_eq!(ppo.policy().flat_params(), reinforce.policy().flat_params());
     let before = ppo.policy().flat_params();
-    let (a, b) = (ppo.train_iteration().unwrap(), reinforce.train_iteration().unwrap());
+    let (a, b) = (
+        ppo.train_iteration().unwrap(),
+        reinforce.train_iteration().unwrap(),
+    );
     assert_eq!(a.average_return, b.average_return, "the same batch");
     let (pa, pb) = (ppo.policy().flat_params(), reinforce.policy().flat_params());
-    let moved: f64 = pa.iter().zip(&before).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    let worst: f64 = pa.iter().zip(&pb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let moved: f64 = pa
+        .iter()
+        .zip(&before)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    let worst: f64 = pa
+        .iter()
+        .zip(&pb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     eprintln!("measure ppo-vs-vpg-step largest difference {worst:e} (step {moved:e})");
     assert!(moved > 1e-3, "the step moved the parameters by {moved}");
     // The batch is shuffled inside PPO's minibatch: the same sum in another order.
-    assert!(worst < 1e-9, "PPO's step differs from REINFORCE's by {worst}");
+    assert!(
+        worst < 1e-9,
+        "PPO's step differs from REINFORCE's by {worst}"
+    );
     assert!((a.mean_kl - b.mean_kl).abs() < 1e-9);
 }

@@ -98,7 +98,10 @@ impl MinibatchStep for HostStep<'_> {
             .resize(ad, -self.config.entropy_coefficient as f32);
         let mut log_std_gradient = vec![0.0f64; ad];
         for i in 0..rows {
-            let (a, mu) = (&m.actions[i * ad..(i + 1) * ad], &mean[i * ad..(i + 1) * ad]);
+            let (a, mu) = (
+                &m.actions[i * ad..(i + 1) * ad],
+                &mean[i * ad..(i + 1) * ad],
+            );
             let z: Vec<f64> = (0..ad)
                 .map(|j| (f64::from(a[j]) - f64::from(mu[j])) / std[j])
                 .collect();
@@ -107,8 +110,8 @@ impl MinibatchStep for HostStep<'_> {
             let advantage = m.advantages[i];
             // min(r A, clip(r) A): the gradient flows through r where the unclipped term is
             // the smaller, or where the ratio is inside the clip range.
-            let flows = ratio * advantage <= ratio.clamp(lo, hi) * advantage
-                || (lo..=hi).contains(&ratio);
+            let flows =
+                ratio * advantage <= ratio.clamp(lo, hi) * advantage || (lo..=hi).contains(&ratio);
             // d L / d log pi(a_i|s_i) for L = -mean(...).
             let weight = if flows {
                 -advantage * ratio / rows as f64
@@ -186,7 +189,8 @@ impl MinibatchStep for HostStep<'_> {
             *x = f64::from(l);
         }
         let policy = policy.with_flat_params(&flat)?;
-        self.optimizer.restore(&self.adam.state(&self.parameters)?)?;
+        self.optimizer
+            .restore(&self.adam.state(&self.parameters)?)?;
         Ok(policy)
     }
 }

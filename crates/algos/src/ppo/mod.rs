@@ -287,21 +287,39 @@ impl<P: Policy + 'static, O: GradientOptimizer + 'static> UpdateRule<P> for PpoU
         let old_log_likelihood = to_vec_f64(old.log_likelihood(batch.actions(&plain)));
 
         // burn-ndarray f32 with the default policy and Adam: the same steps on the host.
-        let host = (policy as &dyn Any).downcast_ref::<GaussianMlpPolicy>().filter(|p| {
-            rl_core::kernels::is_ndarray_f32(&p.log_std.val())
-        });
+        let host = (policy as &dyn Any)
+            .downcast_ref::<GaussianMlpPolicy>()
+            .filter(|p| rl_core::kernels::is_ndarray_f32(&p.log_std.val()));
         let adam = (&mut self.optimizer as &mut dyn Any).downcast_mut::<FirstOrderOptimizer>();
         let (policy, epochs, ratios) = match (host, adam) {
             (Some(gaussian), Some(adam)) => {
                 let step = host_step::HostStep::new(gaussian.clone(), adam, &self.config)?;
-                let (new, epochs, ratios) =
-                    run_epochs(step, &self.config, &mut self.rng, batch, samples, &old_log_likelihood)?;
+                let (new, epochs, ratios) = run_epochs(
+                    step,
+                    &self.config,
+                    &mut self.rng,
+                    batch,
+                    samples,
+                    &old_log_likelihood,
+                )?;
                 let new: Box<dyn Any> = Box::new(new);
-                (*new.downcast::<P>().expect("P is GaussianMlpPolicy"), epochs, ratios)
+                (
+                    *new.downcast::<P>().expect("P is GaussianMlpPolicy"),
+                    epochs,
+                    ratios,
+                )
             }
             _ => {
-                let step = tensor_step::TensorStep::new(policy.clone(), &mut self.optimizer, &self.config);
-                run_epochs(step, &self.config, &mut self.rng, batch, samples, &old_log_likelihood)?
+                let step =
+                    tensor_step::TensorStep::new(policy.clone(), &mut self.optimizer, &self.config);
+                run_epochs(
+                    step,
+                    &self.config,
+                    &mut self.rng,
+                    batch,
+                    samples,
+                    &old_log_likelihood,
+                )?
             }
         };
 
@@ -345,8 +363,16 @@ fn run_epochs<S: MinibatchStep>(
     old_log_likelihood: &[f64],
 ) -> Result<(S::Policy, usize, EpochRatios)> {
     let dims = (batch.observation_dim, batch.action_dim);
-    let observations: Vec<f32> = batch.paths.iter().flat_map(|p| p.observations.iter().copied()).collect();
-    let actions: Vec<f32> = batch.paths.iter().flat_map(|p| p.actions.iter().copied()).collect();
+    let observations: Vec<f32> = batch
+        .paths
+        .iter()
+        .flat_map(|p| p.observations.iter().copied())
+        .collect();
+    let actions: Vec<f32> = batch
+        .paths
+        .iter()
+        .flat_map(|p| p.actions.iter().copied())
+        .collect();
     let mut order: Vec<usize> = (0..batch.num_steps()).collect();
     let mut epochs = 0;
     let mut reported = EpochRatios::default();
@@ -354,7 +380,14 @@ fn run_epochs<S: MinibatchStep>(
         order.shuffle(rng);
         let mut epoch = EpochRatios::default();
         for rows in order.chunks(config.minibatch_size) {
-            let m = Minibatch::gather(rows, &observations, &actions, &samples.advantages, old_log_likelihood, dims);
+            let m = Minibatch::gather(
+                rows,
+                &observations,
+                &actions,
+                &samples.advantages,
+                old_log_likelihood,
+                dims,
+            );
             let ratio = step.ratios(&m);
             // Schulman's estimator of KL(old || new): unbiased and never negative.
             let kl = ratio.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>();
@@ -366,7 +399,10 @@ fn run_epochs<S: MinibatchStep>(
             }
             epoch.kl_sum += kl;
             epoch.seen += m.rows;
-            epoch.clipped += ratio.iter().filter(|r| (*r - 1.0).abs() > config.clip_range).count();
+            epoch.clipped += ratio
+                .iter()
+                .filter(|r| (*r - 1.0).abs() > config.clip_range)
+                .count();
             // A non-finite step (an overflowing gradient) is an error; the caller keeps the
             // policy it had before the update.
             step.step()?;
@@ -434,7 +470,8 @@ mod tests {
             };
             config.common.policy.normalize_observations = normalize;
             let factory = rl_envs::Pendulum::new;
-            let mut policy = crate::core::gaussian_mlp_for(&factory, &config.common.policy, 3).unwrap();
+            let mut policy =
+                crate::core::gaussian_mlp_for(&factory, &config.common.policy, 3).unwrap();
             let mut sampler = SerialSampler::new(&factory, 200, 3).unwrap();
             let batch = sampler.obtain_samples(&policy, 400).unwrap();
             policy.observe_batch(&batch);
@@ -448,25 +485,53 @@ mod tests {
                     .log_likelihood(batch.actions(&plain)),
             );
             let rng = ChaCha8Rng::seed_from_u64(1);
-            let (mut adam_host, mut adam_tensor) =
-                (FirstOrderOptimizer::adam(config.learning_rate), FirstOrderOptimizer::adam(config.learning_rate));
+            let (mut adam_host, mut adam_tensor) = (
+                FirstOrderOptimizer::adam(config.learning_rate),
+                FirstOrderOptimizer::adam(config.learning_rate),
+            );
             let host = host_step::HostStep::new(policy.clone(), &mut adam_host, &config).unwrap();
             let (a, epochs_a, ra) =
                 run_epochs(host, &config, &mut rng.clone(), &batch, &samples, &old_logp).unwrap();
             let tensor = tensor_step::TensorStep::new(policy.clone(), &mut adam_tensor, &config);
-            let (b, epochs_b, rb) =
-                run_epochs(tensor, &config, &mut rng.clone(), &batch, &samples, &old_logp).unwrap();
-            assert_eq!((epochs_a, ra.seen, ra.clipped), (epochs_b, rb.seen, rb.clipped));
+            let (b, epochs_b, rb) = run_epochs(
+                tensor,
+                &config,
+                &mut rng.clone(),
+                &batch,
+                &samples,
+                &old_logp,
+            )
+            .unwrap();
+            assert_eq!(
+                (epochs_a, ra.seen, ra.clipped),
+                (epochs_b, rb.seen, rb.clipped)
+            );
             assert!((ra.kl_sum - rb.kl_sum).abs() < 1e-4 * rb.kl_sum.abs().max(1e-3));
             let (pa, pb, p0) = (a.flat_params(), b.flat_params(), policy.flat_params());
-            let moved = p0.iter().zip(&pb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-            let worst = pa.iter().zip(&pb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let moved = p0
+                .iter()
+                .zip(&pb)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            let worst = pa
+                .iter()
+                .zip(&pb)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
             assert!(moved > 1e-2, "the epochs moved the parameters by {moved}");
-            assert!(worst < 1e-4, "host and tensor parameters differ by {worst} (normalize {normalize})");
+            assert!(
+                worst < 1e-4,
+                "host and tensor parameters differ by {worst} (normalize {normalize})"
+            );
             // The host path leaves burn's Adam with moments of the same steps.
             let mut resumed = FirstOrderOptimizer::adam(config.learning_rate);
             resumed.restore(&adam_host.state().unwrap()).unwrap();
-            assert!(adam_host.state().unwrap() != FirstOrderOptimizer::adam(config.learning_rate).state().unwrap());
+            assert!(
+                adam_host.state().unwrap()
+                    != FirstOrderOptimizer::adam(config.learning_rate)
+                        .state()
+                        .unwrap()
+            );
         }
     }
 }

@@ -54,7 +54,9 @@ impl<P: Policy, O: GradientOptimizer> MinibatchStep for TensorStep<'_, P, O> {
         let loss = self.loss.take().expect("ratios before step");
         let mut grads = GradientsParams::from_grads(loss.backward(), &self.policy);
         clip_gradient_norm(&self.policy, &mut grads, self.config.max_grad_norm);
-        let policy = self.optimizer.step_with_gradients(self.policy.clone(), grads);
+        let policy = self
+            .optimizer
+            .step_with_gradients(self.policy.clone(), grads);
         self.policy = policy.project()?;
         Ok(())
     }

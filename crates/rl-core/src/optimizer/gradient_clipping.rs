@@ -25,7 +25,11 @@ use crate::tensor::to_vec_f64;
 /// let g = rl_core::tensor::to_vec_f64(grads.get::<1>(x.id).unwrap());
 /// assert!((g[0] - 0.6).abs() < 1e-5 && (g[1] - 0.8).abs() < 1e-5);
 /// ```
-pub fn clip_gradient_norm<M: Module>(module: &M, grads: &mut GradientsParams, max_norm: f64) -> f64 {
+pub fn clip_gradient_norm<M: Module>(
+    module: &M,
+    grads: &mut GradientsParams,
+    max_norm: f64,
+) -> f64 {
     struct SquaredNorm<'a>(f64, &'a GradientsParams);
     impl ModuleVisitor for SquaredNorm<'_> {
         fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
