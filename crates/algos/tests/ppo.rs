@@ -1,5 +1,5 @@
 //! PPO as a full citizen of the shared loop: it learns, a run is the same on any number of
-//! sampler threads and resumes bit for bit from any iteration, its settings are checked, and
+//! sampler threads (its resume from any iteration is in `resume.rs`), its settings are checked, and
 //! its statistics (clip fraction, approximate KL, epochs) mean what they say.
 
 use rl_algos::{Agent, IterationStats, Ppo, PpoConfig, ResumableAgent};
@@ -129,32 +129,6 @@ fn ppo_is_the_same_on_any_number_of_threads() {
         (stats, bits(&agent.policy().flat_params()))
     };
     assert_eq!(serial, parallel);
-}
-
-#[test]
-fn ppo_resumed_at_any_iteration_matches_the_uninterrupted_run() {
-    let make = || Ppo::with_baseline(Pendulum::new, critic(3, 7), small_config(7)).unwrap();
-    let mut agent = make();
-    let expected: Vec<_> = (0..4)
-        .map(|_| agent.train_iteration().unwrap().without_times())
-        .collect();
-    let expected_params = bits(&agent.policy().flat_params());
-    for stop_at in [1, 3] {
-        let mut agent = make();
-        let mut stats: Vec<_> = (0..stop_at)
-            .map(|_| agent.train_iteration().unwrap().without_times())
-            .collect();
-        // Through JSON text, as a checkpoint file holds it: Adam's moments and the shuffler.
-        let text = serde_json::to_string(&agent.training_state().unwrap()).unwrap();
-        drop(agent);
-        let mut resumed = make();
-        resumed
-            .restore(&serde_json::from_str(&text).unwrap())
-            .unwrap();
-        stats.extend((stop_at..4).map(|_| resumed.train_iteration().unwrap().without_times()));
-        assert_eq!(stats, expected, "stopped at {stop_at}");
-        assert_eq!(bits(&resumed.policy().flat_params()), expected_params);
-    }
 }
 
 #[test]

@@ -1,7 +1,9 @@
 //! A run stopped at any iteration, saved to JSON and restored into a fresh agent continues
 //! exactly as the uninterrupted run: the same statistics and parameters, bit for bit.
 
-use rl_algos::{IterationStats, Reinforce, ReinforceConfig, ResumableAgent, Trpo, TrpoConfig};
+use rl_algos::{
+    IterationStats, Ppo, PpoConfig, Reinforce, ReinforceConfig, ResumableAgent, Trpo, TrpoConfig,
+};
 use rl_core::{
     GaussianMlpConfig, MlpBaseline, MlpBaselineConfig, ParallelSampler, Policy, RlError,
 };
@@ -114,6 +116,35 @@ fn reinforce_resumed_at_any_iteration_matches_the_uninterrupted_run() {
     for stop_at in [2, 4] {
         assert_eq!(
             interrupted(&make, &make, 5, stop_at),
+            expected,
+            "stopped at {stop_at}"
+        );
+    }
+}
+
+/// Small batches and minibatches and an entropy bonus: PPO's Adam moments and its minibatch
+/// shuffler are part of the state.
+fn ppo_config() -> PpoConfig {
+    PpoConfig {
+        epochs: 3,
+        minibatch_size: 100,
+        entropy_coefficient: 0.01,
+        ..PpoConfig::for_env(rl_core::PolicyGradientConfig {
+            batch_size: 300,
+            seed: 7,
+            policy: policy_config(),
+            ..rl_envs::Pendulum::preset()
+        })
+    }
+}
+
+#[test]
+fn ppo_resumed_at_any_iteration_matches_the_uninterrupted_run() {
+    let make = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), ppo_config()).unwrap();
+    let expected = uninterrupted(&make, 4);
+    for stop_at in [1, 3] {
+        assert_eq!(
+            interrupted(&make, &make, 4, stop_at),
             expected,
             "stopped at {stop_at}"
         );

@@ -32,7 +32,6 @@ pub(super) struct HostStep<'a> {
     log_std_gradient: Vec<f32>,
     /// The last forward pass: `dL/d mean` and `dL/d log_std` given the ratios.
     output_gradient: Vec<f32>,
-    ratios: Vec<f64>,
 }
 
 impl<'a> HostStep<'a> {
@@ -68,7 +67,6 @@ impl<'a> HostStep<'a> {
             passes: MlpPasses::default(),
             log_std_gradient: Vec::new(),
             output_gradient: Vec::new(),
-            ratios: Vec::new(),
             policy,
             optimizer,
             config,
@@ -90,21 +88,19 @@ impl MinibatchStep for HostStep<'_> {
         let log_norm = -0.5 * (2.0 * std::f64::consts::PI).ln() * ad as f64
             - self.log_std.iter().map(|&l| f64::from(l)).sum::<f64>();
         let (lo, hi) = (1.0 - self.config.clip_range, 1.0 + self.config.clip_range);
-        self.ratios.clear();
+        let mut ratios = Vec::with_capacity(rows);
         self.output_gradient.clear();
-        self.log_std_gradient.clear();
         // The entropy bonus: d(-c H)/d log_std_j = -c for every j.
-        self.log_std_gradient
-            .resize(ad, -self.config.entropy_coefficient as f32);
-        let mut log_std_gradient = vec![0.0f64; ad];
+        let mut log_std_gradient = vec![-self.config.entropy_coefficient; ad];
+        let mut z = vec![0.0; ad];
         for i in 0..rows {
             let (a, mu) = (
                 &m.actions[i * ad..(i + 1) * ad],
                 &mean[i * ad..(i + 1) * ad],
             );
-            let z: Vec<f64> = (0..ad)
-                .map(|j| (f64::from(a[j]) - f64::from(mu[j])) / std[j])
-                .collect();
+            for j in 0..ad {
+                z[j] = (f64::from(a[j]) - f64::from(mu[j])) / std[j];
+            }
             let log_likelihood = log_norm - 0.5 * z.iter().map(|z| z * z).sum::<f64>();
             let ratio = (log_likelihood - m.old_log_likelihood[i]).exp();
             let advantage = m.advantages[i];
@@ -123,12 +119,12 @@ impl MinibatchStep for HostStep<'_> {
                 self.output_gradient.push((weight * z[j] / std[j]) as f32);
                 log_std_gradient[j] += weight * (z[j] * z[j] - 1.0);
             }
-            self.ratios.push(ratio);
+            ratios.push(ratio);
         }
-        for (g, extra) in self.log_std_gradient.iter_mut().zip(&log_std_gradient) {
-            *g += *extra as f32;
-        }
-        self.ratios.clone()
+        self.log_std_gradient.clear();
+        self.log_std_gradient
+            .extend(log_std_gradient.iter().map(|&g| g as f32));
+        ratios
     }
 
     fn step(&mut self) -> Result<()> {

@@ -291,35 +291,24 @@ impl<P: Policy + 'static, O: GradientOptimizer + 'static> UpdateRule<P> for PpoU
             .downcast_ref::<GaussianMlpPolicy>()
             .filter(|p| rl_core::kernels::is_ndarray_f32(&p.log_std.val()));
         let adam = (&mut self.optimizer as &mut dyn Any).downcast_mut::<FirstOrderOptimizer>();
+        let epochs = Epochs {
+            config: &self.config,
+            batch,
+            samples,
+            old_log_likelihood: &old_log_likelihood,
+        };
         let (policy, epochs, ratios) = match (host, adam) {
             (Some(gaussian), Some(adam)) => {
                 let step = host_step::HostStep::new(gaussian.clone(), adam, &self.config)?;
-                let (new, epochs, ratios) = run_epochs(
-                    step,
-                    &self.config,
-                    &mut self.rng,
-                    batch,
-                    samples,
-                    &old_log_likelihood,
-                )?;
+                let (new, epochs, ratios) = epochs.run(step, &mut self.rng)?;
                 let new: Box<dyn Any> = Box::new(new);
-                (
-                    *new.downcast::<P>().expect("P is GaussianMlpPolicy"),
-                    epochs,
-                    ratios,
-                )
+                let new = *new.downcast::<P>().expect("P is GaussianMlpPolicy");
+                (new, epochs, ratios)
             }
             _ => {
                 let step =
                     tensor_step::TensorStep::new(policy.clone(), &mut self.optimizer, &self.config);
-                run_epochs(
-                    step,
-                    &self.config,
-                    &mut self.rng,
-                    batch,
-                    samples,
-                    &old_log_likelihood,
-                )?
+                epochs.run(step, &mut self.rng)?
             }
         };
 
@@ -351,66 +340,80 @@ trait MinibatchStep {
     fn finish(self) -> Result<Self::Policy>;
 }
 
-/// PPO's epochs: shuffle, then a step on each minibatch, stopping before a step whose
-/// minibatch's approximate KL exceeds 1.5 times the target. Returns the policy, the epochs
-/// run and what the last epoch that stepped saw of the ratios.
-fn run_epochs<S: MinibatchStep>(
-    mut step: S,
-    config: &PpoConfig,
-    rng: &mut ChaCha8Rng,
-    batch: &Batch,
-    samples: &ProcessedSamples,
-    old_log_likelihood: &[f64],
-) -> Result<(S::Policy, usize, EpochRatios)> {
-    let dims = (batch.observation_dim, batch.action_dim);
-    let observations: Vec<f32> = batch
-        .paths
-        .iter()
-        .flat_map(|p| p.observations.iter().copied())
-        .collect();
-    let actions: Vec<f32> = batch
-        .paths
-        .iter()
-        .flat_map(|p| p.actions.iter().copied())
-        .collect();
-    let mut order: Vec<usize> = (0..batch.num_steps()).collect();
-    let mut epochs = 0;
-    let mut reported = EpochRatios::default();
-    'epochs: for _ in 0..config.epochs {
-        order.shuffle(rng);
-        let mut epoch = EpochRatios::default();
-        for rows in order.chunks(config.minibatch_size) {
-            let m = Minibatch::gather(
-                rows,
-                &observations,
-                &actions,
-                &samples.advantages,
-                old_log_likelihood,
-                dims,
-            );
-            let ratio = step.ratios(&m);
-            // Schulman's estimator of KL(old || new): unbiased and never negative.
-            let kl = ratio.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>();
-            if let Some(target) = config.target_kl
-                && kl / m.rows as f64 > 1.5 * target
-            {
-                reported = reported.or(epoch);
-                break 'epochs;
+/// What PPO's epochs run on: the settings, the batch, its advantages and the old policy's
+/// log-likelihoods.
+struct Epochs<'a> {
+    config: &'a PpoConfig,
+    batch: &'a Batch,
+    samples: &'a ProcessedSamples,
+    old_log_likelihood: &'a [f64],
+}
+
+impl Epochs<'_> {
+    /// Shuffle, then a step on each minibatch, stopping before a step whose minibatch's
+    /// approximate KL exceeds 1.5 times the target. Returns the policy, the epochs run and what
+    /// the last epoch that stepped saw of the ratios.
+    fn run<S: MinibatchStep>(
+        &self,
+        mut step: S,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(S::Policy, usize, EpochRatios)> {
+        let Self {
+            config,
+            batch,
+            samples,
+            old_log_likelihood,
+        } = *self;
+        let dims = (batch.observation_dim, batch.action_dim);
+        let observations: Vec<f32> = batch
+            .paths
+            .iter()
+            .flat_map(|p| p.observations.iter().copied())
+            .collect();
+        let actions: Vec<f32> = batch
+            .paths
+            .iter()
+            .flat_map(|p| p.actions.iter().copied())
+            .collect();
+        let mut order: Vec<usize> = (0..batch.num_steps()).collect();
+        let mut epochs = 0;
+        let mut reported = EpochRatios::default();
+        'epochs: for _ in 0..config.epochs {
+            order.shuffle(rng);
+            let mut epoch = EpochRatios::default();
+            for rows in order.chunks(config.minibatch_size) {
+                let m = Minibatch::gather(
+                    rows,
+                    &observations,
+                    &actions,
+                    &samples.advantages,
+                    old_log_likelihood,
+                    dims,
+                );
+                let ratio = step.ratios(&m);
+                // Schulman's estimator of KL(old || new): unbiased and never negative.
+                let kl = ratio.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>();
+                if let Some(target) = config.target_kl
+                    && kl / m.rows as f64 > 1.5 * target
+                {
+                    reported = reported.or(epoch);
+                    break 'epochs;
+                }
+                epoch.kl_sum += kl;
+                epoch.seen += m.rows;
+                epoch.clipped += ratio
+                    .iter()
+                    .filter(|r| (*r - 1.0).abs() > config.clip_range)
+                    .count();
+                // A non-finite step (an overflowing gradient) is an error; the caller keeps the
+                // policy it had before the update.
+                step.step()?;
             }
-            epoch.kl_sum += kl;
-            epoch.seen += m.rows;
-            epoch.clipped += ratio
-                .iter()
-                .filter(|r| (*r - 1.0).abs() > config.clip_range)
-                .count();
-            // A non-finite step (an overflowing gradient) is an error; the caller keeps the
-            // policy it had before the update.
-            step.step()?;
+            epochs += 1;
+            reported = reported.or(epoch);
         }
-        epochs += 1;
-        reported = reported.or(epoch);
+        Ok((step.finish()?, epochs, reported))
     }
-    Ok((step.finish()?, epochs, reported))
 }
 
 /// What one epoch's minibatches saw of the probability ratios before their steps.
@@ -490,18 +493,15 @@ mod tests {
                 FirstOrderOptimizer::adam(config.learning_rate),
             );
             let host = host_step::HostStep::new(policy.clone(), &mut adam_host, &config).unwrap();
-            let (a, epochs_a, ra) =
-                run_epochs(host, &config, &mut rng.clone(), &batch, &samples, &old_logp).unwrap();
+            let epochs = Epochs {
+                config: &config,
+                batch: &batch,
+                samples: &samples,
+                old_log_likelihood: &old_logp,
+            };
+            let (a, epochs_a, ra) = epochs.run(host, &mut rng.clone()).unwrap();
             let tensor = tensor_step::TensorStep::new(policy.clone(), &mut adam_tensor, &config);
-            let (b, epochs_b, rb) = run_epochs(
-                tensor,
-                &config,
-                &mut rng.clone(),
-                &batch,
-                &samples,
-                &old_logp,
-            )
-            .unwrap();
+            let (b, epochs_b, rb) = epochs.run(tensor, &mut rng.clone()).unwrap();
             assert_eq!(
                 (epochs_a, ra.seen, ra.clipped),
                 (epochs_b, rb.seen, rb.clipped)
