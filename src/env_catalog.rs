@@ -104,12 +104,14 @@ fn pendulum_defaults() -> EnvDefaults {
 }
 
 /// PPO on Pendulum-v1: RL Zoo's PPO settings for it (GAE 0.95, 10 epochs, Adam at 1e-3,
-/// clip 0.2) on the pendulum's 64 x 64 policy, with batches of 2048 steps and gamma 0.95
-/// where RL Zoo has 4 x 1024 and 0.9: without RL Zoo's gSDE (state-dependent exploration,
-/// which this policy does not have) those learned better here (docs/results.md).
+/// clip 0.2) on the pendulum's 64 x 64 policy, with batches of 2048 steps, gamma 0.95 and an
+/// entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9 and none: without RL Zoo's gSDE
+/// (state-dependent exploration, which this policy does not have) those learned better here
+/// (docs/results.md).
 fn pendulum_ppo() -> PpoConfig {
     PpoConfig {
         learning_rate: 1e-3,
+        entropy_coefficient: 0.01,
         ..PpoConfig::for_env(rl_core::PolicyGradientConfig {
             batch_size: 2048,
             ..Pendulum::preset()
