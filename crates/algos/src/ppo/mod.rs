@@ -286,7 +286,8 @@ impl<P: Policy + 'static, O: GradientOptimizer + 'static> UpdateRule<P> for PpoU
         let old = policy.valid().distribution(observations.clone());
         let old_log_likelihood = to_vec_f64(old.log_likelihood(batch.actions(&plain)));
 
-        // burn-ndarray f32 with the default policy and Adam: the same steps on the host.
+        // burn-ndarray f32 with the default policy and Adam: the same steps (up to f32
+        // rounding) on the host, without a tensor per operation.
         let host = (policy as &dyn Any)
             .downcast_ref::<GaussianMlpPolicy>()
             .filter(|p| rl_core::kernels::is_ndarray_f32(&p.log_std.val()));
