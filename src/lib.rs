@@ -1,10 +1,15 @@
-//! `cassie-rl`: policy-gradient reinforcement learning (REINFORCE, TRPO) that robotics people
-//! can trust, on burn tensors.
+//! `cassie-rl`: policy-gradient reinforcement learning (REINFORCE, TRPO, PPO) that robotics
+//! people can trust, on burn tensors.
 //!
 //! One crate to depend on; it re-exports the workspace's crates:
 //! - [`core`] (`rl-core`): `Env`, `Policy`, `Sampler`, baselines, advantages, optimizers;
-//! - [`algos`] (`rl-algos`): [`Reinforce`](algos::Reinforce) and [`Trpo`](algos::Trpo);
-//! - [`envs`] (`rl-envs`): `Pendulum` (Gymnasium's Pendulum-v1) and `PointMass` (LQR-solvable).
+//! - [`algos`] (`rl-algos`): [`Reinforce`](algos::Reinforce), [`Trpo`](algos::Trpo) and
+//!   [`Ppo`](algos::Ppo) on one policy-gradient core;
+//! - [`envs`] (`rl-envs`): `Pendulum` (Gymnasium's Pendulum-v1), `PointMass` (LQR-solvable)
+//!   and, with the `mujoco` feature, the planar Cassie;
+//! - [`runner`] (`rl-runner`): the experiment layer behind the `cassie-rl` command line: an
+//!   env catalog, run settings, training runs with evaluation, checkpoints and resume,
+//!   comparisons over seeds.
 //!
 //! ```no_run
 //! use cassie_rl::algos::{Agent, Trpo, TrpoConfig};
@@ -16,21 +21,4 @@
 pub use rl_algos as algos;
 pub use rl_core as core;
 pub use rl_envs as envs;
-
-pub mod config;
-pub mod env_catalog;
-pub mod evaluation;
-pub mod experiment;
-pub mod interrupt;
-#[cfg(feature = "mpi")]
-pub mod mpi_run;
-#[cfg(feature = "cli")]
-pub mod plot;
-pub mod progress;
-#[cfg(feature = "cli")]
-pub mod render;
-pub mod robustness;
-pub mod run_checkpoint;
-pub mod sampling;
-pub mod summary;
-pub mod trained_on;
+pub use rl_runner as runner;

@@ -8,7 +8,7 @@ use std::fmt;
 
 /// What one training iteration reports. Serialised with rllab's column names
 /// (`AverageReturn`, `MeanKL`, ...), so logs line up with rllab/garage plots.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "PascalCase")]
 pub struct IterationStats {
     /// Iteration index, from 0.

@@ -1,9 +1,10 @@
 //! Ctrl-C and SIGTERM: a request to stop after the current iteration, with everything saved.
 //!
-//! [`install`] sets a handler (the `ctrlc` crate) that only raises a flag; the training loop
-//! of [`crate::experiment::run`] reads it after each iteration, evaluates the policy as it
-//! would at the end, and stops, so the caller writes its run directory (progress, policy,
-//! plots) as after a finished run. A second signal exits at once, with status 130.
+//! [`install`] sets a handler (the `ctrlc` crate) that only raises a flag; the console's run
+//! observer answers `should_stop` with it after each iteration, so the runner evaluates the
+//! policy as it would at the end and stops, and the run directory (progress, checkpoint,
+//! policy, plots) is written as after a finished run. A second signal exits at once, with
+//! status 130; the last checkpoint, written atomically, stays whole.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -13,7 +14,6 @@ static REQUESTED: AtomicBool = AtomicBool::new(false);
 ///
 /// # Errors
 /// If the platform refuses the handler.
-#[cfg(feature = "cli")]
 pub fn install() -> Result<(), String> {
     static INSTALLED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     INSTALLED
@@ -31,12 +31,6 @@ pub fn install() -> Result<(), String> {
             .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))
         })
         .clone()
-}
-
-/// Asks the training loop to stop after the current iteration, as the signal handler does
-/// (for a program that installs its own).
-pub fn request() {
-    REQUESTED.store(true, Ordering::SeqCst);
 }
 
 /// Whether a stop was requested.

@@ -1,12 +1,18 @@
-//! Robustness beyond the study: how a standing policy copes with harder starts and pushes.
+//! Robustness beyond the study: how a policy copes with harder starts and pushes, on an env
+//! that has them ([`crate::catalog::CatalogEnv::perturbed`]; cassie-stand does).
 
 use std::fmt;
 
 use rl_core::{GaussianMlpPolicy, Result, RlError};
 use serde::Serialize;
 
-use crate::evaluation::{EvalSummary, Evaluator, Perturbation, STANDING_FRACTION};
-use crate::experiment::{CassieOptions, EnvName};
+use serde_json::{Map, Value};
+
+use crate::catalog::EnvEntry;
+use crate::evaluation::{EvalSummary, Perturbation};
+
+/// A setting is survived when at least this fraction of its episodes run the full length.
+pub const SURVIVAL_FRACTION: f64 = 0.9;
 
 /// What to try.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,8 +38,8 @@ pub struct SettingResult {
     pub perturbation: Perturbation,
     /// Fraction of full-length episodes.
     pub full_length_fraction: f64,
-    /// Mean pelvis height error (m).
-    pub mean_height_error: f64,
+    /// The env's metrics, averaged, by name.
+    pub metrics: Vec<(String, f64)>,
     /// Mean return.
     pub mean_return: f64,
 }
@@ -43,13 +49,13 @@ impl SettingResult {
         Self {
             perturbation,
             full_length_fraction: summary.full_length_fraction(),
-            mean_height_error: summary.mean_height_error().unwrap_or(f64::NAN),
+            metrics: summary.mean_metrics(),
             mean_return: summary.mean_return(),
         }
     }
 
     fn survived(&self) -> bool {
-        self.full_length_fraction >= STANDING_FRACTION
+        self.full_length_fraction >= SURVIVAL_FRACTION
     }
 }
 
@@ -67,21 +73,16 @@ pub struct RobustnessReport {
     pub largest_backward_impulse: f64,
 }
 
-/// Runs the sweep on `env` (cassie-stand).
+/// Runs the sweep on `env` with `options`.
 ///
 /// # Errors
-/// If the env is not cassie-stand, the sweep's numbers are invalid, or evaluation fails.
+/// If the env has no perturbations, the sweep's numbers are invalid, or evaluation fails.
 pub fn measure(
-    env: EnvName,
-    cassie: &CassieOptions,
+    env: &dyn EnvEntry,
+    options: &Map<String, Value>,
     policy: &GaussianMlpPolicy,
     sweep: &Sweep,
 ) -> Result<RobustnessReport> {
-    if env != EnvName::CassieStand {
-        return Err(RlError::InvalidConfig(
-            "robustness is measured on cassie-stand (give --env cassie-stand)".into(),
-        ));
-    }
     let valid = sweep.impulse_step > 0.0
         && sweep.impulse_step.is_finite()
         && sweep.max_impulse.is_finite()
@@ -92,7 +93,7 @@ pub fn measure(
         ));
     }
     let evaluate = |perturbation: Perturbation| -> Result<SettingResult> {
-        let mut evaluator = Evaluator::new(env, cassie, &perturbation)?;
+        let mut evaluator = env.evaluator(options, &perturbation)?;
         let summary = evaluator.evaluate(policy, sweep.episodes, sweep.seed)?;
         Ok(SettingResult::new(perturbation, &summary))
     };
@@ -135,28 +136,34 @@ pub fn measure(
 
 impl fmt::Display for RobustnessReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(
-            f,
-            "reset noise x   full length   height error (m)   mean return"
-        )?;
+        let names: Vec<&str> = self
+            .reset_noise
+            .first()
+            .map(|r| r.metrics.iter().map(|(n, _)| n.as_str()).collect())
+            .unwrap_or_default();
+        let metric_head: String = names.iter().map(|n| format!("   {n:>16}")).collect();
+        let metric_cells = |r: &SettingResult| -> String {
+            r.metrics.iter().map(|(_, v)| format!("   {v:>16.4}")).collect()
+        };
+        writeln!(f, "reset noise x   full length   mean return{metric_head}")?;
         for r in &self.reset_noise {
             writeln!(
                 f,
-                "{:>13}   {:>10.0}%   {:>16.4}   {:>11.2}",
+                "{:>13}   {:>10.0}%   {:>11.2}{}",
                 r.perturbation.reset_noise_scale,
                 100.0 * r.full_length_fraction,
-                r.mean_height_error,
-                r.mean_return
+                r.mean_return,
+                metric_cells(r)
             )?;
         }
-        writeln!(f, "push (N s, at step)   full length   height error (m)")?;
+        writeln!(f, "push (N s, at step)   full length{metric_head}")?;
         for r in &self.pushes {
             let (step, impulse) = r.perturbation.push.unwrap_or((0, 0.0));
             writeln!(
                 f,
-                "{impulse:>+10.1} @ {step:<7}   {:>10.0}%   {:>16.4}",
+                "{impulse:>+10.1} @ {step:<7}   {:>10.0}%{}",
                 100.0 * r.full_length_fraction,
-                r.mean_height_error
+                metric_cells(r)
             )?;
         }
         write!(

@@ -1,11 +1,13 @@
 //! Learning-curve figures of `train`, `compare` and `plot`, as SVG with a PNG copy beside
 //! each: the evaluation curves, and the study's figures (average return, standard deviation
-//! of return, average policy std, against iteration and env steps). Each algorithm is drawn
+//! of return, average policy std, against iteration and env steps). Each algorithm (or run,
+//! where runs of one algorithm and seed come from several directories) is drawn
 //! as its mean over seeds with the spread (min to max) as a band, seeds interpolated onto one
 //! grid where their batches ended at different step counts ([`bands`]); the legend sits
 //! beside the panels, never over the data.
 
 pub mod bands;
+pub mod command;
 mod png;
 
 use std::path::Path;
@@ -13,7 +15,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::experiment::{Algorithm, CurvePoint};
+use rl_runner::CurvePoint;
 use bands::{BandPoint, band};
 pub use png::write_png;
 
@@ -34,13 +36,13 @@ const LEGEND_WIDTH: u32 = 260;
 pub fn plot_eval_curves(points: &[CurvePoint], title: &str, path: &Path) -> PlotResult {
     let evaluated: Vec<&CurvePoint> = points
         .iter()
-        .filter(|p| p.eval_return.is_finite())
+        .filter(|p| p.eval.is_some())
         .collect();
     if evaluated.is_empty() {
         return Err("no evaluated iterations to plot".into());
     }
-    let groups = by_algorithm(&evaluated, |p| {
-        (p.stats.total_env_steps as f64, p.eval_return)
+    let groups = by_label(&evaluated, |p| {
+        (p.stats.total_env_steps as f64, p.eval_return())
     });
     figure(path, (1100, 600), |root| {
         let (plot, legend) = root.split_horizontally(1100 - LEGEND_WIDTH);
@@ -74,8 +76,8 @@ pub fn plot_study_figures(points: &[CurvePoint], title: &str, path: &Path) -> Pl
         top.titled(title, ("sans-serif", 22))?;
         let mut entries = Vec::new();
         for (row, (name, stat)) in panels.split_evenly((3, 2)).chunks(2).zip(stats) {
-            let by_iteration = by_algorithm(&all, |p| (p.stats.iteration as f64, stat(p)));
-            let by_steps = by_algorithm(&all, |p| (p.stats.total_env_steps as f64, stat(p)));
+            let by_iteration = by_label(&all, |p| (p.stats.iteration as f64, stat(p)));
+            let by_steps = by_label(&all, |p| (p.stats.total_env_steps as f64, stat(p)));
             entries = panel(&row[0], &by_iteration, "iteration", name, false)?;
             panel(&row[1], &by_steps, "env steps", name, false)?;
         }
@@ -83,23 +85,24 @@ pub fn plot_study_figures(points: &[CurvePoint], title: &str, path: &Path) -> Pl
     })
 }
 
-/// One algorithm's curves, one per seed.
+/// One algorithm's (or labelled run's) curves, one per seed.
 struct Group {
-    algorithm: Algorithm,
+    label: String,
     seeds: Vec<Vec<(f64, f64)>>,
 }
 
 /// A seed's curve while it is being gathered.
 type SeedCurve = (u64, Vec<(f64, f64)>);
 
-/// `points` split by algorithm (in order of appearance) and seed, as `(x, y)` by `xy`.
-fn by_algorithm(points: &[&CurvePoint], xy: impl Fn(&CurvePoint) -> (f64, f64)) -> Vec<Group> {
-    let mut groups: Vec<(Algorithm, Vec<SeedCurve>)> = Vec::new();
+/// `points` split by label (algorithm, and run where several; in order of appearance) and seed, as `(x, y)` by `xy`.
+fn by_label(points: &[&CurvePoint], xy: impl Fn(&CurvePoint) -> (f64, f64)) -> Vec<Group> {
+    let mut groups: Vec<(String, Vec<SeedCurve>)> = Vec::new();
     for p in points {
-        let i = match groups.iter().position(|(a, _)| *a == p.algorithm) {
+        let label = label(p);
+        let i = match groups.iter().position(|(a, _)| *a == label) {
             Some(i) => i,
             None => {
-                groups.push((p.algorithm, Vec::new()));
+                groups.push((label, Vec::new()));
                 groups.len() - 1
             }
         };
@@ -115,8 +118,8 @@ fn by_algorithm(points: &[&CurvePoint], xy: impl Fn(&CurvePoint) -> (f64, f64)) 
     }
     groups
         .into_iter()
-        .map(|(algorithm, seeds)| Group {
-            algorithm,
+        .map(|(label, seeds)| Group {
+            label,
             seeds: seeds
                 .into_iter()
                 .map(|(_, mut c)| {
@@ -126,6 +129,15 @@ fn by_algorithm(points: &[&CurvePoint], xy: impl Fn(&CurvePoint) -> (f64, f64)) 
                 .collect(),
         })
         .collect()
+}
+
+/// A point's legend label: its algorithm, and its run where that tells runs apart.
+fn label(p: &CurvePoint) -> String {
+    if p.run.is_empty() {
+        p.algorithm.to_string()
+    } else {
+        format!("{} ({})", p.algorithm, p.run)
+    }
 }
 
 /// One panel: per algorithm its band and mean (and, with `seed_lines`, each seed's own
@@ -194,8 +206,8 @@ fn panel(
         let n = group.seeds.len();
         entries.push((
             format!(
-                "{:?}: mean of {n} seed{}",
-                group.algorithm,
+                "{}: mean of {n} seed{}",
+                group.label,
                 if n == 1 { "" } else { "s" }
             ),
             color,

@@ -1,5 +1,6 @@
 //! Run configuration files: presets under `configs/` that `train --config` and
-//! `compare --config` read.
+//! `compare --config` read, and `--set KEY=VALUE` over them. [`crate::RunSettings`] resolves
+//! one against an env's defaults, once.
 //!
 //! A file is a JSON object whose sections are all optional:
 //!
@@ -10,6 +11,8 @@
 //!   "env": { "name": "cassie-stand", "action_space": "operational-space", "model": null },
 //!   "steps": 450000,
 //!   "threads": 2,
+//!   "eval_every": 10,
+//!   "eval_episodes": 10,
 //!   "baseline": { "kind": "mlp", "epochs": 5 },
 //!   "trpo": { "policy": { "init_std": 0.5 } },
 //!   "reinforce": { "learning_rate": 0.01 },
@@ -22,24 +25,25 @@
 //! [`rl_envs::Pendulum::preset`] under [`TrpoConfig::for_env`], or the Cassie study's
 //! [`TrpoConfig::default`]). Objects merge key by
 //! key; any other value replaces. Unknown fields anywhere are errors naming the file and the
-//! field.
+//! field. The `env` section is `name` and the env's own options
+//! ([`crate::catalog::CatalogEnv::Options`]), checked by the env.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rl_algos::{PpoConfig, ReinforceConfig, TrpoConfig};
 use rl_core::{MlpBaselineConfig, Result, RlError};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use crate::experiment::{ActionSpace, EnvName};
-
 /// Top-level keys a config file may have.
-const SECTIONS: [&str; 9] = [
+pub const SECTIONS: [&str; 11] = [
     "extends",
     "description",
     "env",
     "steps",
     "threads",
+    "eval_every",
+    "eval_episodes",
     "baseline",
     "trpo",
     "reinforce",
@@ -58,17 +62,16 @@ pub enum BaselineConfig {
     Zero,
 }
 
-/// The `env` section: which env, and for `cassie-stand` which variant.
+/// The `env` section: which env, and its options (checked by the env when a run is set up;
+/// relative paths are to the working directory, as on the command line).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub struct EnvSection {
-    /// The env.
-    pub name: Option<EnvName>,
-    /// The Cassie action space.
-    pub action_space: Option<ActionSpace>,
-    /// A Cassie MJCF file instead of the built-in model (relative paths: to the working
-    /// directory, as on the command line).
-    pub model: Option<PathBuf>,
+    /// The env's name in the catalog.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Its options.
+    #[serde(flatten)]
+    pub options: Map<String, Value>,
 }
 
 /// A loaded (and `extends`-resolved) config file; the algorithms' settings are resolved
@@ -76,13 +79,13 @@ pub struct EnvSection {
 /// [`RunConfig::baseline`].
 ///
 /// ```
-/// let config = cassie_rl::config::RunConfig::from_json_str(
+/// let config = rl_runner::config::RunConfig::from_json_str(
 ///     r#"{"trpo": {"step_size": 0.01}}"#, "inline").unwrap();
-/// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::for_env(cassie_rl::envs::Pendulum::preset())).unwrap();
+/// let trpo = config.trpo(rl_algos::TrpoConfig::for_env(rl_envs::Pendulum::preset())).unwrap();
 /// assert_eq!(trpo.step_size, 0.01);
 /// assert_eq!(trpo.common.batch_size, 1000); // from the pendulum's preset
-/// assert!(cassie_rl::config::RunConfig::from_json_str(r#"{"trpo": {"stepsize": 1}}"#, "typo")
-///     .unwrap().trpo(cassie_rl::algos::TrpoConfig::for_env(cassie_rl::envs::Pendulum::preset())).unwrap_err().to_string()
+/// assert!(rl_runner::config::RunConfig::from_json_str(r#"{"trpo": {"stepsize": 1}}"#, "typo")
+///     .unwrap().trpo(rl_algos::TrpoConfig::for_env(rl_envs::Pendulum::preset())).unwrap_err().to_string()
 ///     .contains("stepsize"));
 /// ```
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -159,10 +162,10 @@ impl RunConfig {
     /// section here, an unknown field when the section is resolved.
     ///
     /// ```
-    /// let mut config = cassie_rl::config::RunConfig::default();
+    /// let mut config = rl_runner::config::RunConfig::default();
     /// config.set("trpo.step_size", "0.01").unwrap();
     /// config.set("trpo.policy.hidden_sizes", "[16, 16]").unwrap();
-    /// let trpo = config.trpo(cassie_rl::algos::TrpoConfig::for_env(cassie_rl::envs::Pendulum::preset())).unwrap();
+    /// let trpo = config.trpo(rl_algos::TrpoConfig::for_env(rl_envs::Pendulum::preset())).unwrap();
     /// assert_eq!((trpo.step_size, trpo.common.policy.hidden_sizes), (0.01, vec![16, 16]));
     /// assert!(config.set("tpro.step_size", "1").is_err());
     /// ```
@@ -206,6 +209,31 @@ impl RunConfig {
         Ok(())
     }
 
+    /// Makes `name` the env; the options of another env the section named are dropped (they
+    /// would not fit).
+    ///
+    /// ```
+    /// let mut config = rl_runner::config::RunConfig::from_json_str(
+    ///     r#"{"env": {"name": "cassie-stand", "action_space": "torque"}}"#, "inline").unwrap();
+    /// config.set_env_name("pendulum");
+    /// assert_eq!(config.env().name.as_deref(), Some("pendulum"));
+    /// assert!(config.env().options.is_empty());
+    /// ```
+    pub fn set_env_name(&mut self, name: &str) {
+        let same = self.env.name.as_deref() == Some(name);
+        let mut section = if same {
+            self.merged.get("env").cloned().unwrap_or_else(|| Value::Object(Map::new()))
+        } else {
+            Value::Object(Map::new())
+        };
+        section["name"] = Value::String(name.to_string());
+        self.merged.insert("env".into(), section);
+        self.env = EnvSection {
+            name: Some(name.to_string()),
+            options: if same { std::mem::take(&mut self.env.options) } else { Map::new() },
+        };
+    }
+
     /// The file it was read from (or the name given to [`RunConfig::from_json_str`]).
     pub fn source(&self) -> &str {
         &self.source
@@ -236,6 +264,22 @@ impl RunConfig {
     /// If `threads` is not a positive integer.
     pub fn threads(&self) -> Result<Option<usize>> {
         self.positive_integer("threads")
+    }
+
+    /// Evaluate every this many iterations (`eval_every`), if the file says.
+    ///
+    /// # Errors
+    /// If `eval_every` is not a positive integer.
+    pub fn eval_every(&self) -> Result<Option<usize>> {
+        self.positive_integer("eval_every")
+    }
+
+    /// Episodes per evaluation (`eval_episodes`), if the file says.
+    ///
+    /// # Errors
+    /// If `eval_episodes` is not a positive integer.
+    pub fn eval_episodes(&self) -> Result<Option<usize>> {
+        self.positive_integer("eval_episodes")
     }
 
     fn positive_integer(&self, key: &str) -> Result<Option<usize>> {
@@ -298,21 +342,6 @@ impl RunConfig {
             }
         };
         self.merge_into("baseline", base, section)
-    }
-
-    /// The resolved configuration as JSON, for the record of a run: the env section and each
-    /// algorithm's and the baseline's full settings.
-    ///
-    /// # Errors
-    /// As [`RunConfig::trpo`].
-    pub fn resolved_json(&self, defaults: crate::experiment::EnvDefaults) -> Result<Value> {
-        Ok(serde_json::json!({
-            "env": self.env,
-            "baseline": self.baseline(defaults.baseline)?,
-            "trpo": self.trpo(defaults.trpo)?,
-            "reinforce": self.reinforce(defaults.reinforce)?,
-            "ppo": self.ppo(defaults.ppo)?,
-        }))
     }
 
     fn section<T: Serialize + for<'de> Deserialize<'de>>(

@@ -1,4 +1,4 @@
-//! `mpirun -n R cassie-rl train ...`: the CLI's side of an MPI job (feature `mpi`).
+//! `mpirun -n R cassie-rl train ...`: a run's side of an MPI job (feature `mpi`).
 //!
 //! Every rank parses the same command line. [`join`] (called by `train` once the
 //! configuration is resolved, before anything is written) initialises MPI and checks that
@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 use rl_core::{Env, EnvFactory, GaussianMlpActor, Result, RlError};
 use rl_mpi::{BatchReport, Cluster, Fingerprint, MpiSampler, Settings};
 
-use crate::experiment::{CassieOptions, EnvName};
+use crate::catalog::EnvCatalog;
+use crate::spec::RunSettings;
 
 thread_local! {
     /// Rank 0's cluster between [`join`] and the sampler that takes it, with where to log.
@@ -25,8 +26,8 @@ thread_local! {
 }
 
 /// Joins the MPI job if this process was launched by `mpirun` (else returns `Ok(false)` at
-/// once). `resolved_config` is the run's resolved configuration (JSON; its `threads` may
-/// differ between ranks); `run_dir` the directory rank 0 will write.
+/// once). `settings` are the run's (their `threads` may differ between ranks); `run_dir` the
+/// directory rank 0 will write.
 ///
 /// On rank 0, returns `Ok(false)` once every rank has checked in with the same fingerprint:
 /// the caller runs as usual. On any other rank, serves paths until rank 0's run ends, then
@@ -35,43 +36,39 @@ thread_local! {
 /// # Errors
 /// On rank 0, a rank whose configuration or env differs, or that does not check in within
 /// the timeout (`CASSIE_RL_MPI_TIMEOUT_S`, default 120 s).
-pub fn join(
-    env: EnvName,
-    cassie: &CassieOptions,
-    resolved_config: &str,
-    run_dir: &Path,
-) -> Result<bool> {
+pub fn join(catalog: &EnvCatalog, settings: &RunSettings, run_dir: &Path) -> Result<bool> {
     let Some(cluster) = Cluster::init(Settings::from_env()?)? else {
         return Ok(false);
     };
-    let config = comparable_config(resolved_config);
-    // A worker rolls out on as many threads as its own `threads` says.
-    let threads = serde_json::from_str::<serde_json::Value>(resolved_config)
-        .ok()
-        .and_then(|v| v["threads"].as_u64())
-        .map_or(1, |t| t as usize);
+    // Every rank must run the same settings, except for its own sampler threads.
+    let config = RunSettings {
+        threads: 0,
+        ..settings.clone()
+    }
+    .to_json();
     let log = run_dir.join("mpi.csv");
-    env.entry().join_mpi(Joining {
-        cluster,
-        config: &config,
-        threads,
-        log,
-        cassie,
-    })
+    catalog.get(&settings.env.name)?.join_mpi(
+        Joining {
+            cluster,
+            config,
+            // A worker rolls out on as many threads as its own `threads` says.
+            threads: settings.threads,
+            log,
+        },
+        &settings.env.options,
+    )
 }
 
 /// What [`join`] hands the env's catalog entry, which knows how to build the env
-/// ([`crate::env_catalog::CatalogEnv::join_mpi`]).
-pub struct Joining<'a> {
+/// ([`crate::catalog::EnvEntry::join_mpi`]).
+pub struct Joining {
     cluster: Cluster,
-    config: &'a str,
+    config: String,
     threads: usize,
     log: PathBuf,
-    /// Cassie's options (other envs ignore them).
-    pub cassie: &'a CassieOptions,
 }
 
-impl Joining<'_> {
+impl Joining {
     /// The handshake on envs made by `factory`, then rank 0 keeps the cluster for its
     /// sampler (`Ok(false)`: train) and the other ranks serve paths until the run ends
     /// (`Ok(true)`: exit).
@@ -79,7 +76,7 @@ impl Joining<'_> {
     /// # Errors
     /// As [`join`].
     pub fn with_factory<E: Env + Send>(self, factory: impl EnvFactory<Env = E>) -> Result<bool> {
-        join_with(self.cluster, self.config, self.threads, self.log, factory)
+        join_with(self.cluster, &self.config, self.threads, self.log, factory)
     }
 }
 
@@ -99,19 +96,6 @@ fn join_with<E: Env + Send>(
     // The CLI's policy is a GaussianMlpPolicy: its actor is what rank 0 sends.
     cluster.serve::<_, GaussianMlpActor>(&factory, threads)?;
     Ok(true)
-}
-
-/// The resolved configuration without `threads`, which each rank may set for itself.
-fn comparable_config(resolved: &str) -> String {
-    match serde_json::from_str::<serde_json::Value>(resolved) {
-        Ok(mut v) => {
-            if let Some(map) = v.as_object_mut() {
-                map.remove("threads");
-            }
-            v.to_string()
-        }
-        Err(_) => resolved.to_string(),
-    }
 }
 
 /// Rank 0's MPI sampler, if [`join`] made this process rank 0 of an MPI job (once: the

@@ -1,4 +1,4 @@
-//! The sampler of a CLI run: sampler threads in this process, or, in a binary built with the
+//! The sampler of a run: sampler threads in this process, or, in a binary built with the
 //! `mpi` feature and launched by `mpirun`, the MPI ranks of `crate::mpi_run`. Either gives
 //! the same batches, bit for bit.
 
@@ -18,7 +18,7 @@ pub enum RunSampler<E: Env + Send> {
 ///
 /// ```
 /// use rl_core::Sampler;
-/// let sampler = cassie_rl::sampling::sampler(&cassie_rl::envs::Pendulum::new, 2, 200, 0).unwrap();
+/// let sampler = rl_runner::sampling::sampler(&rl_envs::Pendulum::new, 2, 200, 0).unwrap();
 /// assert_eq!(sampler.max_path_length(), 200);
 /// ```
 ///
@@ -85,7 +85,7 @@ pub fn launched_ranks() -> usize {
 ///
 /// ```
 /// // Not started by mpirun: anything goes.
-/// assert!(cassie_rl::sampling::check_mpi_launch(false).is_ok());
+/// assert!(rl_runner::sampling::check_mpi_launch(false).is_ok());
 /// ```
 ///
 /// # Errors

@@ -1,0 +1,229 @@
+//! `cassie-stand`: the planar Cassie standing task of the study, in either action space, on
+//! the built-in model or a user's MJCF file; evaluated by how well it stands.
+
+use std::path::PathBuf;
+
+use rl_algos::{PpoConfig, ReinforceConfig, TrpoConfig};
+use serde::{Deserialize, Serialize};
+
+use super::{CatalogEnv, EnvDefaults, Metric, Success};
+use crate::config::BaselineConfig;
+use crate::evaluation::EvalSummary;
+
+/// A policy stands when it holds on for the full episode in at least this fraction of the
+/// episodes ...
+pub const STANDING_FRACTION: f64 = 0.9;
+/// ... with a mean pelvis height error of at most this (m).
+pub const STANDING_HEIGHT_ERROR: f64 = 0.05;
+
+/// The action space of `cassie-stand` (see `rl_envs::cassie::CassieActionSpace`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActionSpace {
+    /// 6 motor torques.
+    #[default]
+    Torque,
+    /// 7 task-space accelerations through the operational-space controller.
+    OperationalSpace,
+}
+
+/// The options of `cassie-stand` (the config's `env` section, or `--set env.KEY=VALUE`).
+///
+/// ```
+/// let o: rl_runner::catalog::CassieStandOptions =
+///     serde_json::from_str(r#"{"action_space": "operational-space"}"#).unwrap();
+/// assert!(o.model.is_none());
+/// assert!(serde_json::from_str::<rl_runner::catalog::CassieStandOptions>(r#"{"actions": 1}"#).is_err());
+/// ```
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CassieStandOptions {
+    /// Action space.
+    #[serde(default)]
+    pub action_space: ActionSpace,
+    /// A Cassie MJCF file (free-floating, like MuJoCo Menagerie's cassie.xml, or planar)
+    /// instead of the built-in model; stored absolute.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<PathBuf>,
+}
+
+/// The planar Cassie standing task.
+pub struct CassieStandEnv;
+
+/// Standing: [`STANDING_FRACTION`] of the episodes full length with a mean height error of
+/// at most [`STANDING_HEIGHT_ERROR`].
+fn stands(summary: &EvalSummary) -> bool {
+    summary.full_length_fraction() >= STANDING_FRACTION
+        && summary
+            .mean_metric("HeightError")
+            .is_some_and(|e| e <= STANDING_HEIGHT_ERROR)
+}
+
+/// What is the same with and without MuJoCo.
+macro_rules! cassie_common {
+    () => {
+        fn name(&self) -> &'static str {
+            "cassie-stand"
+        }
+
+        fn about(&self) -> &'static str {
+            "the planar Cassie standing task of the study (MuJoCo)"
+        }
+
+        /// The study's settings (batch 15000, paths of 1000, gamma 0.99, KL 0.005, initial
+        /// std 2.0) and rllab's linear baseline.
+        fn defaults(&self, _: &CassieStandOptions) -> EnvDefaults {
+            EnvDefaults {
+                trpo: TrpoConfig::default(),
+                reinforce: ReinforceConfig::default(),
+                ppo: PpoConfig::default(),
+                baseline: BaselineConfig::Linear,
+            }
+        }
+
+        fn files<'a>(&self, options: &'a mut CassieStandOptions) -> Vec<&'a mut PathBuf> {
+            options.model.iter_mut().collect()
+        }
+
+        fn metrics(&self) -> &'static [Metric] {
+            &[Metric {
+                name: "HeightError",
+                label: "height error (m)",
+            }]
+        }
+
+        fn success(&self) -> Option<Success> {
+            Some(Success {
+                label: "stands",
+                criterion: ">= 90% full-length episodes, mean height error <= 5 cm",
+                test: stands,
+            })
+        }
+    };
+}
+
+#[cfg(feature = "mujoco")]
+mod with_mujoco {
+    use rl_core::{Result, RlError};
+    use rl_envs::cassie::{CassieActionSpace, CassieStand, StandingCassie};
+
+    use super::*;
+    use crate::catalog::Factory;
+    use crate::evaluation::Perturbation;
+    use crate::render::{FilmStyle, Frame, Renderer};
+
+    impl CassieStandEnv {
+        /// The model (with its standing pose, searched once) and the action space.
+        fn standing(options: &CassieStandOptions) -> Result<(StandingCassie, CassieActionSpace)> {
+            let cassie = match &options.model {
+                Some(path) => StandingCassie::from_file(path)?,
+                None => StandingCassie::builtin()?,
+            };
+            let kind = match options.action_space {
+                ActionSpace::Torque => CassieActionSpace::Torque,
+                ActionSpace::OperationalSpace => CassieActionSpace::OperationalSpace,
+            };
+            Ok((cassie, kind))
+        }
+    }
+
+    impl CatalogEnv for CassieStandEnv {
+        type Options = CassieStandOptions;
+        type Env = CassieStand;
+
+        cassie_common!();
+
+        fn factory(&self, options: &CassieStandOptions) -> Result<Factory<CassieStand>> {
+            let (cassie, kind) = Self::standing(options)?;
+            // One env first, so that a failure is an error here, not a panic in the factory.
+            cassie.env(kind)?;
+            Ok(Factory::new(move || cassie.env(kind).expect("built once already")))
+        }
+
+        fn measure(&self, env: &CassieStand, values: &mut [f64]) {
+            values[0] = (env.pelvis_height() - env.target_height()).abs();
+        }
+
+        fn perturbed(
+            &self,
+            options: &CassieStandOptions,
+            perturbation: &Perturbation,
+        ) -> Result<CassieStand> {
+            let (model, kind) = Self::standing(options)?;
+            let mut env = model.env(kind)?;
+            let scale = perturbation.reset_noise_scale;
+            if !(scale.is_finite() && scale >= 0.0) {
+                return Err(RlError::InvalidConfig(format!(
+                    "the reset noise scale must be a non-negative number, not {scale}"
+                )));
+            }
+            env.set_reset_noise(rl_envs::cassie::RESET_NOISE * scale)?;
+            env.set_push(
+                perturbation
+                    .push
+                    .map(|(at_step, impulse)| rl_envs::cassie::Push { at_step, impulse }),
+            )?;
+            Ok(env)
+        }
+
+        fn renderer(&self) -> Option<&dyn Renderer<CassieStand>> {
+            Some(&CassieRenderer)
+        }
+    }
+
+    /// The stick figure from MuJoCo's body positions; the scripted task-space standing
+    /// controller as the policy-free driver.
+    struct CassieRenderer;
+
+    impl Renderer<CassieStand> for CassieRenderer {
+        fn frame(&self, env: &CassieStand, step: usize) -> Frame {
+            let height = env.pelvis_height();
+            Frame {
+                step,
+                height,
+                segments: env.skeleton(),
+                fallen: height < rl_envs::cassie::FALL_HEIGHT,
+                label: format!("t {:.2} s, h {height:.3} m", step as f64 * 0.005),
+            }
+        }
+
+        fn style(&self) -> FilmStyle {
+            FilmStyle {
+                step_seconds: 0.005,
+                floor: true,
+                reach: None,
+                // 20 frames a second of the 200 Hz control.
+                animation_every: 10,
+                height_name: "pelvis height",
+                after_training: "stance",
+            }
+        }
+
+        fn scripted_action(&self, env: &mut CassieStand) -> Option<Result<Vec<f32>>> {
+            Some(env.standing_action())
+        }
+    }
+}
+
+#[cfg(not(feature = "mujoco"))]
+impl CatalogEnv for CassieStandEnv {
+    type Options = CassieStandOptions;
+    /// Never made: without MuJoCo the factory is an error.
+    type Env = rl_envs::PointMass;
+
+    cassie_common!();
+
+    fn factory(&self, _: &CassieStandOptions) -> rl_core::Result<super::Factory<Self::Env>> {
+        Err(rl_core::RlError::InvalidConfig(
+            "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask does)".into(),
+        ))
+    }
+
+    fn perturbed(
+        &self,
+        options: &CassieStandOptions,
+        _: &crate::evaluation::Perturbation,
+    ) -> rl_core::Result<Self::Env> {
+        self.factory(options).map(|f| f.make())
+    }
+}

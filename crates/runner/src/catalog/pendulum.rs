@@ -1,0 +1,95 @@
+//! `pendulum`: Gymnasium's Pendulum-v1, with its tuned presets and a drawing of the rod.
+
+use rl_algos::PpoConfig;
+use rl_core::Result;
+use rl_envs::Pendulum;
+
+use super::{CatalogEnv, EnvDefaults, Factory, NoOptions};
+use crate::render::{FilmStyle, Frame, Renderer};
+
+/// Pendulum-v1 ([`Pendulum`]).
+pub struct PendulumEnv;
+
+impl CatalogEnv for PendulumEnv {
+    type Options = NoOptions;
+    type Env = Pendulum;
+
+    fn name(&self) -> &'static str {
+        "pendulum"
+    }
+
+    fn about(&self) -> &'static str {
+        "Gymnasium's Pendulum-v1: swing a rod up and hold it"
+    }
+
+    /// Its preset ([`Pendulum::preset`]: gamma 0.95, GAE 0.95, batches of 1000 steps, a
+    /// 64 x 64 policy), the algorithms' small-task settings, an MLP value baseline, and
+    /// [`pendulum_ppo`] for PPO.
+    fn defaults(&self, _: &NoOptions) -> EnvDefaults {
+        EnvDefaults {
+            ppo: pendulum_ppo(),
+            ..EnvDefaults::for_env(Pendulum::preset())
+        }
+    }
+
+    fn factory(&self, _: &NoOptions) -> Result<Factory<Pendulum>> {
+        Ok(Factory::new(Pendulum::new))
+    }
+
+    fn renderer(&self) -> Option<&dyn Renderer<Pendulum>> {
+        Some(&PendulumRenderer)
+    }
+}
+
+/// PPO on Pendulum-v1: RL Zoo's PPO settings for it (GAE 0.95, 10 epochs, Adam at 1e-3,
+/// clip 0.2) on the pendulum's 64 x 64 policy, with batches of 2048 steps, gamma 0.95 and an
+/// entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9 and none: without RL Zoo's gSDE
+/// (state-dependent exploration, which this policy does not have) those learned better here
+/// (docs/results.md).
+fn pendulum_ppo() -> PpoConfig {
+    PpoConfig {
+        learning_rate: 1e-3,
+        entropy_coefficient: 0.01,
+        ..PpoConfig::for_env(rl_core::PolicyGradientConfig {
+            batch_size: 2048,
+            ..Pendulum::preset()
+        })
+    }
+}
+
+/// The 1 m rod from its pivot.
+struct PendulumRenderer;
+
+impl Renderer<Pendulum> for PendulumRenderer {
+    fn frame(&self, env: &Pendulum, step: usize) -> Frame {
+        let theta = env.state[0];
+        Frame {
+            step,
+            height: theta.cos(),
+            segments: vec![[[0.0, 0.0], [theta.sin(), theta.cos()]]],
+            fallen: false,
+            label: format!(
+                "t {:.2} s, {:.0} deg from upright",
+                step as f64 * 0.05,
+                wrapped_degrees(theta)
+            ),
+        }
+    }
+
+    fn style(&self) -> FilmStyle {
+        FilmStyle {
+            step_seconds: 0.05,
+            floor: false,
+            reach: Some(1.0),
+            animation_every: 1,
+            height_name: "tip height",
+            after_training: "swing-up",
+        }
+    }
+}
+
+/// `theta` (rad) as degrees in (-180, 180].
+fn wrapped_degrees(theta: f64) -> f64 {
+    let d = theta.to_degrees().rem_euclid(360.0);
+    if d > 180.0 { d - 360.0 } else { d }
+}

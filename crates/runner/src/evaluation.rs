@@ -1,0 +1,242 @@
+//! Deterministic evaluation of a policy: per-episode return, length and the env's own
+//! metrics ([`crate::catalog::CatalogEnv::metrics`]), optionally from harder starts.
+
+use burn::module::Module;
+use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
+use serde::Serialize;
+
+use crate::catalog::{Metric, Success};
+
+/// Harder starts for robustness tests, for envs that have them
+/// ([`crate::catalog::CatalogEnv::perturbed`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Perturbation {
+    /// The reset noise as a multiple of the task's default (1 = the task as trained).
+    pub reset_noise_scale: f64,
+    /// A horizontal push: (control step, impulse in N s along +x).
+    pub push: Option<(usize, f64)>,
+}
+
+impl Default for Perturbation {
+    fn default() -> Self {
+        Self {
+            reset_noise_scale: 1.0,
+            push: None,
+        }
+    }
+}
+
+impl Perturbation {
+    /// Whether it is the task as trained.
+    pub fn is_none(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// One mean-action episode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EpisodeReport {
+    /// Undiscounted return.
+    #[serde(rename = "return")]
+    pub episode_return: f64,
+    /// Steps until termination or the time limit.
+    pub length: usize,
+    /// Each of the env's metrics, averaged over the episode's steps.
+    pub metrics: Vec<f64>,
+}
+
+/// The episodes of one evaluation.
+#[derive(Clone, Debug, Serialize)]
+pub struct EvalSummary {
+    /// Every episode, in seed order.
+    pub episodes: Vec<EpisodeReport>,
+    /// The env's time limit: an episode of this length was not cut short by a fall.
+    pub max_episode_steps: usize,
+    /// What [`EpisodeReport::metrics`] are.
+    #[serde(skip)]
+    pub metrics: &'static [Metric],
+    /// The env's success criterion.
+    #[serde(skip)]
+    pub success: Option<Success>,
+}
+
+impl EvalSummary {
+    /// Mean return.
+    pub fn mean_return(&self) -> f64 {
+        mean(self.episodes.iter().map(|e| e.episode_return))
+    }
+
+    /// Fraction of episodes that ran to the time limit.
+    pub fn full_length_fraction(&self) -> f64 {
+        mean(
+            self.episodes
+                .iter()
+                .map(|e| f64::from(u8::from(e.length >= self.max_episode_steps))),
+        )
+    }
+
+    /// The mean over episodes of the metric `name`, if the env measures it.
+    pub fn mean_metric(&self, name: &str) -> Option<f64> {
+        let i = self.metrics.iter().position(|m| m.name == name)?;
+        Some(mean(self.episodes.iter().map(|e| e.metrics[i])))
+    }
+
+    /// Every metric's mean over episodes, named.
+    pub fn mean_metrics(&self) -> Vec<(String, f64)> {
+        self.metrics
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                (
+                    m.name.to_string(),
+                    mean(self.episodes.iter().map(|e| e.metrics[i])),
+                )
+            })
+            .collect()
+    }
+
+    /// Whether it meets the env's success criterion (`None`: the env has none).
+    pub fn succeeded(&self) -> Option<bool> {
+        self.success.map(|s| (s.test)(self))
+    }
+}
+
+fn mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 { f64::NAN } else { sum / n as f64 }
+}
+
+/// The episodes of an evaluation: policy, count, first seed.
+type Episodes = dyn FnMut(&GaussianMlpPolicy, usize, u64) -> Result<EvalSummary> + Send;
+
+/// An env kept for repeated evaluations (so that work done once, such as Cassie's stance
+/// search, is done once); made by [`crate::catalog::EnvEntry::evaluator`].
+pub struct Evaluator {
+    metrics: &'static [Metric],
+    success: Option<Success>,
+    episodes: Box<Episodes>,
+}
+
+impl Evaluator {
+    pub(crate) fn new(
+        metrics: &'static [Metric],
+        success: Option<Success>,
+        episodes: Box<Episodes>,
+    ) -> Self {
+        Self {
+            metrics,
+            success,
+            episodes,
+        }
+    }
+
+    /// What the evaluations measure.
+    pub fn metrics(&self) -> &'static [Metric] {
+        self.metrics
+    }
+
+    /// The env's success criterion.
+    pub fn success(&self) -> Option<Success> {
+        self.success
+    }
+
+    /// `episodes` mean-action episodes from resets seeded `seed, seed + 1, ...`.
+    ///
+    /// # Errors
+    /// If `episodes` is zero, the policy does not fit the env, or the env rejects an action.
+    pub fn evaluate(
+        &mut self,
+        policy: &GaussianMlpPolicy,
+        episodes: usize,
+        seed: u64,
+    ) -> Result<EvalSummary> {
+        if episodes == 0 {
+            return Err(RlError::InvalidConfig(
+                "the number of evaluation episodes must be positive".into(),
+            ));
+        }
+        (self.episodes)(&policy.valid(), episodes, seed)
+    }
+}
+
+/// Runs the episodes, measuring the env's metrics after every step.
+pub(crate) fn run_episodes<E: Env>(
+    env: &mut E,
+    measure: impl Fn(&E, &mut [f64]),
+    metrics: &'static [Metric],
+    success: Option<Success>,
+    policy: &GaussianMlpPolicy,
+    episodes: usize,
+    seed: u64,
+) -> Result<EvalSummary> {
+    crate::catalog::ensure_policy_fits(env, policy)?;
+    let mut values = vec![0.0; metrics.len()];
+    let episodes = (0..episodes as u64)
+        .map(|i| {
+            let mut observation = env.reset(Some(seed.wrapping_add(i)));
+            let (mut total, mut length) = (0.0, 0);
+            let mut sums = vec![0.0; metrics.len()];
+            loop {
+                let step = env.step(&policy.deterministic_action(&observation))?;
+                total += step.reward;
+                length += 1;
+                measure(env, &mut values);
+                for (s, v) in sums.iter_mut().zip(&values) {
+                    *s += v;
+                }
+                observation = step.observation;
+                if step.terminated || step.truncated {
+                    break;
+                }
+            }
+            Ok(EpisodeReport {
+                episode_return: total,
+                length,
+                metrics: sums.iter().map(|s| s / length as f64).collect(),
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(EvalSummary {
+        episodes,
+        max_episode_steps: env.max_episode_steps(),
+        metrics,
+        success,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog::{CassieStandEnv, CatalogEnv};
+
+    fn summary(lengths: &[usize], error: f64) -> EvalSummary {
+        EvalSummary {
+            episodes: lengths
+                .iter()
+                .map(|&length| EpisodeReport {
+                    episode_return: length as f64,
+                    length,
+                    metrics: vec![error],
+                })
+                .collect(),
+            max_episode_steps: 1000,
+            metrics: CassieStandEnv.metrics(),
+            success: CassieStandEnv.success(),
+        }
+    }
+
+    #[test]
+    fn standing_needs_nine_of_ten_full_episodes_and_a_small_height_error() {
+        let nine = [1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 300];
+        assert_eq!(summary(&nine, 0.05).succeeded(), Some(true));
+        assert_eq!(summary(&nine, 0.051).succeeded(), Some(false));
+        let eight = [1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 300, 300];
+        assert_eq!(summary(&eight, 0.01).succeeded(), Some(false));
+        assert_eq!(summary(&eight, 0.01).full_length_fraction(), 0.8);
+        assert_eq!(summary(&[1000, 500], 0.0).mean_return(), 750.0);
+        // An env without a criterion has no success at all.
+        let mut plain = summary(&[1000; 10], 0.0);
+        plain.success = None;
+        assert_eq!(plain.succeeded(), None);
+    }
+}

@@ -1,0 +1,174 @@
+//! Flags shared by several commands, and turning them into run settings.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use rl_core::{Result, RlError};
+use rl_runner::checkpoint::TrainedOn;
+use rl_runner::config::RunConfig;
+use rl_runner::evaluation::Perturbation;
+use rl_runner::spec::EnvChoice;
+use rl_runner::{EnvCatalog, Overrides, RunSettings};
+
+/// The main job's preset: what `train` runs when neither `--config` nor `--env` is given,
+/// built into the binary with the preset it extends.
+const DEFAULT_CONFIG: [(&str, &str); 2] = [
+    (
+        "cassie-operational-space-tuned.json",
+        include_str!("../../configs/cassie-operational-space-tuned.json"),
+    ),
+    (
+        "cassie-operational-space-study.json",
+        include_str!("../../configs/cassie-operational-space-study.json"),
+    ),
+];
+
+/// Which env: flags win over the config file's `env` section, which wins over the defaults.
+#[derive(Args, Clone, Debug, Default)]
+pub struct EnvArgs {
+    /// The env, by its catalog name (`cassie-rl envs` lists them) [default: the config's;
+    /// `train` without --config runs the main job's preset on cassie-stand, `compare` the
+    /// pendulum].
+    #[arg(long)]
+    pub env: Option<String>,
+    /// Shorthand for `--set env.action_space=VALUE` (cassie-stand: torque or
+    /// operational-space).
+    #[arg(long)]
+    pub action_space: Option<String>,
+    /// Shorthand for `--set env.model=FILE`: a model file for envs that take one
+    /// (cassie-stand: a Cassie MJCF, free-floating like MuJoCo Menagerie's cassie.xml, or
+    /// planar); stored absolute with a fingerprint.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+impl EnvArgs {
+    /// Applies the flags to `config`'s env section: `--env` replaces the env (and drops the
+    /// options of another one), the shorthands set options.
+    ///
+    /// # Errors
+    /// As [`RunConfig::set`].
+    pub fn apply(&self, config: &mut RunConfig) -> Result<()> {
+        if let Some(name) = &self.env {
+            config.set_env_name(name);
+        }
+        if let Some(space) = &self.action_space {
+            config.set("env.action_space", space)?;
+        }
+        if let Some(model) = &self.model {
+            let text = serde_json::to_string(model).expect("a path serialises");
+            config.set("env.model", &text)?;
+        }
+        Ok(())
+    }
+
+    /// The env a saved policy is evaluated on: what it was trained on (if it says), with
+    /// these flags over it.
+    ///
+    /// # Errors
+    /// An unknown env or option.
+    pub fn over(&self, catalog: &EnvCatalog, trained_on: Option<&TrainedOn>) -> Result<EnvChoice> {
+        let mut config = RunConfig::default();
+        if let Some(t) = trained_on {
+            config.set_env_name(&t.env.name);
+            for (key, value) in &t.env.options {
+                config.set(&format!("env.{key}"), &value.to_string())?;
+            }
+        }
+        self.apply(&mut config)?;
+        let settings = RunSettings::resolve(catalog, &config, &Overrides::default())?;
+        Ok(settings.env)
+    }
+}
+
+/// Harder starts for `evaluate` and `render` (envs with perturbations, e.g. cassie-stand).
+#[derive(Args, Clone, Debug)]
+pub struct PerturbationArgs {
+    /// Reset noise as a multiple of the task's default.
+    #[arg(long, default_value_t = 1.0)]
+    pub reset_noise_scale: f64,
+    /// Push with this impulse (N s; negative: backwards).
+    #[arg(long, allow_negative_numbers = true)]
+    pub push_impulse: Option<f64>,
+    /// The control step of the push.
+    #[arg(long, default_value_t = 200)]
+    pub push_step: usize,
+}
+
+impl PerturbationArgs {
+    /// The perturbation.
+    pub fn get(&self) -> Perturbation {
+        Perturbation {
+            reset_noise_scale: self.reset_noise_scale,
+            push: self.push_impulse.map(|i| (self.push_step, i)),
+        }
+    }
+}
+
+/// The config of `--config FILE`; without one, none (the env's defaults), or the built-in
+/// main-job preset when `builtin` is set.
+///
+/// # Errors
+/// As [`RunConfig::load`].
+pub fn load_config(path: Option<&Path>, builtin: bool) -> Result<RunConfig> {
+    match path {
+        Some(path) => RunConfig::load(path),
+        None if builtin => {
+            RunConfig::from_embedded(&DEFAULT_CONFIG, "cassie-operational-space-tuned.json")
+        }
+        None => Ok(RunConfig::default()),
+    }
+}
+
+/// Applies every `--set KEY=VALUE` to the config, in order.
+///
+/// # Errors
+/// A malformed item, or as [`RunConfig::set`].
+pub fn apply_sets(config: &mut RunConfig, sets: &[String]) -> Result<()> {
+    for item in sets {
+        let (key, value) = item.split_once('=').ok_or_else(|| {
+            RlError::InvalidConfig(format!(
+                "--set {item}: expected KEY=VALUE, e.g. trpo.step_size=0.01"
+            ))
+        })?;
+        config.set(key.trim(), value.trim())?;
+    }
+    Ok(())
+}
+
+/// The program's command line, as command.txt records it.
+pub fn command_line() -> Vec<String> {
+    std::env::args().collect()
+}
+
+/// `runs/<name>-<unix time>`.
+pub fn default_dir(name: &str) -> PathBuf {
+    let time = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    PathBuf::from("runs").join(format!("{name}-{time}"))
+}
+
+/// The policy of the policy checkpoint at `path`, and the env it records.
+///
+/// # Errors
+/// An unreadable or foreign file, with a hint when it is a run checkpoint.
+pub fn load_policy(path: &Path) -> Result<(rl_core::GaussianMlpPolicy, Option<TrainedOn>)> {
+    let saved = rl_core::checkpoint::PolicyCheckpoint::load(path).map_err(|e| {
+        if path.file_name().is_some_and(|n| n == "checkpoint.json") {
+            RlError::InvalidConfig(format!(
+                "{e} (this looks like a run checkpoint: give the run's policy.json, beside it)"
+            ))
+        } else {
+            e
+        }
+    })?;
+    let policy = saved
+        .policy(&rl_core::tensor::cpu_device())
+        .map_err(|e| RlError::Checkpoint {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+    let trained_on = rl_runner::checkpoint::trained_on_of_policy(saved.env.as_ref());
+    Ok((policy, trained_on))
+}
