@@ -28,7 +28,8 @@
 //! let mut catalog = EnvCatalog::builtin();
 //! catalog.register(MyPendulum).unwrap();
 //! assert!(catalog.get("my-pendulum").is_ok());
-//! assert!(catalog.get("hopper").unwrap_err().to_string().contains("my-pendulum"));
+//! let unknown = catalog.get("hopper").err().unwrap().to_string();
+//! assert!(unknown.contains("my-pendulum"), "{unknown}");
 //! ```
 
 mod cassie;

@@ -1,0 +1,393 @@
+//! Workspace-level tests of the runner behind the CLI: config files and a short run.
+
+//! (Moved here from the workspace root with the runner; the CLI's own tests stay there.)
+
+use rl_runner::config::RunConfig;
+use rl_runner::{Algorithm, CurvePoint, EnvCatalog, Overrides, RunObserver, RunSettings, RunSpec, run};
+
+fn temp(name: &str, content: &str) -> std::path::PathBuf {
+    let path = std::env::temp_dir().join(format!("cassie-rl-runner-{}-{name}", std::process::id()));
+    std::fs::write(&path, content).unwrap();
+    path
+}
+
+#[test]
+fn invalid_config_files_are_clear_errors_naming_the_file_and_the_field() {
+    let catalog = EnvCatalog::builtin();
+    let defaults = catalog.get("pendulum").unwrap().defaults(&Default::default()).unwrap();
+    let cases = [
+        ("syntax.json", "{ not json", "not valid JSON"),
+        ("unknown.json", r#"{"sac": {}}"#, "unknown section \"sac\""),
+        ("ppo.json", r#"{"ppo": {"clip": 0.3}}"#, "clip"),
+        ("field.json", r#"{"trpo": {"stepsize": 0.1}}"#, "stepsize"),
+        (
+            "nested.json",
+            r#"{"trpo": {"policy": {"hidden": [4]}}}"#,
+            "hidden",
+        ),
+        (
+            "type.json",
+            r#"{"trpo": {"batch_size": "big"}}"#,
+            "batch_size",
+        ),
+        (
+            "baseline.json",
+            r#"{"baseline": {"kind": "mlp", "epoch": 3}}"#,
+            "epoch",
+        ),
+        ("kind.json", r#"{"baseline": {"kind": "gp"}}"#, "gp"),
+        ("steps.json", r#"{"steps": -3}"#, "steps"),
+    ];
+    for (name, content, expected) in cases {
+        let path = temp(name, content);
+        let err = RunConfig::load(&path)
+            .and_then(|c| {
+                c.trpo(defaults.trpo.clone())?;
+                c.ppo(defaults.ppo.clone())?;
+                c.baseline(defaults.baseline.clone())?;
+                c.steps()?;
+                Ok(())
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("invalid configuration")
+                && err.contains(name)
+                && err.contains(expected),
+            "{name}: {err}"
+        );
+        std::fs::remove_file(path).unwrap();
+    }
+    assert!(
+        RunConfig::load(std::path::Path::new("/no/such/config.json"))
+            .unwrap_err()
+            .to_string()
+            .contains("/no/such/config.json")
+    );
+}
+
+#[test]
+fn a_config_gives_only_what_it_changes_and_extends_another() {
+    let dir = std::env::temp_dir().join(format!("cassie-rl-extends-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("base.json"),
+        r#"{"env": {"name": "point-mass"}, "steps": 500, "trpo": {"step_size": 0.02, "policy": {"init_std": 0.7}}}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("child.json"),
+        r#"{"extends": "base.json", "trpo": {"policy": {"normalize_observations": true}}}"#,
+    )
+    .unwrap();
+    let config = RunConfig::load(&dir.join("child.json")).unwrap();
+    let trpo = config
+        .trpo(rl_algos::TrpoConfig {
+            step_size: 0.05,
+            ..rl_algos::TrpoConfig::for_env(rl_envs::PointMass::preset())
+        })
+        .unwrap();
+    assert_eq!(config.env().name.as_deref(), Some("point-mass"));
+    assert_eq!(config.steps().unwrap(), Some(500));
+    assert_eq!(trpo.step_size, 0.02);
+    assert_eq!(trpo.common.policy.init_std, 0.7);
+    assert!(trpo.common.policy.normalize_observations);
+    assert_eq!(trpo.common.policy.hidden_sizes, vec![64, 64]); // the env's default, untouched
+    std::fs::write(dir.join("loop.json"), r#"{"extends": "loop.json"}"#).unwrap();
+    let err = RunConfig::load(&dir.join("loop.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("cycle"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn every_shipped_preset_resolves_for_both_algorithms() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let config = RunConfig::load(&path).unwrap();
+        assert!(config.env().name.is_some(), "every preset names its env");
+        let s = RunSettings::resolve(&EnvCatalog::builtin(), &config, &Overrides::default()).unwrap();
+        for algorithm in Algorithm::ALL {
+            s.check(&EnvCatalog::builtin(), algorithm).unwrap();
+        }
+        assert!(config.steps().unwrap().is_some(), "{}", path.display());
+        seen += 1;
+    }
+    assert!(seen >= 5, "configs/ has {seen} presets");
+}
+
+/// Settings of `json` (a config) on `steps` steps, one thread.
+fn settings(json: &str, steps: usize) -> RunSettings {
+    let config = RunConfig::from_json_str(json, "inline").unwrap();
+    let overrides = Overrides {
+        steps: Some(steps),
+        threads: Some(2),
+        ..Overrides::default()
+    };
+    RunSettings::resolve(&EnvCatalog::builtin(), &config, &overrides).unwrap()
+}
+
+fn spec(algorithm: Algorithm, seed: u64, settings: RunSettings) -> RunSpec {
+    RunSpec {
+        algorithm,
+        seed,
+        settings,
+        checkpoint_every: 0,
+    }
+}
+
+#[test]
+fn an_out_of_range_setting_is_rejected_before_training() {
+    let s = settings(r#"{"env": {"name": "point-mass"}, "trpo": {"step_size": -1.0}}"#, 100);
+    let err = run(&EnvCatalog::builtin(), &spec(Algorithm::Trpo, 0, s), None, &mut |_: &CurvePoint| {})
+        .err()
+        .expect("negative KL radius must be rejected")
+        .to_string();
+    assert!(err.contains("step_size"), "{err}");
+}
+
+#[test]
+fn a_batch_larger_than_the_budget_or_the_memory_is_refused_before_the_first_step() {
+    let catalog = EnvCatalog::builtin();
+    let big = settings(r#"{"trpo": {"batch_size": 1000000000000}}"#, 2000);
+    let err = big.check(&catalog, Algorithm::Trpo).unwrap_err().to_string();
+    assert!(err.contains("trpo.batch_size") && err.contains("budget of 2000"), "{err}");
+    let huge = settings(r#"{"trpo": {"batch_size": 1000000000000}}"#, 2_000_000_000_000);
+    let err = huge.check(&catalog, Algorithm::Trpo).unwrap_err().to_string();
+    assert!(err.contains("GiB"), "{err}");
+}
+
+#[test]
+fn a_short_run_reports_every_iteration_and_evaluates_on_its_schedule() {
+    let mut s = settings(r#"{"env": {"name": "point-mass"}}"#, 3000);
+    s.eval_every = 100;
+    s.eval_episodes = 3;
+    let outcome = run(&EnvCatalog::builtin(), &spec(Algorithm::Reinforce, 4, s), None, &mut |_: &CurvePoint| {}).unwrap();
+    let curve = outcome.curve;
+    assert_eq!(curve.len(), 3);
+    assert!(curve[..2].iter().all(|p| p.eval.is_none()));
+    let last = curve[2].eval.as_ref().unwrap();
+    assert_eq!(last.episodes, 3);
+    assert!(last.mean_return.is_finite() && last.metrics.is_empty() && last.success.is_none());
+    assert_eq!(outcome.agent.total_env_steps(), 3000);
+}
+
+/// An observer that stops the run ends it after that iteration, evaluated as the last one.
+#[test]
+fn the_observer_stops_a_run_through_its_callback() {
+    struct StopAfter(usize, usize);
+    impl RunObserver for StopAfter {
+        fn on_point(&mut self, _: &CurvePoint) {
+            self.1 += 1;
+        }
+        fn should_stop(&mut self) -> bool {
+            self.1 + 1 >= self.0
+        }
+    }
+    let s = settings(r#"{"trpo": {"batch_size": 200}}"#, 2000);
+    let outcome = run(&EnvCatalog::builtin(), &spec(Algorithm::Trpo, 0, s), None, &mut StopAfter(3, 0)).unwrap();
+    assert!(outcome.stopped);
+    assert_eq!(outcome.curve.len(), 3);
+    assert!(outcome.curve[2].eval.is_some());
+}
+
+/// Smoke test of TRPO on `cassie-stand` through the runner, in both action spaces and on
+/// Menagerie's free-floating model (`env.model`, read from `CASSIE_REFERENCE_DIR`, by default
+/// `../shared/reference/agility_cassie`; skipped when absent): small batches, two
+/// iterations, finite statistics and the KL bound kept. The learning runs are in
+/// `docs/cassie.md`.
+#[cfg(feature = "mujoco")]
+#[test]
+fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
+    let mut cases = vec![
+        r#""action_space": "torque""#.to_string(),
+        r#""action_space": "operational-space""#.to_string(),
+    ];
+    if let Some(menagerie) = common::reference_file("cassie.xml") {
+        cases.push(format!(
+            r#""action_space": "operational-space", "model": {}"#,
+            serde_json::to_string(&menagerie).unwrap()
+        ));
+    }
+    for options in cases {
+        let mut s = settings(
+            &format!(
+                r#"{{"env": {{"name": "cassie-stand", {options}}}, "trpo": {{"batch_size": 1000, "max_path_length": 200}}}}"#
+            ),
+            2000,
+        );
+        s.eval_every = 100;
+        s.eval_episodes = 1;
+        let curve = run(&EnvCatalog::builtin(), &spec(Algorithm::Trpo, 0, s), None, &mut |_: &CurvePoint| {})
+            .unwrap()
+            .curve;
+        assert_eq!(curve.len(), 2, "{options}");
+        for p in &curve {
+            assert!(p.stats.average_return.is_finite());
+            assert!(p.stats.mean_kl <= 0.005, "KL {}", p.stats.mean_kl);
+        }
+        let eval = curve.last().unwrap().eval.as_ref().unwrap();
+        assert!(eval.mean_return.is_finite());
+        assert_eq!(eval.metrics[0].0, "HeightError");
+        assert!(eval.success.is_some());
+    }
+}
+
+/// A run stopped after any iteration and resumed from the checkpoint the runner handed out
+/// then gives the rows of the uninterrupted run, bit for bit (timings aside): TRPO with the
+/// tuned torque preset (normalised observations, an MLP baseline with Adam) and REINFORCE in
+/// operational space, each resumed on another number of threads.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cassie_runs_resumed_from_a_checkpoint_match_uninterrupted_runs() {
+    struct Checkpoints(Vec<String>);
+    impl RunObserver for Checkpoints {
+        fn on_checkpoint(&mut self, state: &rl_algos::TrainingState) -> rl_core::Result<()> {
+            self.0.push(serde_json::to_string(state).unwrap());
+            Ok(())
+        }
+    }
+    let cases = [
+        (Algorithm::Trpo, "cassie-torque-tuned.json"),
+        (Algorithm::Reinforce, "cassie-operational-space-study.json"),
+    ];
+    let catalog = EnvCatalog::builtin();
+    for (algorithm, preset) in cases {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs").join(preset);
+        let mut config = RunConfig::load(&path).unwrap();
+        for section in ["trpo", "reinforce"] {
+            config.set(&format!("{section}.batch_size"), "600").unwrap();
+            config.set(&format!("{section}.max_path_length"), "150").unwrap();
+        }
+        let spec = |threads| {
+            let overrides = Overrides {
+                steps: Some(2400),
+                threads: Some(threads),
+                eval_every: Some(2),
+                eval_episodes: Some(1),
+                ..Overrides::default()
+            };
+            RunSpec {
+                algorithm,
+                seed: 3,
+                settings: RunSettings::resolve(&catalog, &config, &overrides).unwrap(),
+                checkpoint_every: 1,
+            }
+        };
+        let rows = |curve: &[CurvePoint]| -> Vec<_> {
+            curve.iter().map(|p| p.stats.without_times()).collect()
+        };
+        let mut states = Checkpoints(Vec::new());
+        let whole = run(&catalog, &spec(1), None, &mut states).unwrap().curve;
+        assert!(whole.len() >= 4, "{algorithm}: {} iterations", whole.len());
+        assert_eq!(states.0.len(), whole.len());
+        for stop_after in [1, whole.len() - 2] {
+            let state = serde_json::from_str(&states.0[stop_after - 1]).unwrap();
+            let outcome = run(&catalog, &spec(2), Some(&state), &mut |_: &CurvePoint| {}).unwrap();
+            let rest = outcome.curve;
+            assert_eq!(rows(&rest), rows(&whole[stop_after..]), "{algorithm} resumed after {stop_after}");
+            assert_eq!(outcome.agent.total_env_steps(), whole.last().unwrap().stats.total_env_steps);
+            // The evaluations (every 2nd iteration) fall on the same iterations.
+            for (a, b) in rest.iter().zip(&whole[stop_after..]) {
+                assert_eq!(a.eval_return().to_bits(), b.eval_return().to_bits());
+            }
+        }
+    }
+}
+
+/// Where the reference models are found (`CASSIE_REFERENCE_DIR`), shared with the envs' tests.
+#[cfg(feature = "mujoco")]
+#[path = "../../envs/tests/common/mod.rs"]
+mod common;
+
+fn fresh_policy(observations: usize, actions: usize) -> rl_core::GaussianMlpPolicy {
+    rl_core::GaussianMlpPolicy::new(
+        observations,
+        actions,
+        &rl_core::GaussianMlpConfig::default(),
+        0,
+        &rl_core::tensor::cpu_device(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {
+    let err = EnvCatalog::builtin()
+        .get("pendulum")
+        .unwrap()
+        .evaluator(&Default::default(), &Default::default())
+        .unwrap()
+        .evaluate(&fresh_policy(18, 7), 1, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("18 observations to 7 actions") && err.contains("3 and 1"), "{err}");
+}
+
+#[test]
+fn unknown_envs_and_options_are_errors_naming_them() {
+    let catalog = EnvCatalog::builtin();
+    let resolve = |json: &str| {
+        let config = RunConfig::from_json_str(json, "inline.json").unwrap();
+        RunSettings::resolve(&catalog, &config, &Overrides::default())
+            .unwrap_err()
+            .to_string()
+    };
+    let err = resolve(r#"{"env": {"name": "hopper"}}"#);
+    assert!(err.contains("hopper") && err.contains("cassie-stand"), "{err}");
+    let err = resolve(r#"{"env": {"name": "pendulum", "action_space": "torque"}}"#);
+    assert!(err.contains("inline.json") && err.contains("action_space"), "{err}");
+    let err = resolve(r#"{"env": {"name": "cassie-stand", "action_space": "joints"}}"#);
+    assert!(err.contains("action_space") && err.contains("joints"), "{err}");
+    let err = resolve(r#"{"env": {"name": "cassie-stand", "model": "no/such/model.xml"}}"#);
+    assert!(err.contains("no/such/model.xml"), "{err}");
+}
+
+/// The robustness sweep and the filmstrip frames on real MuJoCo, tiny: a fresh
+/// operational-space policy (whose small mean command the controller absorbs) and the
+/// scripted controller.
+#[cfg(feature = "mujoco")]
+#[test]
+fn robustness_sweep_and_film_on_cassie() {
+    use rl_runner::render::Driver;
+    let catalog = EnvCatalog::builtin();
+    let cassie = catalog.get("cassie-stand").unwrap();
+    let options = cassie
+        .resolve_options(&serde_json::from_str(r#"{"action_space": "operational-space"}"#).unwrap())
+        .unwrap();
+    let policy = fresh_policy(18, 7);
+    let sweep = rl_runner::robustness::Sweep {
+        episodes: 1,
+        seed: 0,
+        noise_scales: vec![1.0, 100.0],
+        push_step: 20,
+        max_impulse: 400.0,
+        impulse_step: 200.0,
+    };
+    let report = rl_runner::robustness::measure(cassie, &options, &policy, &sweep).unwrap();
+    assert_eq!(report.reset_noise.len(), 2);
+    // A 200 N s shove (6 m/s for a 33 kg robot) topples it: the sweep stops there, per direction.
+    assert_eq!(report.pushes.len(), 2, "{report}");
+    assert!(report.pushes.iter().all(|p| p.full_length_fraction == 0.0), "{report}");
+    assert_eq!(report.largest_forward_impulse, 0.0);
+    let pendulum = catalog.get("pendulum").unwrap();
+    let err = rl_runner::robustness::measure(pendulum, &Default::default(), &fresh_policy(3, 1), &sweep)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("pendulum has no perturbations"), "{err}");
+
+    let film = cassie
+        .film(&options, Driver::Scripted, &Default::default(), 0, 250)
+        .unwrap();
+    assert_eq!(film.frames.iter().map(|f| f.step).collect::<Vec<_>>(), vec![0, 250, 500, 750, 1000]);
+    assert!(film.frames.iter().all(|f| f.height > 0.9 && f.segments.len() > 10 && !f.fallen));
+    assert_eq!(film.every(500).frames.len(), 3);
+    let err = pendulum
+        .film(&Default::default(), Driver::Scripted, &Default::default(), 0, 10)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("no scripted controller"), "{err}");
+}
