@@ -36,7 +36,7 @@ enum Command {
         checkpoint: PathBuf,
         #[command(flatten)]
         env: EnvArgs,
-        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = 10, value_parser = cli::train::positive, allow_negative_numbers = true)]
         episodes: u64,
         /// Seed of the first episode's reset (then seed + 1, ...).
         #[arg(long, default_value_t = 0)]
@@ -59,7 +59,7 @@ enum Command {
         seed: u64,
         /// A filmstrip frame every this many control steps (Cassie: 5 ms each; pendulum:
         /// 50 ms).
-        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = 100, value_parser = cli::train::positive, allow_negative_numbers = true)]
         every: u64,
         /// The filmstrip to write (SVG; the PNG and the animation go beside it).
         #[arg(long, default_value = "results/stance.svg")]
@@ -91,7 +91,7 @@ enum Command {
         checkpoint: PathBuf,
         #[command(flatten)]
         env: EnvArgs,
-        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = 10, value_parser = cli::train::positive, allow_negative_numbers = true)]
         episodes: u64,
         /// Seed of the first episode's reset (then seed + 1, ...).
         #[arg(long, default_value_t = 0)]
@@ -113,8 +113,24 @@ enum Command {
     Envs,
 }
 
+/// The command line, or exit: help and version as clap prints them, a bad argument as one
+/// line naming it.
+fn parse() -> Cli {
+    use clap::error::ErrorKind;
+    match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => e.exit(),
+        Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+        Err(e) => {
+            let text = e.to_string();
+            eprintln!("{}", text.lines().next().unwrap_or("error: bad arguments"));
+            std::process::exit(2);
+        }
+    }
+}
+
 fn main() {
-    let cli = Cli::parse();
+    let cli = parse();
     if cli.quiet {
         cli::output::silence();
     }

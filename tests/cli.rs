@@ -72,7 +72,10 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
             "--checkpoint",
         ])
         .arg(dir.join("policy.json")));
-    assert!(!ok && out.contains("episodes must be positive"), "{out}");
+    assert!(
+        !ok && out.contains("--episodes") && out.contains("must be positive"),
+        "{out}"
+    );
 
     let (ok, out) = run(binary()
         .args(["train", "--env", "pendulum", "--steps", "1000", "--run-dir"])
@@ -163,7 +166,7 @@ fn compare_writes_curves_summary_and_figures() {
     );
     let summary = std::fs::read_to_string(csv.with_extension("summary.md")).unwrap();
     assert!(
-        summary.contains("| Trpo | 0,1 |") && summary.contains("| Reinforce | 0,1 |"),
+        summary.contains("| trpo | 0,1 |") && summary.contains("| reinforce | 0,1 |"),
         "{summary}"
     );
     assert!(dir.join("policies/trpo-seed1.json").is_file());
@@ -218,7 +221,7 @@ fn bad_input_is_a_one_line_error_naming_what_was_wrong() {
                 "--steps".into(),
                 "0".into(),
             ],
-            "--steps must be positive",
+            "'--steps <STEPS>': must be positive, not 0",
         ),
         (
             vec![
@@ -262,7 +265,7 @@ fn bad_input_is_a_one_line_error_naming_what_was_wrong() {
                 "--checkpoint".into(),
                 typo.display().to_string(),
             ],
-            "typo.json",
+            "--episodes",
         ),
     ];
     for (args, expected) in cases {
@@ -437,7 +440,7 @@ fn compare_resume_skips_finished_runs_and_matches_an_uninterrupted_compare() {
     let first = std::fs::read_to_string(&csv).unwrap();
     let (ok, out) = compare(&csv, "0,1", true);
     assert!(ok, "{out}");
-    assert!(out.contains("Trpo seed 0: finished"), "{out}");
+    assert!(out.contains("trpo seed 0: finished"), "{out}");
     let resumed = std::fs::read_to_string(&csv).unwrap();
     assert!(
         resumed.starts_with(&first),

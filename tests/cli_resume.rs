@@ -206,7 +206,7 @@ fn a_killed_cassie_run_resumes_from_its_last_checkpoint() {
     }
     assert!(support::is_png(&killed.join("curves.png"), 1000));
     assert!(support::is_png(&killed.join("stance.png"), 400));
-    cassie_rl::run_checkpoint::RunCheckpoint::load(&killed.join("checkpoint.json")).unwrap();
+    cassie_rl::runner::checkpoint::RunCheckpoint::load(&killed.join("checkpoint.json")).unwrap();
     std::fs::remove_dir_all(&whole).unwrap();
     std::fs::remove_dir_all(&killed).unwrap();
 }
@@ -282,15 +282,17 @@ fn bad_checkpoints_are_one_line_errors_naming_the_file() {
         "{out}"
     );
 
-    let text = String::from_utf8(good.clone())
-        .unwrap()
-        .replace("\"version\":1", "\"version\":99");
-    std::fs::write(&checkpoint, text).unwrap();
-    let (ok, out) = try_resume();
-    assert!(
-        !ok && out.contains(&named) && out.contains("version 99"),
-        "{out}"
-    );
+    for (version, expected) in [("99", "version 99"), ("1", "older cassie-rl")] {
+        let text = String::from_utf8(good.clone())
+            .unwrap()
+            .replace("\"version\":2", &format!("\"version\":{version}"));
+        std::fs::write(&checkpoint, text).unwrap();
+        let (ok, out) = try_resume();
+        assert!(
+            !ok && out.contains(&named) && out.contains(expected),
+            "{out}"
+        );
+    }
 
     std::fs::remove_file(&checkpoint).unwrap();
     let (ok, out) = try_resume();

@@ -7,7 +7,7 @@
 //!   `mpirun -n R target/release/cassie-rl train ...`; needs an MPI library, docs/cluster.md).
 //! - `cargo xtask test-mpi [ARGS]`: `build-mpi`, then the doc tests with the feature and the
 //!   MPI tests (`tests/mpi.rs`: they run `mpirun` with 1, 2 and 3 ranks).
-//! - `cargo xtask train|compare|evaluate|robustness|render|plot [ARGS]`: fetch MuJoCo, build as `test`
+//! - `cargo xtask train|compare|evaluate|robustness|render|plot|envs [ARGS]`: fetch MuJoCo, build as `test`
 //!   does (one feature set, so neither rebuilds burn after the other), then run that
 //!   subcommand of the `cassie-rl` CLI.
 //!
@@ -64,7 +64,7 @@ fn main() -> ExitCode {
                 rest,
             )
         }),
-        "train" | "compare" | "evaluate" | "robustness" | "render" | "plot" => {
+        "train" | "compare" | "evaluate" | "robustness" | "render" | "plot" | "envs" => {
             mujoco_dir().and_then(|dir| {
                 // The same build as `test`'s, so that one never rebuilds what the other built.
                 build_all(&dir)?;
@@ -103,9 +103,9 @@ fn main() -> ExitCode {
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <fetch-mujoco | test [ARGS] | build-mpi | test-mpi [ARGS] | train|compare|evaluate|robustness|render|plot [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
+                "usage: cargo xtask <fetch-mujoco | test [ARGS] | build-mpi | test-mpi [ARGS] | train|compare|evaluate|robustness|render|plot|envs [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
             );
-            return if task == "help" {
+            return if matches!(task, "help" | "--help" | "-h") {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::FAILURE
@@ -244,8 +244,9 @@ fn regression(mujoco: &Path) -> Result<(), String> {
             "0",
             "--steps",
             REGRESSION_STEPS,
+            // Only the last iteration is evaluated.
             "--eval-every",
-            "0",
+            "1000000",
             "--out",
             &out_arg,
         ],
@@ -259,7 +260,7 @@ fn regression(mujoco: &Path) -> Result<(), String> {
             .position(|h| *h == name)
             .ok_or(format!("{out_arg}: no column {name}"))
     };
-    let (ret, stands) = (column("AverageReturn")?, column("EvalStands")?);
+    let (ret, stands) = (column("AverageReturn")?, column("EvalSuccess")?);
     let last: Vec<&str> = text
         .lines()
         .last()

@@ -11,6 +11,7 @@ use std::path::Path;
 /// let model = rl_envs::mujoco_model::load_model("cassie.xml").unwrap();
 /// ```
 pub fn load_model(path: impl AsRef<Path>) -> Result<MjModel> {
+    warnings_to_stderr();
     let path = path.as_ref();
     if let Some(problem) = not_a_file(path) {
         return Err(RlError::InvalidConfig(format!(
@@ -24,6 +25,22 @@ pub fn load_model(path: impl AsRef<Path>) -> Result<MjModel> {
             path.display()
         ))
     })
+}
+
+/// Sends MuJoCo's warnings to stderr instead of its default, a `MUJOCO_LOG.TXT` file left in
+/// the working folder (once per process; called before any model is compiled).
+pub fn warnings_to_stderr() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    unsafe extern "C" fn to_stderr(message: *const std::os::raw::c_char) {
+        // SAFETY: MuJoCo passes a NUL-terminated message that lives for the call.
+        let text = unsafe { std::ffi::CStr::from_ptr(message) }.to_string_lossy();
+        eprintln!("MuJoCo warning: {text}");
+    }
+    // SAFETY: MuJoCo reads this global handler when it warns; it is set once, before any
+    // model of this process is compiled, and never changed again.
+    ONCE.call_once(|| unsafe {
+        mujoco_rs::mujoco_c::mju_user_warning = Some(to_stderr);
+    });
 }
 
 /// The version of the MuJoCo library loaded at run time, e.g. "3.17.0".

@@ -46,6 +46,7 @@ pub fn load_planar_cassie(path: impl AsRef<Path>) -> Result<MjModel> {
     if let Some(problem) = crate::mujoco_model::not_a_file(path) {
         return Err(fail(problem.into()));
     }
+    crate::mujoco_model::warnings_to_stderr();
     let mut spec =
         MjSpec::from_xml(path).map_err(|e| fail(format!("MuJoCo could not parse it: {e}")))?;
     let pelvis_name = PELVIS_NAMES

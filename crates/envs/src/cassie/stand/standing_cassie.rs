@@ -12,6 +12,7 @@ fn our_model() -> Result<Arc<MjModel>> {
     static MODEL: OnceLock<std::result::Result<Arc<MjModel>, String>> = OnceLock::new();
     MODEL
         .get_or_init(|| {
+            crate::mujoco_model::warnings_to_stderr();
             MjModel::from_xml_string(&planar_cassie_mjcf())
                 .map(Arc::new)
                 .map_err(|e| e.to_string())
