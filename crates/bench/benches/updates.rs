@@ -2,7 +2,7 @@
 //! one PPO (10 epochs of minibatches of 64) iteration at batch 15000 with Cassie's dimensions (18 observations, 7 actions, paths of
 //! 1000) on a free env whose step costs next to nothing, so the iteration's time is the
 //! update's (the run's own `TimeUpdate` says the same); a full Pendulum-v1 TRPO iteration; and
-//! the hidden layers' tanh (burn's against `rl_core::kernels::tanh`, the same values).
+//! the hidden layers' tanh (burn's against `rl_kernels::tanh`, the same values).
 //! `cargo bench` at the repository root.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -198,7 +198,7 @@ fn tanh(c: &mut Criterion) {
     group.throughput(Throughput::Elements(64_000));
     group.bench_function("burn_forward", |b| b.iter(|| x.clone().tanh()));
     group.bench_function("rl_core_forward", |b| {
-        b.iter(|| rl_core::kernels::tanh(x.clone()))
+        b.iter(|| rl_kernels::tanh(x.clone()))
     });
     let autodiff = device.autodiff();
     let xa = rl_core::tensor::matrix(&values, 1000, 64, &autodiff);
@@ -211,7 +211,7 @@ fn tanh(c: &mut Criterion) {
         b.iter(|| backward(|x| x.tanh()))
     });
     group.bench_function("rl_core_forward_backward", |b| {
-        b.iter(|| backward(rl_core::kernels::tanh))
+        b.iter(|| backward(rl_kernels::tanh))
     });
     group.finish();
 }

@@ -58,6 +58,15 @@ pub enum RlError {
     },
 }
 
+/// A [`HostAdam`](crate::optimizer::HostAdam) record that cannot be written, read or fitted
+/// to its parameters is a training state that does not fit: [`RlError::State`], with the
+/// record error's message.
+impl From<rl_kernels::RecordError> for RlError {
+    fn from(error: rl_kernels::RecordError) -> Self {
+        RlError::State(error.to_string())
+    }
+}
+
 /// Shorthand for results in this framework.
 pub type Result<T, E = RlError> = std::result::Result<T, E>;
 

@@ -20,7 +20,6 @@ pub mod checkpoint;
 pub mod env;
 pub mod error;
 pub mod flat;
-pub mod kernels;
 pub mod normalizer;
 pub mod optimizer;
 pub mod policy;
@@ -29,6 +28,11 @@ pub mod resume;
 pub mod sampler;
 mod space;
 pub mod tensor;
+
+/// The fast paths that compute burn's values to the bit (the `rl-kernels` crate, under the
+/// name it had when it was this crate's module): [`policy::Mlp`] runs on its tensor
+/// operations; the MLP baseline, TRPO's Fisher products and PPO's epochs on its host passes.
+pub use rl_kernels as kernels;
 
 pub use advantages::{AdvantageConfig, ProcessedSamples, process_samples};
 pub use baseline::{Baseline, LinearFeatureBaseline, MlpBaseline, MlpBaselineConfig, ZeroBaseline};

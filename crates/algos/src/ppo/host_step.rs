@@ -9,11 +9,11 @@
 //! goes back into the [`FirstOrderOptimizer`] (the same record), so checkpoints do not depend
 //! on which path ran.
 
-use rl_core::optimizer::{HostAdam, RecordedParameter};
-use rl_core::policy::{HostMlp, MlpPasses};
+use rl_core::optimizer::HostAdamExt;
 use rl_core::resume::Resumable;
 use rl_core::tensor::to_vec_f32;
 use rl_core::{FirstOrderOptimizer, GaussianMlpPolicy, Policy, Result};
+use rl_kernels::{HostAdam, HostMlp, MlpPasses, RecordedParameter};
 
 use super::{Minibatch, MinibatchStep, PpoConfig};
 
@@ -44,7 +44,7 @@ impl<'a> HostStep<'a> {
         optimizer: &'a mut FirstOrderOptimizer,
         config: &'a PpoConfig,
     ) -> Result<Self> {
-        let network = HostMlp::of(&policy.mean_network);
+        let network = HostMlp::of(&policy.mean_network.layers);
         let mut parameters = policy.mean_network.recorded_parameters();
         for p in &mut parameters {
             p.path = format!("mean_network.{}", p.path);
@@ -178,7 +178,7 @@ impl MinibatchStep for HostStep<'_> {
 
     fn finish(self) -> Result<GaussianMlpPolicy> {
         let mut policy = self.policy;
-        policy.mean_network = self.network.write_into(policy.mean_network);
+        self.network.write_into(&mut policy.mean_network.layers);
         let mut flat = policy.flat_params();
         let n = flat.len() - self.log_std.len();
         for (x, &l) in flat[n..].iter_mut().zip(&self.log_std) {

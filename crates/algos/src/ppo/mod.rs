@@ -290,7 +290,7 @@ impl<P: Policy + 'static, O: GradientOptimizer + 'static> UpdateRule<P> for PpoU
         // rounding) on the host, without a tensor per operation.
         let host = (policy as &dyn Any)
             .downcast_ref::<GaussianMlpPolicy>()
-            .filter(|p| rl_core::kernels::is_ndarray_f32(&p.log_std.val()));
+            .filter(|p| rl_kernels::is_ndarray_f32(&p.log_std.val()));
         let adam = (&mut self.optimizer as &mut dyn Any).downcast_mut::<FirstOrderOptimizer>();
         let epochs = Epochs {
             config: &self.config,

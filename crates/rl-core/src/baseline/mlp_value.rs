@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::Baseline;
-use crate::optimizer::HostAdam;
+use crate::optimizer::{HostAdam, HostAdamExt};
 use crate::policy::{HostMlp, Mlp, MlpPasses};
 use crate::sampler::{Batch, Path};
 use crate::tensor::{autodiff_device, matrix, to_vec_f64, vector_f64};
@@ -197,7 +197,7 @@ enum Training {
 impl Training {
     fn for_network(network: &Mlp, learning_rate: f64) -> Self {
         let weight = network.layers[0].weight.val();
-        if crate::kernels::is_ndarray_f32(&weight) {
+        if rl_kernels::is_ndarray_f32(&weight) {
             Self::Host(HostAdam::new(learning_rate, 2 * network.layers.len()))
         } else {
             Self::Tensors(FirstOrderOptimizer::adam(learning_rate))
@@ -241,8 +241,8 @@ impl FitData<'_> {
     }
 
     /// The epochs on the host ([`HostMlp`], [`HostAdam`]).
-    fn fit_on_host(&self, network: Mlp, adam: &mut HostAdam, rng: &mut ChaCha8Rng) -> Mlp {
-        let mut host = HostMlp::of(&network);
+    fn fit_on_host(&self, mut network: Mlp, adam: &mut HostAdam, rng: &mut ChaCha8Rng) -> Mlp {
+        let mut host = HostMlp::of(&network.layers);
         let mut passes = MlpPasses::default();
         let mut gradients = host.gradient_buffers();
         let (mut x, mut output_gradient) = (Vec::new(), Vec::new());
@@ -267,7 +267,8 @@ impl FitData<'_> {
                 }
             }
         }
-        host.write_into(network)
+        host.write_into(&mut network.layers);
+        network
     }
 
     /// The same epochs in tensor operations on the network's device.

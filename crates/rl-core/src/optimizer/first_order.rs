@@ -86,11 +86,11 @@ impl crate::resume::Resumable for FirstOrderOptimizer {
             .to_record()
             .into_bytes()
             .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
-        Ok(super::host_adam::saved_state(self.learning_rate, &bytes))
+        Ok(super::adam_state::saved_state(self.learning_rate, &bytes))
     }
 
     fn restore(&mut self, state: &serde_json::Value) -> crate::Result<()> {
-        let bytes = super::host_adam::saved_record(state, self.learning_rate)?;
+        let bytes = super::adam_state::saved_record(state, self.learning_rate)?;
         let record = OptimizerRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes))
             .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
         self.inner = self.inner.clone().load_record(record);

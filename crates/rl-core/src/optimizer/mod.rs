@@ -9,9 +9,10 @@
 //! | [`GradientOptimizer`] | a burn module and a differentiable loss (or its gradients, e.g. clipped by [`clip_gradient_norm`]) | [`FirstOrderOptimizer`] (Adam) | REINFORCE, PPO, [`MlpBaseline`](crate::MlpBaseline) off burn-ndarray `f32` |
 //! | [`TrustRegionOptimizer`] | a [`ConstrainedProblem`] and a radius | [`ConjugateGradientOptimizer`] | TRPO |
 //!
-//! Beside them, [`HostAdam`] is burn's Adam on plain `f32` slices (the same steps and saved
-//! record), for networks trained on the host ([`MlpBaseline`](crate::MlpBaseline)'s on
-//! burn-ndarray `f32`).
+//! Beside them, [`HostAdam`] (from `rl-kernels`) is burn's Adam on plain `f32` slices (the
+//! same steps and saved record), for networks trained on the host
+//! ([`MlpBaseline`](crate::MlpBaseline)'s on burn-ndarray `f32`, PPO's epochs there);
+//! [`HostAdamExt`] saves and restores its state in [`FirstOrderOptimizer`]'s form.
 
 use burn::module::Module;
 use burn::optim::GradientsParams;
@@ -19,18 +20,20 @@ use burn::prelude::Tensor;
 
 use crate::Result;
 
+mod adam_state;
 mod conjugate_gradient;
 mod first_order;
 mod gradient_clipping;
-mod host_adam;
 
+pub use adam_state::HostAdamExt;
 pub use conjugate_gradient::{
     ConjugateGradientConfig, ConjugateGradientOptimizer, ConstrainedProblem, LineSearchReport,
     conjugate_gradient,
 };
 pub use first_order::FirstOrderOptimizer;
 pub use gradient_clipping::clip_gradient_norm;
-pub use host_adam::{AdamMoments, HostAdam, RecordedParameter};
+// burn's Adam on host slices, in `rl-kernels`.
+pub use rl_kernels::{AdamMoments, HostAdam, RecordedParameter};
 
 /// A first-order optimizer: one step on a scalar loss computed from a module's parameters
 /// (on an autodiff device), returning the module with new parameters.

@@ -11,7 +11,8 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::host_mlp::HostLayer;
+use rl_kernels::HostLayer;
+
 use crate::normalizer::{CLIP, ObservationNormalizer};
 
 /// A stochastic policy's action distribution, evaluated on the host: a diagonal Gaussian with
@@ -100,7 +101,7 @@ impl MlpActor {
 
     /// The output width.
     pub fn output_size(&self) -> usize {
-        self.layers.last().map_or(0, |l| l.fan_out)
+        self.layers.last().map_or(0, HostLayer::fan_out)
     }
 }
 

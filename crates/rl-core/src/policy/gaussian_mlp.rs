@@ -299,7 +299,7 @@ impl super::FisherVectorProduct for GaussianMlpPolicy {
             .mul_scalar(-2.0)
             .exp()
             .reshape([1, self.action_dim()]);
-        if crate::kernels::is_ndarray_f32(&input) {
+        if rl_kernels::is_ndarray_f32(&input) {
             host_fisher_operator(&self.mean_network, input, inv_var)
         } else {
             tensor_fisher_operator(self.mean_network.clone(), input, inv_var)
@@ -343,7 +343,7 @@ fn host_fisher_operator(
     let n_mean = network.num_params();
     let inv_var = to_vec_f32(inv_var);
     let action_dim = inv_var.len();
-    let host = HostMlp::of(network);
+    let host = HostMlp::of(&network.layers);
     let mut passes = MlpPasses::default();
     host.forward(&to_vec_f32(input), n, &mut passes);
     let scratch = RefCell::new((passes, host.gradient_buffers(), Vec::new()));

@@ -7,7 +7,8 @@ use burn::optim::GradientsParams;
 use burn::prelude::*;
 use rand::Rng;
 
-use crate::optimizer::RecordedParameter;
+use rl_kernels::RecordedParameter;
+
 use crate::tensor::{to_vec_f64, vector_f64};
 
 /// `x -> tanh(x W1 + b1) -> ... -> x Wn + bn`.
@@ -65,11 +66,7 @@ impl Mlp {
         let n = self.layers.len();
         self.layers.iter().enumerate().fold(x, |h, (i, layer)| {
             let z = layer.forward(h);
-            if i + 1 < n {
-                crate::kernels::tanh(z)
-            } else {
-                z
-            }
+            if i + 1 < n { rl_kernels::tanh(z) } else { z }
         })
     }
 
@@ -80,7 +77,7 @@ impl Mlp {
         let mut inputs = vec![x.without_autodiff()];
         for layer in &self.layers[..self.layers.len() - 1] {
             let h = inputs.last().expect("the input is there").clone();
-            inputs.push(crate::kernels::tanh(plain_affine(layer, h)));
+            inputs.push(rl_kernels::tanh(plain_affine(layer, h)));
         }
         inputs
     }
@@ -113,7 +110,7 @@ impl Mlp {
                 dz = dz + dh.matmul(w);
             }
             dh = Some(match layer_inputs.get(i + 1) {
-                Some(a) => crate::kernels::tanh_backward(a.clone(), dz),
+                Some(a) => rl_kernels::tanh_backward(a.clone(), dz),
                 None => dz,
             });
         }
@@ -158,13 +155,13 @@ impl Mlp {
             let (w, _) = plain_weight_and_bias(layer);
             let [_, fan_out] = w.dims();
             let h = layer_inputs[i].clone();
-            let grad_w = crate::kernels::transpose_matmul(h.clone(), grad.clone());
-            let grad_b = crate::kernels::column_sums(grad.clone()).reshape([fan_out]);
+            let grad_w = rl_kernels::transpose_matmul(h.clone(), grad.clone());
+            let grad_b = rl_kernels::column_sums(grad.clone()).reshape([fan_out]);
             per_layer.push((grad_w, grad_b));
             if i > 0 {
                 // Through the layer, then through the tanh that made its input (burn's tanh
                 // backward: grad * (1 - y^2)).
-                grad = crate::kernels::tanh_backward(h, crate::kernels::matmul_transpose(grad, w));
+                grad = rl_kernels::tanh_backward(h, rl_kernels::matmul_transpose(grad, w));
             }
         }
         per_layer.reverse();
@@ -188,7 +185,7 @@ impl Mlp {
     ///
     /// ```
     /// use rand::SeedableRng;
-    /// use rl_core::optimizer::HostAdam;
+    /// use rl_core::optimizer::{HostAdam, HostAdamExt};
     /// use rl_core::policy::{HostMlp, Mlp};
     /// let device = rl_core::tensor::cpu_device();
     /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
@@ -196,7 +193,7 @@ impl Mlp {
     /// let named = mlp.recorded_parameters();
     /// assert_eq!((named[0].path.as_str(), named[0].shape.as_slice()), ("layers.0.weight", &[3, 4][..]));
     ///
-    /// let mut host = HostMlp::of(&mlp);
+    /// let mut host = HostMlp::of(&mlp.layers);
     /// let mut adam = HostAdam::new(1e-3, named.len());
     /// for (i, values) in host.parameters_mut().enumerate() {
     ///     let gradient = vec![1.0; values.len()];
@@ -254,4 +251,98 @@ fn plain_affine(layer: &Linear, h: Tensor<2>) -> Tensor<2> {
     let (w, b) = plain_weight_and_bias(layer);
     let [_, fan_out] = w.dims();
     h.matmul(w) + b.reshape([1, fan_out])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::{HostMlp, MlpPasses};
+    use crate::tensor::{cpu_device, matrix};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn bits(values: impl IntoIterator<Item = f64>) -> Vec<u64> {
+        values.into_iter().map(f64::to_bits).collect()
+    }
+
+    /// What the MLP baseline and TRPO's Fisher products rely on: on the default device the
+    /// host passes ([`HostMlp`]) and this network's tensor passes give the same values.
+    #[test]
+    fn the_host_passes_equal_the_tensor_passes_bit_for_bit() {
+        let device = cpu_device();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut passes = MlpPasses::default();
+        for (sizes, rows) in [
+            (vec![3, 64, 64, 1], 128),
+            (vec![3, 64, 64, 1], 104),
+            (vec![18, 32, 32, 1], 1),
+            (vec![5, 7, 2], 9),
+            (vec![4, 1], 6),
+        ] {
+            let mlp = Mlp::new(&sizes, 1.0, &mut rng, &device);
+            let host = HostMlp::of(&mlp.layers);
+            let x: Vec<f32> = (0..rows * sizes[0])
+                .map(|_| rng.random_range(-3.0..3.0))
+                .collect();
+            let out = sizes[sizes.len() - 1];
+            let u: Vec<f32> = (0..rows * out)
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect();
+
+            let y = host
+                .forward(&x, rows, &mut passes)
+                .iter()
+                .map(|&v| f64::from(v));
+            let inputs = mlp.layer_inputs(matrix(&x, rows, sizes[0], &device));
+            let tensor_y = to_vec_f64(mlp.output_at(&inputs));
+            assert_eq!(
+                bits(y),
+                bits(tensor_y),
+                "output of {sizes:?} at {rows} rows"
+            );
+
+            let tangent: Vec<f64> = (0..mlp.num_params())
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect();
+            let jv = host
+                .jvp(&mut passes, &tangent)
+                .iter()
+                .map(|&v| f64::from(v));
+            let tensor_jv = to_vec_f64(mlp.jvp_at(&inputs, &tangent));
+            assert_eq!(bits(jv), bits(tensor_jv), "J v of {sizes:?} at {rows} rows");
+
+            let mut gradients = host.gradient_buffers();
+            host.parameter_gradients(&mut passes, &u, &mut gradients);
+            let ours = gradients.iter().flatten().map(|&v| f64::from(v));
+            let theirs = mlp.vjp_at(&inputs, matrix(&u, rows, out, &device));
+            assert_eq!(
+                bits(ours),
+                bits(theirs),
+                "gradients of {sizes:?} at {rows} rows"
+            );
+        }
+    }
+
+    #[test]
+    fn weights_written_back_from_the_host_keep_the_parameter_ids() {
+        let device = cpu_device();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mlp = Mlp::new(&[2, 3, 1], 1.0, &mut rng, &device);
+        let mut host = HostMlp::of(&mlp.layers);
+        host.parameters_mut()
+            .for_each(|p| p.iter_mut().for_each(|v| *v += 1.0));
+        let ids = crate::flat::param_ids(&mlp);
+        let before = crate::flat::flat_params(&mlp);
+        let mut written = mlp;
+        host.write_into(&mut written.layers);
+        assert_eq!(crate::flat::param_ids(&written), ids);
+        let after = crate::flat::flat_params(&written);
+        assert!(
+            before
+                .iter()
+                .zip(&after)
+                .all(|(b, a)| (*a as f32) == (*b as f32) + 1.0)
+        );
+        assert_eq!(HostMlp::of(&written.layers), host);
+    }
 }

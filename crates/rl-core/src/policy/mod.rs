@@ -3,14 +3,14 @@
 mod actor;
 mod distribution;
 mod gaussian_mlp;
-mod host_mlp;
 mod mlp;
 
 pub use actor::{Actor, GaussianMlpActor, MlpActor};
 pub use distribution::DiagGaussian;
 pub use gaussian_mlp::{GaussianMlpConfig, GaussianMlpPolicy};
-pub use host_mlp::{HostMlp, MlpPasses};
 pub use mlp::Mlp;
+// An `Mlp`'s passes on the host (`HostMlp::of(&mlp.layers)`), in `rl-kernels`.
+pub use rl_kernels::{HostMlp, MlpPasses};
 
 use burn::module::Module;
 use burn::prelude::*;

@@ -64,9 +64,10 @@ pub(crate) fn column_sums_into(values: &[f32], cols: usize, sums: &mut Vec<f32>)
 ///
 /// ```
 /// use burn::prelude::Tensor;
-/// let device = rl_core::tensor::cpu_device();
+/// # #[allow(deprecated)]
+/// let device = burn::prelude::Device::ndarray();
 /// let x = Tensor::<2>::from_floats([[1.0, 2.0], [3.0, 4.0], [5.0, 6.5]], &device);
-/// let sums = rl_core::kernels::column_sums(x.clone());
+/// let sums = rl_kernels::column_sums(x.clone());
 /// sums.into_data().assert_eq(&x.sum_dim(0).into_data(), true);
 /// ```
 pub fn column_sums(x: Tensor<2>) -> Tensor<2> {
@@ -79,8 +80,8 @@ pub fn column_sums(x: Tensor<2>) -> Tensor<2> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::test_bits as bits;
-    use crate::tensor::{cpu_device, matrix};
+    use crate::test_support::bits;
+    use crate::test_support::{cpu_device, matrix};
 
     #[test]
     fn equals_burns_sum_bit_for_bit_for_every_shape() {

@@ -23,7 +23,7 @@ const EXP_LIMIT: f64 = 40.0;
 ///
 /// ```
 /// let x = 0.3_f32;
-/// assert_eq!(rl_core::kernels::tanh_f32(x), (x as f64).tanh() as f32);
+/// assert_eq!(rl_kernels::tanh_f32(x), (x as f64).tanh() as f32);
 /// ```
 #[inline]
 pub fn tanh_f32(x: f32) -> f32 {

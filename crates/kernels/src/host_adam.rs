@@ -3,17 +3,15 @@
 //! A small network's Adam step through burn costs far more than its arithmetic: burn's module
 //! optimizer maps every parameter through a type-erased state table and runs about a dozen
 //! tensor operations on each. [`HostAdam`] does the same element-wise `f32` operations, in
-//! burn's order, in one loop per parameter. Its saved state is burn's own optimizer record
+//! burn's order, in one loop per parameter. Its record is burn's own optimizer record
 //! (burnpack, keyed by parameter id), so a state saved by either one restores into the other.
 
 use std::collections::BTreeMap;
 
 use burn_pack::{Bytes, DType, Reader, Scalar, Tensor as PackTensor, Writer};
 
-use crate::Result;
-use crate::resume::{ensure, from_base64, to_base64};
-
-/// burn's `AdamConfig` defaults, with the epsilon this crate uses ([`crate::FirstOrderOptimizer::adam`]).
+/// burn's `AdamConfig` defaults, with epsilon 1e-8 (`AdamConfig::new().with_epsilon(1e-8)`,
+/// as `rl-core`'s `FirstOrderOptimizer::adam` configures burn's Adam).
 const BETA_1: f32 = 0.9;
 const BETA_2: f32 = 0.999;
 const EPSILON: f32 = 1e-8;
@@ -46,7 +44,7 @@ pub struct RecordedParameter {
 /// exactly what burn's `Adam` computes on the ndarray backend.
 ///
 /// ```
-/// use rl_core::optimizer::HostAdam;
+/// use rl_kernels::HostAdam;
 /// let mut adam = HostAdam::new(0.1, 1);
 /// let mut x = [3.0f32];
 /// for _ in 0..200 {
@@ -119,13 +117,13 @@ impl HostAdam {
         }
     }
 
-    /// The state as JSON, `{"learning_rate", "record"}` with burn's optimizer record (burnpack,
-    /// base64): the form [`crate::FirstOrderOptimizer`]'s state takes, for `parameters` (in
-    /// index order).
+    /// burn's optimizer record of this state (burnpack bytes, as burn's `ModuleOptimizer`
+    /// writes them: each parameter's moments and step count under its id), for `parameters`
+    /// (in index order); parameters without state yet have no entry.
     ///
     /// # Errors
     /// If `parameters` does not name each parameter, or burnpack fails to write.
-    pub fn state(&self, parameters: &[RecordedParameter]) -> Result<serde_json::Value> {
+    pub fn to_record(&self, parameters: &[RecordedParameter]) -> Result<Vec<u8>, RecordError> {
         ensure(parameters.len() == self.moments.len(), || {
             format!(
                 "Adam: {} parameters named for {} states",
@@ -162,27 +160,26 @@ impl HostAdam {
         for (key, value) in &paths {
             writer = writer.with_metadata(key, value);
         }
-        let bytes = writer
+        writer
             .into_bytes()
-            .map_err(|e| crate::RlError::State(format!("Adam's record: {e:?}")))?;
-        Ok(saved_state(self.learning_rate, &bytes))
+            .map_err(|e| RecordError(format!("Adam's record: {e:?}")))
+            .map(|bytes| bytes.to_vec())
     }
 
-    /// Restores a state saved by [`HostAdam::state`] or by [`crate::FirstOrderOptimizer`] on
-    /// a module with these `parameters`; parameters the record has no state for start fresh.
+    /// Replaces the state by the one in `record`, burn's optimizer record as
+    /// [`HostAdam::to_record`] or burn's `ModuleOptimizer` writes it, for a module with these
+    /// `parameters`; parameters the record has no state for start fresh.
     ///
     /// # Errors
-    /// If the learning rate differs, the record is not burn's optimizer record, holds state
-    /// for a parameter not among `parameters`, or a moment's shape differs from its
-    /// parameter's. Nothing changes then.
-    pub fn restore(
+    /// If the record is not burn's optimizer record, holds state for a parameter not among
+    /// `parameters`, or a moment's shape differs from its parameter's. Nothing changes then.
+    pub fn load_record(
         &mut self,
-        state: &serde_json::Value,
+        record: Vec<u8>,
         parameters: &[RecordedParameter],
-    ) -> Result<()> {
-        let bytes = saved_record(state, self.learning_rate)?;
-        let bad = |e: burn_pack::Error| crate::RlError::State(format!("Adam's record: {e}"));
-        let reader = Reader::from_bytes(Bytes::from_bytes_vec(bytes)).map_err(bad)?;
+    ) -> Result<(), RecordError> {
+        let bad = |e: burn_pack::Error| RecordError(format!("Adam's record: {e}"));
+        let reader = Reader::from_bytes(Bytes::from_bytes_vec(record)).map_err(bad)?;
         let times = reader.scalars().clone();
         let mut moments: BTreeMap<String, (Vec<usize>, Vec<f32>)> = BTreeMap::new();
         for tensor in reader.into_tensors().map_err(bad)? {
@@ -203,12 +200,12 @@ impl HostAdam {
                 continue;
             };
             let time = u64::try_from(*time)
-                .map_err(|_| crate::RlError::State(format!("Adam's record: {prefix}'s time")))?;
-            let mut take = |name: &str| -> Result<Vec<f32>> {
+                .map_err(|_| RecordError(format!("Adam's record: {prefix}'s time")))?;
+            let mut take = |name: &str| -> Result<Vec<f32>, RecordError> {
                 let key = format!("{prefix}.momentum.{name}");
-                let (shape, values) = moments.remove(&key).ok_or_else(|| {
-                    crate::RlError::State(format!("Adam's record: {key} is missing"))
-                })?;
+                let (shape, values) = moments
+                    .remove(&key)
+                    .ok_or_else(|| RecordError(format!("Adam's record: {key} is missing")))?;
                 ensure(shape == parameter.shape, || {
                     format!(
                         "Adam's record: {} ({key}) has shape {shape:?}, the parameter {:?}",
@@ -232,54 +229,101 @@ impl HostAdam {
     }
 }
 
-/// `{"learning_rate", "record"}`, burn's optimizer record as base64: how both this module's
-/// and [`crate::FirstOrderOptimizer`]'s Adam save their state.
-pub(super) fn saved_state(learning_rate: f64, record: &[u8]) -> serde_json::Value {
-    serde_json::json!({
-        "learning_rate": learning_rate,
-        "record": to_base64(record),
-    })
-}
+/// A record [`HostAdam`] could not write or read, or one that does not fit its parameters: the
+/// message names what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct RecordError(String);
 
-/// The record bytes of a state saved by [`saved_state`], which must be for `learning_rate`.
-pub(super) fn saved_record(state: &serde_json::Value, learning_rate: f64) -> Result<Vec<u8>> {
-    #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Saved {
-        learning_rate: f64,
-        record: String,
+/// `Ok` if `ok`, else a [`RecordError`] with `message`.
+fn ensure(ok: bool, message: impl FnOnce() -> String) -> Result<(), RecordError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(RecordError(message()))
     }
-    let saved: Saved = crate::resume::decode(state, "Adam")?;
-    ensure(saved.learning_rate == learning_rate, || {
-        format!(
-            "Adam: saved with learning rate {}, this run has {learning_rate}",
-            saved.learning_rate
-        )
-    })?;
-    from_base64(&saved.record, "Adam's record")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::FirstOrderOptimizer;
-    use crate::flat::flat_params;
-    use crate::policy::{HostMlp, Mlp};
-    use crate::resume::Resumable;
-    use crate::tensor::{autodiff_device, matrix};
+    use crate::test_support::{autodiff_device, bits, matrix, vector};
+    use burn::module::{Module, Param};
+    use burn::nn::Linear;
+    use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer, OptimizerRecord};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// A network and, per step, a gradient for each of its parameters (of varied magnitudes,
-    /// some exactly zero, as a tanh network's are).
-    fn network_and_gradients(steps: usize) -> (Mlp, Vec<Vec<Vec<f32>>>) {
+    /// A network as `rl-core`'s `Mlp` is one (so burn records its parameters under the same
+    /// paths, `layers.0.weight`...).
+    #[derive(Module, Debug)]
+    struct Net {
+        layers: Vec<Linear>,
+    }
+
+    impl Net {
+        /// The parameters as burn's optimizer record names them, weight and bias per layer.
+        fn recorded_parameters(&self) -> Vec<RecordedParameter> {
+            let mut named = Vec::new();
+            for (i, layer) in self.layers.iter().enumerate() {
+                let bias = layer.bias.as_ref().expect("a bias");
+                named.push(RecordedParameter {
+                    id: layer.weight.id.val(),
+                    path: format!("layers.{i}.weight"),
+                    shape: layer.weight.val().dims().to_vec(),
+                });
+                named.push(RecordedParameter {
+                    id: bias.id.val(),
+                    path: format!("layers.{i}.bias"),
+                    shape: bias.val().dims().to_vec(),
+                });
+            }
+            named
+        }
+
+        /// Every parameter's values, weight and bias per layer.
+        fn values(&self) -> Vec<Vec<f32>> {
+            self.layers
+                .iter()
+                .flat_map(|l| {
+                    let bias = l.bias.as_ref().expect("a bias").val();
+                    [crate::to_vec_f32(l.weight.val()), crate::to_vec_f32(bias)]
+                })
+                .collect()
+        }
+
+        fn bits(&self) -> Vec<Vec<u32>> {
+            self.layers
+                .iter()
+                .flat_map(|l| [bits(l.weight.val()), bits(l.bias.as_ref().unwrap().val())])
+                .collect()
+        }
+    }
+
+    /// burn's Adam as `rl-core`'s `FirstOrderOptimizer::adam` configures it.
+    fn burns_adam() -> ModuleOptimizer {
+        AdamConfig::new().with_epsilon(1e-8).init()
+    }
+
+    /// A `[3, 5, 4, 1]` network on the autodiff device and, per step, a gradient for each of
+    /// its parameters (of varied magnitudes, some exactly zero, as a tanh network's are).
+    fn network_and_gradients(steps: usize) -> (Net, Vec<Vec<Vec<f32>>>) {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let mlp = Mlp::new(&[3, 5, 4, 1], 1.0, &mut rng, &autodiff_device());
-        let sizes: Vec<usize> = mlp
-            .recorded_parameters()
-            .iter()
-            .map(|p| p.shape.iter().product())
+        let device = autodiff_device();
+        let layers = [3, 5, 4, 1]
+            .windows(2)
+            .map(|w| {
+                let weight: Vec<f32> = (0..w[0] * w[1])
+                    .map(|_| rng.random_range(-1.0..1.0))
+                    .collect();
+                Linear {
+                    weight: Param::from_tensor(matrix(&weight, w[0], w[1], &device)),
+                    bias: Some(Param::from_tensor(vector(&vec![0.0; w[1]], &device))),
+                }
+            })
             .collect();
+        let net = Net { layers };
+        let sizes: Vec<usize> = net.values().iter().map(Vec::len).collect();
         let gradients = (0..steps)
             .map(|_| {
                 sizes
@@ -299,106 +343,102 @@ mod tests {
                     .collect()
             })
             .collect();
-        (mlp, gradients)
+        (net, gradients)
     }
 
-    /// Steps burn's Adam (through [`FirstOrderOptimizer`]) on `mlp` with these gradients.
-    fn burn_steps(mlp: Mlp, adam: &mut FirstOrderOptimizer, gradients: &[Vec<Vec<f32>>]) -> Mlp {
-        gradients.iter().fold(mlp, |mlp, step| {
+    /// Steps burn's Adam on `net` with these gradients.
+    fn burn_steps(net: Net, adam: &mut ModuleOptimizer, gradients: &[Vec<Vec<f32>>]) -> Net {
+        gradients.iter().fold(net, |net, step| {
             let device = autodiff_device().without_autodiff();
-            let per_layer = step
-                .chunks(2)
-                .zip(&mlp.layers)
-                .map(|(pair, layer)| {
-                    let [rows, cols] = layer.weight.val().dims();
-                    let w = matrix(&pair[0], rows, cols, &device);
-                    (w, crate::tensor::vector(&pair[1], &device))
-                })
-                .collect();
-            let grads = mlp.gradients_params(per_layer);
-            adam.step_with_gradients(mlp, grads)
+            let mut grads = GradientsParams::new();
+            for (pair, layer) in step.chunks(2).zip(&net.layers) {
+                let [rows, cols] = layer.weight.val().dims();
+                grads.register(layer.weight.id, matrix(&pair[0], rows, cols, &device));
+                let bias = layer.bias.as_ref().expect("a bias");
+                grads.register(bias.id, vector(&pair[1], &device));
+            }
+            adam.step(1e-3, net, grads)
         })
     }
 
-    /// Steps [`HostAdam`] on a host copy of `mlp` with these gradients.
-    fn host_steps(mlp: Mlp, adam: &mut HostAdam, gradients: &[Vec<Vec<f32>>]) -> Mlp {
-        let mut host = HostMlp::of(&mlp);
+    /// Steps [`HostAdam`] on a host copy of `net` with these gradients.
+    fn host_steps(mut net: Net, adam: &mut HostAdam, gradients: &[Vec<Vec<f32>>]) -> Net {
+        let mut host = crate::HostMlp::of(&net.layers);
         for step in gradients {
             for (index, (values, gradient)) in host.parameters_mut().zip(step).enumerate() {
                 adam.step(index, values, gradient);
             }
         }
-        host.write_into(mlp)
+        host.write_into(&mut net.layers);
+        net
     }
 
-    fn bits(mlp: &Mlp) -> Vec<u64> {
-        flat_params(mlp).iter().map(|v| v.to_bits()).collect()
+    fn burns_record(adam: &ModuleOptimizer) -> Vec<u8> {
+        adam.to_record()
+            .into_bytes()
+            .expect("burn writes its record")
+            .to_vec()
     }
 
     #[test]
     fn steps_equal_burns_adam_bit_for_bit() {
-        let (mlp, gradients) = network_and_gradients(40);
-        let by_burn = burn_steps(
-            mlp.clone(),
-            &mut FirstOrderOptimizer::adam(1e-3),
-            &gradients,
-        );
+        let (net, gradients) = network_and_gradients(40);
+        let by_burn = burn_steps(net.clone(), &mut burns_adam(), &gradients);
         let mut adam = HostAdam::new(1e-3, 6);
-        let by_host = host_steps(mlp, &mut adam, &gradients);
-        assert_eq!(bits(&by_host), bits(&by_burn));
+        let by_host = host_steps(net, &mut adam, &gradients);
+        assert_eq!(by_host.bits(), by_burn.bits());
         assert_eq!(adam.moments(0).map(|m| m.time), Some(40));
     }
 
     #[test]
-    fn a_saved_state_continues_in_either_optimizer() {
-        let (mlp, gradients) = network_and_gradients(20);
+    fn a_record_continues_in_either_optimizer() {
+        let (net, gradients) = network_and_gradients(20);
         let (first, second) = gradients.split_at(10);
-        let parameters = mlp.recorded_parameters();
-        let mut burn_adam = FirstOrderOptimizer::adam(1e-3);
-        let by_burn = burn_steps(mlp.clone(), &mut burn_adam, first);
+        let parameters = net.recorded_parameters();
+        let mut burn_adam = burns_adam();
+        let by_burn = burn_steps(net.clone(), &mut burn_adam, first);
         let mut host_adam = HostAdam::new(1e-3, 6);
-        let by_host = host_steps(mlp.clone(), &mut host_adam, first);
-        let expected = bits(&burn_steps(by_burn.clone(), &mut burn_adam.clone(), second));
+        let by_host = host_steps(net, &mut host_adam, first);
+        let expected = burn_steps(by_burn.clone(), &mut burn_adam.clone(), second).bits();
 
         // burn's record into HostAdam, and HostAdam's into burn's Adam.
         let mut from_burn = HostAdam::new(1e-3, 6);
         from_burn
-            .restore(&burn_adam.state().unwrap(), &parameters)
+            .load_record(burns_record(&burn_adam), &parameters)
             .unwrap();
         assert_eq!(from_burn, host_adam);
-        assert_eq!(bits(&host_steps(by_burn, &mut from_burn, second)), expected);
-        let mut from_host = FirstOrderOptimizer::adam(1e-3);
-        from_host
-            .restore(&host_adam.state(&parameters).unwrap())
-            .unwrap();
-        assert_eq!(bits(&burn_steps(by_host, &mut from_host, second)), expected);
+        assert_eq!(host_steps(by_burn, &mut from_burn, second).bits(), expected);
+        let record = host_adam.to_record(&parameters).unwrap();
+        let record = OptimizerRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(record))
+            .expect("burn reads HostAdam's record");
+        let mut from_host = burns_adam().load_record(record);
+        assert_eq!(burn_steps(by_host, &mut from_host, second).bits(), expected);
     }
 
     #[test]
-    fn a_state_that_does_not_fit_is_refused_and_changes_nothing() {
-        let (mlp, gradients) = network_and_gradients(3);
-        let parameters = mlp.recorded_parameters();
+    fn a_record_that_does_not_fit_is_refused_and_changes_nothing() {
+        let (net, gradients) = network_and_gradients(3);
+        let parameters = net.recorded_parameters();
         let mut adam = HostAdam::new(1e-3, 6);
-        host_steps(mlp, &mut adam, &gradients);
-        let saved = adam.state(&parameters).unwrap();
-        let message = |result: Result<()>| result.unwrap_err().to_string();
+        host_steps(net, &mut adam, &gradients);
+        let record = adam.to_record(&parameters).unwrap();
+        let message = |result: Result<(), RecordError>| result.unwrap_err().to_string();
 
-        let mut other_rate = HostAdam::new(1e-2, 6);
-        assert!(message(other_rate.restore(&saved, &parameters)).contains("learning rate"));
         let mut reshaped = parameters.clone();
         reshaped[0].shape = vec![5, 3];
         let mut fresh = HostAdam::new(1e-3, 6);
-        let error = message(fresh.restore(&saved, &reshaped));
+        let error = message(fresh.load_record(record.clone(), &reshaped));
         assert!(
             error.contains("layers.0.weight") && error.contains("shape"),
             "{error}"
         );
         let mut renamed = parameters.clone();
         renamed[2].id += 1;
-        let error = message(fresh.restore(&saved, &renamed));
+        let error = message(fresh.load_record(record, &renamed));
         assert!(error.contains("does not have"), "{error}");
-        let garbled = serde_json::json!({"learning_rate": 1e-3, "record": "AAAA"});
-        assert!(message(fresh.restore(&garbled, &parameters)).contains("Adam's record"));
+        assert!(message(fresh.load_record(vec![0; 3], &parameters)).contains("Adam's record"));
         assert_eq!(fresh, HostAdam::new(1e-3, 6));
+        let error = adam.to_record(&parameters[1..]).unwrap_err().to_string();
+        assert!(error.contains("5 parameters named for 6 states"), "{error}");
     }
 }

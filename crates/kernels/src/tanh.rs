@@ -5,7 +5,7 @@
 //! spent more than half its cycles in libm's `tanh` and `expm1`): burn-ndarray evaluates an
 //! `f32` tanh through `f64` libm, and burn's autodiff recomputes the tanh of the input during
 //! the backward pass instead of keeping its output. [`tanh`] is a burn backend extension: on
-//! ndarray its forward uses [`tanh_f32`] (the same `f32` values, see [`super::tanh_host`]),
+//! ndarray its forward uses [`tanh_f32`] (the same `f32` values, see [`crate::tanh_host`]),
 //! and its backward reuses the stored output with the same `1 - y^2` as burn's. On other
 //! backends (flex) and in `f64` it evaluates the backend's own tanh.
 
@@ -127,9 +127,10 @@ impl<B: Backend + ActivationOps, C: CheckpointStrategy> ActivationOps for Autodi
 ///
 /// ```
 /// use burn::prelude::Tensor;
-/// let device = rl_core::tensor::cpu_device();
+/// # #[allow(deprecated)]
+/// let device = burn::prelude::Device::ndarray();
 /// let x = Tensor::<1>::from_floats([-2.0, 0.0, 0.5], &device);
-/// let fast = rl_core::kernels::tanh(x.clone()).into_data();
+/// let fast = rl_kernels::tanh(x.clone()).into_data();
 /// fast.assert_eq(&x.tanh().into_data(), true);
 /// ```
 pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
@@ -144,11 +145,12 @@ pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
 ///
 /// ```
 /// use burn::prelude::Tensor;
-/// let device = rl_core::tensor::cpu_device();
+/// # #[allow(deprecated)]
+/// let device = burn::prelude::Device::ndarray();
 /// let y = Tensor::<1>::from_floats([-0.5, 0.0, 0.9], &device);
 /// let g = Tensor::<1>::from_floats([1.0, 2.0, 3.0], &device);
 /// let expected = g.clone() * (y.clone().powi_scalar(2).neg() + 1.0);
-/// rl_core::kernels::tanh_backward(y, g).into_data().assert_eq(&expected.into_data(), true);
+/// rl_kernels::tanh_backward(y, g).into_data().assert_eq(&expected.into_data(), true);
 /// ```
 pub fn tanh_backward<const D: usize>(output: Tensor<D>, grad: Tensor<D>) -> Tensor<D> {
     if !has_extension(output.device()) {
@@ -163,12 +165,12 @@ pub fn tanh_backward<const D: usize>(output: Tensor<D>, grad: Tensor<D>) -> Tens
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::test_bits as bits;
-    use crate::tensor::{autodiff_device, cpu_device};
+    use crate::test_support::bits;
+    use crate::test_support::{autodiff_device, cpu_device};
 
     fn inputs(device: &Device) -> Tensor<2> {
         let values: Vec<f32> = (0..4000).map(|i| (i as f32 - 2000.0) * 0.0137).collect();
-        crate::tensor::matrix(&values, 40, 100, device)
+        crate::test_support::matrix(&values, 40, 100, device)
     }
 
     #[test]
@@ -195,7 +197,7 @@ mod tests {
     #[cfg(feature = "flex")]
     #[test]
     fn on_flex_it_is_flexs_own_tanh() {
-        let device = crate::tensor::flex_device();
+        let device = Device::flex();
         let x = inputs(&device);
         assert_eq!(bits(tanh(x.clone())), bits(x.tanh()));
         let x = inputs(&device.autodiff()).require_grad();

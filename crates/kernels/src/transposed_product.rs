@@ -93,10 +93,11 @@ impl TransposedProductOps for Flex {}
 ///
 /// ```
 /// use burn::prelude::Tensor;
-/// let device = rl_core::tensor::cpu_device();
+/// # #[allow(deprecated)]
+/// let device = burn::prelude::Device::ndarray();
 /// let a = Tensor::<2>::from_floats([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]], &device);
 /// let b = Tensor::<2>::from_floats([[1.0], [-1.0]], &device);
-/// let p = rl_core::kernels::transpose_matmul(a.clone(), b.clone());
+/// let p = rl_kernels::transpose_matmul(a.clone(), b.clone());
 /// p.into_data().assert_eq(&a.transpose().matmul(b).into_data(), true);
 /// ```
 pub fn transpose_matmul(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
@@ -113,10 +114,11 @@ pub fn transpose_matmul(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
 ///
 /// ```
 /// use burn::prelude::Tensor;
-/// let device = rl_core::tensor::cpu_device();
+/// # #[allow(deprecated)]
+/// let device = burn::prelude::Device::ndarray();
 /// let a = Tensor::<2>::from_floats([[1.0, 2.0], [3.0, 4.0]], &device);
 /// let b = Tensor::<2>::from_floats([[0.5, -1.0], [2.0, 0.0], [1.0, 1.0]], &device);
-/// let p = rl_core::kernels::matmul_transpose(a.clone(), b.clone());
+/// let p = rl_kernels::matmul_transpose(a.clone(), b.clone());
 /// p.into_data().assert_eq(&a.matmul(b.transpose()).into_data(), true);
 /// ```
 pub fn matmul_transpose(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
@@ -132,8 +134,8 @@ pub fn matmul_transpose(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::test_bits as bits;
-    use crate::tensor::{cpu_device, matrix};
+    use crate::test_support::bits;
+    use crate::test_support::{cpu_device, matrix};
 
     #[test]
     fn the_products_equal_burns_bit_for_bit() {
