@@ -412,8 +412,9 @@ fn signal_rank_1_during_training(name: &str, signal: &str) -> Option<(bool, Stri
         .stderr(Stdio::null())
         .status();
     // However the job ended, the last checkpoint is whole (it is written atomically).
-    let checkpoint = cassie_rl::runner::checkpoint::RunCheckpoint::load(&dir.join("checkpoint.json"))
-        .expect("the last checkpoint survives a failed rank");
+    let checkpoint =
+        cassie_rl::runner::checkpoint::RunCheckpoint::load(&dir.join("checkpoint.json"))
+            .expect("the last checkpoint survives a failed rank");
     assert!(checkpoint.training.iteration >= 1);
     let _ = std::fs::remove_dir_all(&dir);
     Some((

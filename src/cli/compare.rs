@@ -118,7 +118,9 @@ pub fn compare(args: CompareArgs, catalog: &EnvCatalog) -> CliResult {
     let s = &spec.settings;
     say!(
         "\nsummary over seeds {:?} ({} env steps; eval: {} mean-action episodes):\n{table}",
-        spec.seeds, s.steps, s.eval_episodes
+        spec.seeds,
+        s.steps,
+        s.eval_episodes
     );
     let summary_path = outputs.csv.with_extension("summary.md");
     write_file(&summary_path, table.as_bytes())?;
@@ -197,7 +199,10 @@ fn kept_runs(
     if let Some(dir) = &outputs.dir
         && let Ok(before) = dir.settings()
     {
-        let before = RunSettings { threads: settings.threads, ..before };
+        let before = RunSettings {
+            threads: settings.threads,
+            ..before
+        };
         if before != *settings {
             return Err(refuse(format!(
                 "{} was written for other settings (env {}, {} env steps)",
@@ -261,13 +266,20 @@ impl CompareObserver for Console<'_> {
                 p.stats.average_return,
                 e.mean_return,
                 100.0 * e.full_length_fraction,
-                if e.succeeded() { format!(" {}", self.success.to_uppercase()) } else { String::new() }
+                if e.succeeded() {
+                    format!(" {}", self.success.to_uppercase())
+                } else {
+                    String::new()
+                }
             );
         }
     }
 
     fn on_skipped(&mut self, algorithm: Algorithm, seed: u64) {
-        say!("{algorithm} seed {seed}: finished in {}, skipped", self.csv.display());
+        say!(
+            "{algorithm} seed {seed}: finished in {}, skipped",
+            self.csv.display()
+        );
     }
 
     fn on_run_finished(&mut self, curves: &[CurvePoint], agent: &DynAgent) -> rl_core::Result<()> {

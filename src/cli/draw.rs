@@ -130,7 +130,8 @@ pub fn write_animation(film: &Film, title: &str, path: &Path) -> Result<()> {
             30.0 + (layout.y.1 - p[1]) * scale,
         )
     };
-    let total = ((last.step - first.step) as f64 * film.style.step_seconds).max(film.style.step_seconds);
+    let total =
+        ((last.step - first.step) as f64 * film.style.step_seconds).max(film.style.step_seconds);
     let mut svg = String::new();
     let _ = writeln!(
         svg,

@@ -43,7 +43,11 @@ pub fn evaluate(
 }
 
 fn print_episodes(summary: &EvalSummary, seed: u64) {
-    let metric_head: String = summary.metrics.iter().map(|m| format!("  {}", m.label)).collect();
+    let metric_head: String = summary
+        .metrics
+        .iter()
+        .map(|m| format!("  {}", m.label))
+        .collect();
     say!("episode  seed      return  length{metric_head}");
     for (i, e) in summary.episodes.iter().enumerate() {
         let cells: String = summary

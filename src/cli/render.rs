@@ -3,12 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
+use rl_runner::EnvCatalog;
 use rl_runner::checkpoint::describe_options;
 use rl_runner::evaluation::Perturbation;
 use rl_runner::render::{Driver, Film};
 use rl_runner::run_dir::{RunDirectory, ensure_writable};
 use rl_runner::spec::EnvChoice;
-use rl_runner::EnvCatalog;
 
 use super::args::{EnvArgs, PerturbationArgs, load_policy};
 use super::draw::{draw_filmstrip, write_animation};
@@ -46,7 +46,9 @@ pub fn render(catalog: &EnvCatalog, request: &RenderRequest<'_>) -> rl_core::Res
         ));
     }
     let env = request.env.over(catalog, trained_on)?;
-    let driver = loaded.as_ref().map_or(Driver::Scripted, |(p, _)| Driver::Policy(p));
+    let driver = loaded
+        .as_ref()
+        .map_or(Driver::Scripted, |(p, _)| Driver::Policy(p));
     let who = match request.checkpoint {
         Some(file) => format!(
             "policy {}",
@@ -85,7 +87,11 @@ fn draw(
     let title = format!(
         "{}{}, {who}: {} steps, final {} {:.3} m",
         env.name,
-        if options.is_empty() { String::new() } else { format!(" ({options})") },
+        if options.is_empty() {
+            String::new()
+        } else {
+            format!(" ({options})")
+        },
         last.step,
         film.style.height_name,
         last.height

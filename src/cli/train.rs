@@ -123,7 +123,7 @@ pub fn train(args: TrainArgs, catalog: &EnvCatalog) -> CliResult {
     let name = format!("{}-{}-seed{}", settings.env.name, args.algo, args.seed);
     let run_dir = args.run_dir.clone().unwrap_or_else(|| default_dir(&name));
     #[cfg(feature = "mpi")]
-    if rl_runner::mpi_run::join(catalog, &settings, &run_dir)? {
+    if rl_runner::mpi_launch::join(catalog, &settings, &run_dir)? {
         return Ok(()); // a worker rank: it served rank 0's paths until the run ended
     }
     let dir = RunDirectory::create(&run_dir, args.force)?;
@@ -131,7 +131,14 @@ pub fn train(args: TrainArgs, catalog: &EnvCatalog) -> CliResult {
         ensure_writable(path)?;
     }
     let source = config.source();
-    say!("config: {}", if source.is_empty() { "the env's defaults" } else { source });
+    say!(
+        "config: {}",
+        if source.is_empty() {
+            "the env's defaults"
+        } else {
+            source
+        }
+    );
     let spec = RunSpec {
         algorithm: args.algo,
         seed: args.seed,
@@ -153,7 +160,7 @@ fn resume(dir: &Path, args: &TrainArgs, catalog: &EnvCatalog) -> CliResult {
     )?;
     // Under mpirun every rank reads the run directory; only rank 0 goes on to write it.
     #[cfg(feature = "mpi")]
-    if rl_runner::mpi_run::join(catalog, &resumption.spec.settings, dir)? {
+    if rl_runner::mpi_launch::join(catalog, &resumption.spec.settings, dir)? {
         return Ok(()); // a worker rank: it served rank 0's paths until the run ended
     }
     if let Some(path) = &args.save {
@@ -166,7 +173,11 @@ fn resume(dir: &Path, args: &TrainArgs, catalog: &EnvCatalog) -> CliResult {
         state.iteration,
         state.total_env_steps
     );
-    execute(DirectoryRun::resumed(resumption, command_line()), catalog, args.save.as_deref())
+    execute(
+        DirectoryRun::resumed(resumption, command_line()),
+        catalog,
+        args.save.as_deref(),
+    )
 }
 
 /// Trains `run` with the console watching, then writes the extra policy and the figures.
@@ -180,7 +191,11 @@ fn execute(run: DirectoryRun, catalog: &EnvCatalog, save: Option<&Path>) -> CliR
         "training {} on {}{}, seed {}, {} env steps",
         spec.algorithm,
         settings.env.name,
-        if options.is_empty() { String::new() } else { format!(" ({options})") },
+        if options.is_empty() {
+            String::new()
+        } else {
+            format!(" ({options})")
+        },
         spec.seed,
         settings.steps
     );
@@ -195,16 +210,15 @@ fn execute(run: DirectoryRun, catalog: &EnvCatalog, save: Option<&Path>) -> CliR
     }
     super::plot::plot_study_figures(
         &finished.curve,
-        &format!("{}, {}, seed {}", settings.env.name, spec.algorithm, spec.seed),
+        &format!(
+            "{}, {}, seed {}",
+            settings.env.name, spec.algorithm, spec.seed
+        ),
         &dir.file("curves.svg"),
     )?;
     if entry.can_render() {
-        let path = super::render::draw_episode(
-            catalog,
-            &dir.file("policy.json"),
-            &settings.env,
-            &dir,
-        )?;
+        let path =
+            super::render::draw_episode(catalog, &dir.file("policy.json"), &settings.env, &dir)?;
         say!("final policy drawn in {}", path.display());
     }
     say!("run directory: {}", dir.path().display());
@@ -216,7 +230,11 @@ fn report(finished: &FinishedRun) {
     let last = finished.curve.last().expect("at least one iteration");
     say!(
         "{}: {} env steps in {:.1}s ({:.0} steps/s), final eval return {:.2}",
-        if finished.stopped { "interrupted (resume with --resume)" } else { "done" },
+        if finished.stopped {
+            "interrupted (resume with --resume)"
+        } else {
+            "done"
+        },
         last.stats.total_env_steps,
         last.stats.wall_time,
         last.stats.total_env_steps as f64 / last.stats.wall_time,

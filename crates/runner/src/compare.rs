@@ -3,13 +3,13 @@
 
 use rl_core::{Result, RlError};
 
+use crate::Algorithm;
 use crate::agent::DynAgent;
 use crate::catalog::EnvCatalog;
 use crate::curve::CurvePoint;
 use crate::experiment::RunObserver;
 use crate::spec::{RunSettings, RunSpec};
 use crate::summary::{SummaryRow, summarize};
-use crate::Algorithm;
 
 /// What to compare.
 #[derive(Clone, Debug, PartialEq)]
@@ -102,7 +102,10 @@ pub fn compare(
     let mut stopped = false;
     'runs: for &algorithm in &spec.algorithms {
         for &seed in &spec.seeds {
-            if curves.iter().any(|p| p.algorithm == algorithm && p.seed == seed) {
+            if curves
+                .iter()
+                .any(|p| p.algorithm == algorithm && p.seed == seed)
+            {
                 observer.on_skipped(algorithm, seed);
                 continue;
             }

@@ -222,7 +222,10 @@ impl RunConfig {
     pub fn set_env_name(&mut self, name: &str) {
         let same = self.env.name.as_deref() == Some(name);
         let mut section = if same {
-            self.merged.get("env").cloned().unwrap_or_else(|| Value::Object(Map::new()))
+            self.merged
+                .get("env")
+                .cloned()
+                .unwrap_or_else(|| Value::Object(Map::new()))
         } else {
             Value::Object(Map::new())
         };
@@ -230,7 +233,11 @@ impl RunConfig {
         self.merged.insert("env".into(), section);
         self.env = EnvSection {
             name: Some(name.to_string()),
-            options: if same { std::mem::take(&mut self.env.options) } else { Map::new() },
+            options: if same {
+                std::mem::take(&mut self.env.options)
+            } else {
+                Map::new()
+            },
         };
     }
 

@@ -53,7 +53,10 @@ impl Evaluation {
             line.push_str(&format!(", {name} {value:.4}"));
         }
         if let Some(s) = self.success {
-            line.push_str(&format!(", {success_label}: {}", if s { "yes" } else { "no" }));
+            line.push_str(&format!(
+                ", {success_label}: {}",
+                if s { "yes" } else { "no" }
+            ));
         }
         line
     }

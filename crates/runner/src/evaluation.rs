@@ -5,7 +5,43 @@ use burn::module::Module;
 use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
 use serde::Serialize;
 
-use crate::catalog::{Metric, Success};
+/// A named value measured in evaluation episodes: averaged over each episode's steps, then
+/// over the episodes; progress.csv has it as the column `Eval<name>`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Metric {
+    /// The column name after `Eval`, e.g. `HeightError`.
+    pub name: &'static str,
+    /// How the console says it, e.g. `height error (m)`.
+    pub label: &'static str,
+}
+
+/// An env's success criterion on an evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct Success {
+    /// What a success is called (`stands`).
+    pub label: &'static str,
+    /// What it takes, for the docs and the console (`>= 90% full length, error <= 5 cm`).
+    pub criterion: &'static str,
+    /// Whether an evaluation succeeded.
+    pub test: fn(&EvalSummary) -> bool,
+}
+
+/// The policy fits the env (observation and action lengths), or an error naming both sizes.
+///
+/// # Errors
+/// If the lengths differ.
+pub fn ensure_policy_fits(env: &(impl Env + ?Sized), policy: &GaussianMlpPolicy) -> Result<()> {
+    let (obs, act) = (env.observation_space().dim(), env.action_space().dim());
+    if (policy.observation_dim(), policy.action_dim()) != (obs, act) {
+        return Err(RlError::InvalidConfig(format!(
+            "the policy maps {} observations to {} actions, the env has {obs} and {act} \
+             (was it trained on another env, or with other env options?)",
+            policy.observation_dim(),
+            policy.action_dim()
+        )));
+    }
+    Ok(())
+}
 
 /// Harder starts for robustness tests, for envs that have them
 /// ([`crate::catalog::CatalogEnv::perturbed`]).
@@ -169,7 +205,7 @@ pub(crate) fn run_episodes<E: Env>(
     episodes: usize,
     seed: u64,
 ) -> Result<EvalSummary> {
-    crate::catalog::ensure_policy_fits(env, policy)?;
+    ensure_policy_fits(env, policy)?;
     let mut values = vec![0.0; metrics.len()];
     let episodes = (0..episodes as u64)
         .map(|i| {

@@ -95,11 +95,8 @@ pub fn run(
             let number = stats.iteration + 1;
             let eval = if last || number % settings.eval_every == 0 {
                 let start = Instant::now();
-                let summary = evaluator.evaluate(
-                    policy,
-                    settings.eval_episodes,
-                    spec.evaluation_seed(),
-                )?;
+                let summary =
+                    evaluator.evaluate(policy, settings.eval_episodes, spec.evaluation_seed())?;
                 Some(Evaluation::of(&summary, start.elapsed().as_secs_f64()))
             } else {
                 None

@@ -28,6 +28,7 @@
 
 pub mod agent;
 mod algorithm;
+pub mod bands;
 pub mod catalog;
 pub mod checkpoint;
 pub mod compare;
@@ -35,10 +36,14 @@ pub mod config;
 pub mod curve;
 pub mod evaluation;
 pub mod experiment;
+pub mod fingerprint;
+#[cfg(feature = "mpi")]
+pub mod mpi_launch;
 #[cfg(feature = "mpi")]
 pub mod mpi_run;
 pub mod progress;
 pub mod render;
+mod resolve;
 pub mod robustness;
 pub mod run_dir;
 pub mod sampling;

@@ -1,6 +1,6 @@
 //! `mpirun -n R cassie-rl train ...`: a run's side of an MPI job (feature `mpi`).
 //!
-//! Every rank parses the same command line. [`join`] (called by `train` once the
+//! Every rank parses the same command line. [`crate::mpi_launch::join`] (called by `train` once the
 //! configuration is resolved, before anything is written) initialises MPI and checks that
 //! every rank resolved the same configuration and built the same env ([`Fingerprint`]).
 //! Then rank 0 goes on as a normal run, its sampler being an [`MpiSampler`]
@@ -8,64 +8,27 @@
 //! plus `mpi.csv` there: one row per batch with what it cost in communication
 //! ([`BatchReport`]). The other ranks serve paths until rank 0's run ends, and write nothing.
 //!
-//! Launched without `mpirun`, [`join`] does nothing and the run is the usual one.
+//! Launched without `mpirun`, [`crate::mpi_launch::join`] does nothing and the run is the usual one.
 
 use std::cell::RefCell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use rl_core::{Env, EnvFactory, GaussianMlpActor, Result, RlError};
-use rl_mpi::{BatchReport, Cluster, Fingerprint, MpiSampler, Settings};
-
-use crate::catalog::EnvCatalog;
-use crate::spec::RunSettings;
+use rl_mpi::{BatchReport, Cluster, Fingerprint, MpiSampler};
 
 thread_local! {
-    /// Rank 0's cluster between [`join`] and the sampler that takes it, with where to log.
+    /// Rank 0's cluster between [`crate::mpi_launch::join`] and the sampler that takes it, with where to log.
     static ROOT: RefCell<Option<(Cluster, PathBuf)>> = const { RefCell::new(None) };
 }
 
-/// Joins the MPI job if this process was launched by `mpirun` (else returns `Ok(false)` at
-/// once). `settings` are the run's (their `threads` may differ between ranks); `run_dir` the
-/// directory rank 0 will write.
-///
-/// On rank 0, returns `Ok(false)` once every rank has checked in with the same fingerprint:
-/// the caller runs as usual. On any other rank, serves paths until rank 0's run ends, then
-/// returns `Ok(true)`: the caller exits.
-///
-/// # Errors
-/// On rank 0, a rank whose configuration or env differs, or that does not check in within
-/// the timeout (`CASSIE_RL_MPI_TIMEOUT_S`, default 120 s).
-pub fn join(catalog: &EnvCatalog, settings: &RunSettings, run_dir: &Path) -> Result<bool> {
-    let Some(cluster) = Cluster::init(Settings::from_env()?)? else {
-        return Ok(false);
-    };
-    // Every rank must run the same settings, except for its own sampler threads.
-    let config = RunSettings {
-        threads: 0,
-        ..settings.clone()
-    }
-    .to_json();
-    let log = run_dir.join("mpi.csv");
-    catalog.get(&settings.env.name)?.join_mpi(
-        Joining {
-            cluster,
-            config,
-            // A worker rolls out on as many threads as its own `threads` says.
-            threads: settings.threads,
-            log,
-        },
-        &settings.env.options,
-    )
-}
-
-/// What [`join`] hands the env's catalog entry, which knows how to build the env
+/// What [`crate::mpi_launch::join`] hands the env's catalog entry, which knows how to build the env
 /// ([`crate::catalog::EnvEntry::join_mpi`]).
 pub struct Joining {
-    cluster: Cluster,
-    config: String,
-    threads: usize,
-    log: PathBuf,
+    pub(crate) cluster: Cluster,
+    pub(crate) config: String,
+    pub(crate) threads: usize,
+    pub(crate) log: PathBuf,
 }
 
 impl Joining {
@@ -74,7 +37,7 @@ impl Joining {
     /// (`Ok(true)`: exit).
     ///
     /// # Errors
-    /// As [`join`].
+    /// As [`crate::mpi_launch::join`].
     pub fn with_factory<E: Env + Send>(self, factory: impl EnvFactory<Env = E>) -> Result<bool> {
         join_with(self.cluster, &self.config, self.threads, self.log, factory)
     }
@@ -98,7 +61,7 @@ fn join_with<E: Env + Send>(
     Ok(true)
 }
 
-/// Rank 0's MPI sampler, if [`join`] made this process rank 0 of an MPI job (once: the
+/// Rank 0's MPI sampler, if [`crate::mpi_launch::join`] made this process rank 0 of an MPI job (once: the
 /// cluster goes to the first sampler asked for).
 ///
 /// # Errors

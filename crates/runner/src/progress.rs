@@ -9,8 +9,8 @@ use rl_core::{Result, RlError};
 use serde::{Deserialize, Serialize};
 
 use crate::Algorithm;
-use crate::catalog::Metric;
 use crate::curve::{CurvePoint, Evaluation};
+use crate::evaluation::Metric;
 
 /// One row: an iteration's statistics and its evaluation, if any.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -427,7 +427,12 @@ mod tests {
         write_csv(&path, &points, METRICS).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.starts_with("algorithm,env,seed,Iteration,"), "{text}");
-        assert!(text.lines().next().unwrap().ends_with(",ItrTime,EvalHeightError"));
+        assert!(
+            text.lines()
+                .next()
+                .unwrap()
+                .ends_with(",ItrTime,EvalHeightError")
+        );
         assert!(text.contains("ppo,cassie-stand,3,1,"));
         let back = read_csv(&path, "").unwrap();
         assert_eq!(back.len(), 2);

@@ -102,7 +102,7 @@ pub(crate) fn record<E: Env>(
     rl_core::error::require(every > 0, "the frame interval must be positive")?;
     let actor = match driver {
         Driver::Policy(p) => {
-            crate::catalog::ensure_policy_fits(env, p)?;
+            crate::evaluation::ensure_policy_fits(env, p)?;
             Some(p.actor())
         }
         Driver::Scripted => None,

@@ -143,7 +143,10 @@ impl fmt::Display for RobustnessReport {
             .unwrap_or_default();
         let metric_head: String = names.iter().map(|n| format!("   {n:>16}")).collect();
         let metric_cells = |r: &SettingResult| -> String {
-            r.metrics.iter().map(|(_, v)| format!("   {v:>16.4}")).collect()
+            r.metrics
+                .iter()
+                .map(|(_, v)| format!("   {v:>16.4}"))
+                .collect()
         };
         writeln!(f, "reset noise x   full length   mean return{metric_head}")?;
         for r in &self.reset_noise {

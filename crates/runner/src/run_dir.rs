@@ -134,7 +134,10 @@ impl RunDirectory {
 fn clear_run_files(dir: &Path) -> Result<()> {
     for entry in std::fs::read_dir(dir).map_err(io(dir))? {
         let path = entry.map_err(io(dir))?.path();
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
         let figure = path
             .extension()
             .and_then(|e| e.to_str())

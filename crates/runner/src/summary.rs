@@ -5,8 +5,8 @@
 use std::fmt::Write;
 
 use crate::Algorithm;
-use crate::catalog::Metric;
 use crate::curve::CurvePoint;
+use crate::evaluation::Metric;
 
 /// Mean and (population) standard deviation; NaN for no values.
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
@@ -73,8 +73,11 @@ pub fn summarize(points: &[CurvePoint]) -> Vec<SummaryRow> {
                 }
             }
             for &seed in &row.seeds {
-                let run: Vec<&CurvePoint> =
-                    points.iter().filter(group).filter(|p| p.seed == seed).collect();
+                let run: Vec<&CurvePoint> = points
+                    .iter()
+                    .filter(group)
+                    .filter(|p| p.seed == seed)
+                    .collect();
                 let last = run.last().expect("a seed has points");
                 row.final_exploring_return.push(last.stats.average_return);
                 row.totals

@@ -92,7 +92,11 @@ impl DirectoryRun {
     ///
     /// # Errors
     /// A file that cannot be written; the agent's errors (what was written stays).
-    pub fn execute(self, catalog: &EnvCatalog, observer: &mut dyn RunObserver) -> Result<FinishedRun> {
+    pub fn execute(
+        self,
+        catalog: &EnvCatalog,
+        observer: &mut dyn RunObserver,
+    ) -> Result<FinishedRun> {
         let Self {
             dir,
             spec,

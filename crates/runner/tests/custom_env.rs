@@ -58,7 +58,10 @@ impl Env for Cart {
         if let Some(seed) = seed {
             self.rng = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
         }
-        self.rng = self.rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        self.rng = self
+            .rng
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
         let u = (self.rng >> 11) as f64 / (1u64 << 53) as f64;
         self.state = [2.0 * u - 1.0, 0.0];
         self.steps = 0;
@@ -191,7 +194,9 @@ fn rows(path: &std::path::Path) -> Vec<String> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !header[i].starts_with("Time") && !["WallTime", "ItrTime"].contains(&header[i]))
+        .filter(|&i| {
+            !header[i].starts_with("Time") && !["WallTime", "ItrTime"].contains(&header[i])
+        })
         .collect();
     lines
         .map(|l| {
@@ -219,7 +224,10 @@ fn a_registered_env_trains_resumes_and_compares_like_a_built_in_one() {
     let finished = run.execute(&catalog, &mut |_: &CurvePoint| {}).unwrap();
     assert_eq!(finished.curve.len(), 5);
     let header = std::fs::read_to_string(whole.join("progress.csv")).unwrap();
-    assert!(header.lines().next().unwrap().ends_with("EvalDistance"), "{header}");
+    assert!(
+        header.lines().next().unwrap().ends_with("EvalDistance"),
+        "{header}"
+    );
     let last = finished.curve.last().unwrap().eval.as_ref().unwrap();
     assert_eq!(last.metrics[0].0, "Distance");
     assert!(last.success.is_some());
@@ -236,7 +244,10 @@ fn a_registered_env_trains_resumes_and_compares_like_a_built_in_one() {
         .execute(&catalog, &mut |_: &CurvePoint| {})
         .unwrap();
     assert_eq!(resumed.curve.len(), 5);
-    let (a, b) = (rows(&whole.join("progress.csv")), rows(&stopped.join("progress.csv")));
+    let (a, b) = (
+        rows(&whole.join("progress.csv")),
+        rows(&stopped.join("progress.csv")),
+    );
     // Iteration 2 of the stopped run was evaluated when it stopped; the rest is identical.
     assert_eq!(a.len(), b.len());
     for (i, (x, y)) in a.iter().zip(&b).enumerate() {
@@ -246,10 +257,13 @@ fn a_registered_env_trains_resumes_and_compares_like_a_built_in_one() {
     }
     let read = rl_runner::progress::read_csv(&stopped.join("progress.csv"), "").unwrap();
     assert_eq!(read.len(), 5);
-    assert_eq!(read[4].eval, resumed.curve[4].eval.clone().map(|mut e| {
-        e.seconds = read[4].eval.as_ref().unwrap().seconds;
-        e
-    }));
+    assert_eq!(
+        read[4].eval,
+        resumed.curve[4].eval.clone().map(|mut e| {
+            e.seconds = read[4].eval.as_ref().unwrap().seconds;
+            e
+        })
+    );
 
     // A comparison on it, with its metric in the summary.
     let comparison = compare(
@@ -264,13 +278,16 @@ fn a_registered_env_trains_resumes_and_compares_like_a_built_in_one() {
     )
     .unwrap();
     assert_eq!(comparison.curves.len(), 20);
-    let table = rl_runner::summary::markdown(
-        &comparison.summary,
-        CartEnv.metrics(),
-        Some("arrives"),
+    let table =
+        rl_runner::summary::markdown(&comparison.summary, CartEnv.metrics(), Some("arrives"));
+    assert!(
+        table.contains("distance (m)") && table.contains("seeds: arrives"),
+        "{table}"
     );
-    assert!(table.contains("distance (m)") && table.contains("seeds: arrives"), "{table}");
-    assert!(table.contains("| trpo | 0,1 |") && table.contains("| ppo | 0,1 |"), "{table}");
+    assert!(
+        table.contains("| trpo | 0,1 |") && table.contains("| ppo | 0,1 |"),
+        "{table}"
+    );
     for dir in [whole, stopped] {
         std::fs::remove_dir_all(dir).unwrap();
     }
@@ -282,8 +299,14 @@ fn a_resume_with_another_envs_checkpoint_is_refused_before_anything_is_written()
     let cart = temp_dir("cart-a");
     let pendulum = temp_dir("cart-b");
     for (dir, json) in [
-        (&cart, r#"{"env": {"name": "cart"}, "trpo": {"batch_size": 200}}"#),
-        (&pendulum, r#"{"env": {"name": "pendulum"}, "trpo": {"batch_size": 200}}"#),
+        (
+            &cart,
+            r#"{"env": {"name": "cart"}, "trpo": {"batch_size": 200}}"#,
+        ),
+        (
+            &pendulum,
+            r#"{"env": {"name": "pendulum"}, "trpo": {"batch_size": 200}}"#,
+        ),
     ] {
         let config = RunConfig::from_json_str(json, "inline").unwrap();
         let overrides = Overrides {
@@ -297,16 +320,31 @@ fn a_resume_with_another_envs_checkpoint_is_refused_before_anything_is_written()
             settings: RunSettings::resolve(&catalog, &config, &overrides).unwrap(),
             checkpoint_every: 1,
         };
-        let run = DirectoryRun::fresh(&catalog, RunDirectory::create(dir, false).unwrap(), spec, vec![]).unwrap();
+        let run = DirectoryRun::fresh(
+            &catalog,
+            RunDirectory::create(dir, false).unwrap(),
+            spec,
+            vec![],
+        )
+        .unwrap();
         run.execute(&catalog, &mut StopAfter(3)).unwrap();
     }
-    std::fs::copy(pendulum.join("checkpoint.json"), cart.join("checkpoint.json")).unwrap();
+    std::fs::copy(
+        pendulum.join("checkpoint.json"),
+        cart.join("checkpoint.json"),
+    )
+    .unwrap();
     let before: Vec<Vec<u8>> = ["config.json", "progress.csv", "command.txt"]
         .iter()
         .map(|f| std::fs::read(cart.join(f)).unwrap())
         .collect();
-    let err = prepare_resume(&catalog, &cart, Some(2000), None, 1).unwrap_err().to_string();
-    assert!(err.contains("pendulum") && err.contains("cart") && err.contains("not the same run"), "{err}");
+    let err = prepare_resume(&catalog, &cart, Some(2000), None, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("pendulum") && err.contains("cart") && err.contains("not the same run"),
+        "{err}"
+    );
     let after: Vec<Vec<u8>> = ["config.json", "progress.csv", "command.txt"]
         .iter()
         .map(|f| std::fs::read(cart.join(f)).unwrap())

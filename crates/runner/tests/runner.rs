@@ -3,7 +3,9 @@
 //! (Moved here from the workspace root with the runner; the CLI's own tests stay there.)
 
 use rl_runner::config::RunConfig;
-use rl_runner::{Algorithm, CurvePoint, EnvCatalog, Overrides, RunObserver, RunSettings, RunSpec, run};
+use rl_runner::{
+    Algorithm, CurvePoint, EnvCatalog, Overrides, RunObserver, RunSettings, RunSpec, run,
+};
 
 fn temp(name: &str, content: &str) -> std::path::PathBuf {
     let path = std::env::temp_dir().join(format!("cassie-rl-runner-{}-{name}", std::process::id()));
@@ -14,7 +16,11 @@ fn temp(name: &str, content: &str) -> std::path::PathBuf {
 #[test]
 fn invalid_config_files_are_clear_errors_naming_the_file_and_the_field() {
     let catalog = EnvCatalog::builtin();
-    let defaults = catalog.get("pendulum").unwrap().defaults(&Default::default()).unwrap();
+    let defaults = catalog
+        .get("pendulum")
+        .unwrap()
+        .defaults(&Default::default())
+        .unwrap();
     let cases = [
         ("syntax.json", "{ not json", "not valid JSON"),
         ("unknown.json", r#"{"sac": {}}"#, "unknown section \"sac\""),
@@ -109,7 +115,8 @@ fn every_shipped_preset_resolves_for_both_algorithms() {
         let path = entry.unwrap().path();
         let config = RunConfig::load(&path).unwrap();
         assert!(config.env().name.is_some(), "every preset names its env");
-        let s = RunSettings::resolve(&EnvCatalog::builtin(), &config, &Overrides::default()).unwrap();
+        let s =
+            RunSettings::resolve(&EnvCatalog::builtin(), &config, &Overrides::default()).unwrap();
         for algorithm in Algorithm::ALL {
             s.check(&EnvCatalog::builtin(), algorithm).unwrap();
         }
@@ -141,11 +148,19 @@ fn spec(algorithm: Algorithm, seed: u64, settings: RunSettings) -> RunSpec {
 
 #[test]
 fn an_out_of_range_setting_is_rejected_before_training() {
-    let s = settings(r#"{"env": {"name": "point-mass"}, "trpo": {"step_size": -1.0}}"#, 100);
-    let err = run(&EnvCatalog::builtin(), &spec(Algorithm::Trpo, 0, s), None, &mut |_: &CurvePoint| {})
-        .err()
-        .expect("negative KL radius must be rejected")
-        .to_string();
+    let s = settings(
+        r#"{"env": {"name": "point-mass"}, "trpo": {"step_size": -1.0}}"#,
+        100,
+    );
+    let err = run(
+        &EnvCatalog::builtin(),
+        &spec(Algorithm::Trpo, 0, s),
+        None,
+        &mut |_: &CurvePoint| {},
+    )
+    .err()
+    .expect("negative KL radius must be rejected")
+    .to_string();
     assert!(err.contains("step_size"), "{err}");
 }
 
@@ -153,10 +168,22 @@ fn an_out_of_range_setting_is_rejected_before_training() {
 fn a_batch_larger_than_the_budget_or_the_memory_is_refused_before_the_first_step() {
     let catalog = EnvCatalog::builtin();
     let big = settings(r#"{"trpo": {"batch_size": 1000000000000}}"#, 2000);
-    let err = big.check(&catalog, Algorithm::Trpo).unwrap_err().to_string();
-    assert!(err.contains("trpo.batch_size") && err.contains("budget of 2000"), "{err}");
-    let huge = settings(r#"{"trpo": {"batch_size": 1000000000000}}"#, 2_000_000_000_000);
-    let err = huge.check(&catalog, Algorithm::Trpo).unwrap_err().to_string();
+    let err = big
+        .check(&catalog, Algorithm::Trpo)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("trpo.batch_size") && err.contains("budget of 2000"),
+        "{err}"
+    );
+    let huge = settings(
+        r#"{"trpo": {"batch_size": 1000000000000}}"#,
+        2_000_000_000_000,
+    );
+    let err = huge
+        .check(&catalog, Algorithm::Trpo)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("GiB"), "{err}");
 }
 
@@ -165,7 +192,13 @@ fn a_short_run_reports_every_iteration_and_evaluates_on_its_schedule() {
     let mut s = settings(r#"{"env": {"name": "point-mass"}}"#, 3000);
     s.eval_every = 100;
     s.eval_episodes = 3;
-    let outcome = run(&EnvCatalog::builtin(), &spec(Algorithm::Reinforce, 4, s), None, &mut |_: &CurvePoint| {}).unwrap();
+    let outcome = run(
+        &EnvCatalog::builtin(),
+        &spec(Algorithm::Reinforce, 4, s),
+        None,
+        &mut |_: &CurvePoint| {},
+    )
+    .unwrap();
     let curve = outcome.curve;
     assert_eq!(curve.len(), 3);
     assert!(curve[..2].iter().all(|p| p.eval.is_none()));
@@ -188,7 +221,13 @@ fn the_observer_stops_a_run_through_its_callback() {
         }
     }
     let s = settings(r#"{"trpo": {"batch_size": 200}}"#, 2000);
-    let outcome = run(&EnvCatalog::builtin(), &spec(Algorithm::Trpo, 0, s), None, &mut StopAfter(3, 0)).unwrap();
+    let outcome = run(
+        &EnvCatalog::builtin(),
+        &spec(Algorithm::Trpo, 0, s),
+        None,
+        &mut StopAfter(3, 0),
+    )
+    .unwrap();
     assert!(outcome.stopped);
     assert_eq!(outcome.curve.len(), 3);
     assert!(outcome.curve[2].eval.is_some());
@@ -221,9 +260,14 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
         );
         s.eval_every = 100;
         s.eval_episodes = 1;
-        let curve = run(&EnvCatalog::builtin(), &spec(Algorithm::Trpo, 0, s), None, &mut |_: &CurvePoint| {})
-            .unwrap()
-            .curve;
+        let curve = run(
+            &EnvCatalog::builtin(),
+            &spec(Algorithm::Trpo, 0, s),
+            None,
+            &mut |_: &CurvePoint| {},
+        )
+        .unwrap()
+        .curve;
         assert_eq!(curve.len(), 2, "{options}");
         for p in &curve {
             assert!(p.stats.average_return.is_finite());
@@ -256,11 +300,15 @@ fn cassie_runs_resumed_from_a_checkpoint_match_uninterrupted_runs() {
     ];
     let catalog = EnvCatalog::builtin();
     for (algorithm, preset) in cases {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs").join(preset);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../configs")
+            .join(preset);
         let mut config = RunConfig::load(&path).unwrap();
         for section in ["trpo", "reinforce"] {
             config.set(&format!("{section}.batch_size"), "600").unwrap();
-            config.set(&format!("{section}.max_path_length"), "150").unwrap();
+            config
+                .set(&format!("{section}.max_path_length"), "150")
+                .unwrap();
         }
         let spec = |threads| {
             let overrides = Overrides {
@@ -288,8 +336,15 @@ fn cassie_runs_resumed_from_a_checkpoint_match_uninterrupted_runs() {
             let state = serde_json::from_str(&states.0[stop_after - 1]).unwrap();
             let outcome = run(&catalog, &spec(2), Some(&state), &mut |_: &CurvePoint| {}).unwrap();
             let rest = outcome.curve;
-            assert_eq!(rows(&rest), rows(&whole[stop_after..]), "{algorithm} resumed after {stop_after}");
-            assert_eq!(outcome.agent.total_env_steps(), whole.last().unwrap().stats.total_env_steps);
+            assert_eq!(
+                rows(&rest),
+                rows(&whole[stop_after..]),
+                "{algorithm} resumed after {stop_after}"
+            );
+            assert_eq!(
+                outcome.agent.total_env_steps(),
+                whole.last().unwrap().stats.total_env_steps
+            );
             // The evaluations (every 2nd iteration) fall on the same iterations.
             for (a, b) in rest.iter().zip(&whole[stop_after..]) {
                 assert_eq!(a.eval_return().to_bits(), b.eval_return().to_bits());
@@ -324,7 +379,10 @@ fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {
         .evaluate(&fresh_policy(18, 7), 1, 0)
         .unwrap_err()
         .to_string();
-    assert!(err.contains("18 observations to 7 actions") && err.contains("3 and 1"), "{err}");
+    assert!(
+        err.contains("18 observations to 7 actions") && err.contains("3 and 1"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -337,11 +395,20 @@ fn unknown_envs_and_options_are_errors_naming_them() {
             .to_string()
     };
     let err = resolve(r#"{"env": {"name": "hopper"}}"#);
-    assert!(err.contains("hopper") && err.contains("cassie-stand"), "{err}");
+    assert!(
+        err.contains("hopper") && err.contains("cassie-stand"),
+        "{err}"
+    );
     let err = resolve(r#"{"env": {"name": "pendulum", "action_space": "torque"}}"#);
-    assert!(err.contains("inline.json") && err.contains("action_space"), "{err}");
+    assert!(
+        err.contains("inline.json") && err.contains("action_space"),
+        "{err}"
+    );
     let err = resolve(r#"{"env": {"name": "cassie-stand", "action_space": "joints"}}"#);
-    assert!(err.contains("action_space") && err.contains("joints"), "{err}");
+    assert!(
+        err.contains("action_space") && err.contains("joints"),
+        "{err}"
+    );
     let err = resolve(r#"{"env": {"name": "cassie-stand", "model": "no/such/model.xml"}}"#);
     assert!(err.contains("no/such/model.xml"), "{err}");
 }
@@ -371,23 +438,82 @@ fn robustness_sweep_and_film_on_cassie() {
     assert_eq!(report.reset_noise.len(), 2);
     // A 200 N s shove (6 m/s for a 33 kg robot) topples it: the sweep stops there, per direction.
     assert_eq!(report.pushes.len(), 2, "{report}");
-    assert!(report.pushes.iter().all(|p| p.full_length_fraction == 0.0), "{report}");
+    assert!(
+        report.pushes.iter().all(|p| p.full_length_fraction == 0.0),
+        "{report}"
+    );
     assert_eq!(report.largest_forward_impulse, 0.0);
     let pendulum = catalog.get("pendulum").unwrap();
-    let err = rl_runner::robustness::measure(pendulum, &Default::default(), &fresh_policy(3, 1), &sweep)
-        .unwrap_err()
-        .to_string();
+    let err =
+        rl_runner::robustness::measure(pendulum, &Default::default(), &fresh_policy(3, 1), &sweep)
+            .unwrap_err()
+            .to_string();
     assert!(err.contains("pendulum has no perturbations"), "{err}");
 
     let film = cassie
         .film(&options, Driver::Scripted, &Default::default(), 0, 250)
         .unwrap();
-    assert_eq!(film.frames.iter().map(|f| f.step).collect::<Vec<_>>(), vec![0, 250, 500, 750, 1000]);
-    assert!(film.frames.iter().all(|f| f.height > 0.9 && f.segments.len() > 10 && !f.fallen));
+    assert_eq!(
+        film.frames.iter().map(|f| f.step).collect::<Vec<_>>(),
+        vec![0, 250, 500, 750, 1000]
+    );
+    assert!(
+        film.frames
+            .iter()
+            .all(|f| f.height > 0.9 && f.segments.len() > 10 && !f.fallen)
+    );
     assert_eq!(film.every(500).frames.len(), 3);
     let err = pendulum
-        .film(&Default::default(), Driver::Scripted, &Default::default(), 0, 10)
+        .film(
+            &Default::default(),
+            Driver::Scripted,
+            &Default::default(),
+            0,
+            10,
+        )
         .unwrap_err()
         .to_string();
     assert!(err.contains("no scripted controller"), "{err}");
+}
+
+/// A relative model path is stored resolved, with its fingerprint, so that evaluate, render
+/// and resume work from any folder and notice a changed file.
+#[test]
+fn a_relative_model_file_is_stored_absolute_with_its_fingerprint() {
+    let catalog = EnvCatalog::builtin();
+    let dir = std::env::temp_dir().join(format!("rl-runner-model-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("my-cassie.xml");
+    std::fs::write(&model, "<mujoco/>").unwrap();
+    let relative = pathdiff(&model);
+    let section = serde_json::from_value(serde_json::json!({ "model": relative })).unwrap();
+    let options = catalog
+        .get("cassie-stand")
+        .unwrap()
+        .resolve_options(&section)
+        .unwrap();
+    let stored = std::path::PathBuf::from(options["model"].as_str().unwrap());
+    assert!(
+        stored.is_absolute() && stored == std::fs::canonicalize(&model).unwrap(),
+        "{stored:?}"
+    );
+    let env = rl_runner::spec::EnvChoice {
+        name: "cassie-stand".into(),
+        options,
+    };
+    let trained_on = rl_runner::checkpoint::TrainedOn::of(&catalog, &env).unwrap();
+    assert!(trained_on.files_fnv1a.is_some());
+    assert!(!trained_on.files_changed(&catalog));
+    std::fs::write(&model, "<mujoco model=\"changed\"/>").unwrap();
+    assert!(trained_on.files_changed(&catalog));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `path` relative to the working directory (the test's crate folder).
+fn pathdiff(path: &std::path::Path) -> String {
+    let cwd = std::env::current_dir().unwrap();
+    let up = cwd.components().count() - 1;
+    let mut relative = "../".repeat(up);
+    relative.push_str(path.strip_prefix("/").unwrap().to_str().unwrap());
+    relative
 }

@@ -21,8 +21,10 @@ pub fn read_pooled(files: &[PathBuf]) -> rl_core::Result<Vec<CurvePoint>> {
     }
     let clash = per_file.iter().enumerate().any(|(i, (_, a))| {
         per_file[i + 1..].iter().any(|(_, b)| {
-            a.iter()
-                .any(|p| b.iter().any(|q| (p.algorithm, p.seed) == (q.algorithm, q.seed)))
+            a.iter().any(|p| {
+                b.iter()
+                    .any(|q| (p.algorithm, p.seed) == (q.algorithm, q.seed))
+            })
         })
     });
     let mut points = Vec::new();
@@ -39,8 +41,10 @@ pub fn read_pooled(files: &[PathBuf]) -> rl_core::Result<Vec<CurvePoint>> {
 /// A file's run: its directory's name (the file's own name when it has none).
 fn run_label(path: &Path) -> String {
     let dir = path.parent().and_then(Path::file_name);
-    dir.or_else(|| path.file_name())
-        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned())
+    dir.or_else(|| path.file_name()).map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }
 
 /// `plot`.

@@ -3,10 +3,9 @@
 //! of return, average policy std, against iteration and env steps). Each algorithm (or run,
 //! where runs of one algorithm and seed come from several directories) is drawn
 //! as its mean over seeds with the spread (min to max) as a band, seeds interpolated onto one
-//! grid where their batches ended at different step counts ([`bands`]); the legend sits
+//! grid where their batches ended at different step counts (`rl_runner::bands`); the legend sits
 //! beside the panels, never over the data.
 
-pub mod bands;
 pub mod command;
 mod png;
 
@@ -15,9 +14,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use rl_runner::CurvePoint;
-use bands::{BandPoint, band};
 pub use png::write_png;
+use rl_runner::CurvePoint;
+use rl_runner::bands::{BandPoint, band};
 
 type Figure<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 type PlotResult<T = ()> = Result<T, Box<dyn std::error::Error>>;
@@ -34,10 +33,7 @@ const LEGEND_WIDTH: u32 = 260;
 /// # Errors
 /// If nothing was evaluated or a file cannot be written.
 pub fn plot_eval_curves(points: &[CurvePoint], title: &str, path: &Path) -> PlotResult {
-    let evaluated: Vec<&CurvePoint> = points
-        .iter()
-        .filter(|p| p.eval.is_some())
-        .collect();
+    let evaluated: Vec<&CurvePoint> = points.iter().filter(|p| p.eval.is_some()).collect();
     if evaluated.is_empty() {
         return Err("no evaluated iterations to plot".into());
     }
@@ -239,14 +235,6 @@ fn draw_legend(area: &Figure<'_>, entries: &[(String, RGBAColor)]) -> PlotResult
 }
 
 /// Tick labels people read at a glance: 1.5M, 300k, 0.25.
-///
-/// ```
-/// # use cassie_rl::plot::short_number;
-/// assert_eq!(short_number(1_500_000.0), "1.5M");
-/// assert_eq!(short_number(300_000.0), "300k");
-/// assert_eq!(short_number(-250.0), "-250");
-/// assert_eq!(short_number(0.25), "0.25");
-/// ```
 pub fn short_number(x: f64) -> String {
     let trim = |s: String| {
         if s.contains('.') {
@@ -281,4 +269,16 @@ fn figure(
     rl_core::checkpoint::write_atomically(path, svg.as_bytes())
         .map_err(|e| format!("{}: {e}", path.display()))?;
     write_png(&svg, &path.with_extension("png"))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn tick_labels_are_short() {
+        use super::short_number;
+        assert_eq!(short_number(1_500_000.0), "1.5M");
+        assert_eq!(short_number(300_000.0), "300k");
+        assert_eq!(short_number(-250.0), "-250");
+        assert_eq!(short_number(0.25), "0.25");
+    }
 }

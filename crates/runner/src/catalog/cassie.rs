@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use rl_algos::{PpoConfig, ReinforceConfig, TrpoConfig};
 use serde::{Deserialize, Serialize};
 
-use super::{CatalogEnv, EnvDefaults, Metric, Success};
+use super::env::{CatalogEnv, EnvDefaults};
 use crate::config::BaselineConfig;
-use crate::evaluation::EvalSummary;
+use crate::evaluation::{EvalSummary, Metric, Success};
 
 /// A policy stands when it holds on for the full episode in at least this fraction of the
 /// episodes ...
@@ -108,7 +108,7 @@ mod with_mujoco {
     use rl_envs::cassie::{CassieActionSpace, CassieStand, StandingCassie};
 
     use super::*;
-    use crate::catalog::Factory;
+    use crate::catalog::env::Factory;
     use crate::evaluation::Perturbation;
     use crate::render::{FilmStyle, Frame, Renderer};
 
@@ -137,7 +137,9 @@ mod with_mujoco {
             let (cassie, kind) = Self::standing(options)?;
             // One env first, so that a failure is an error here, not a panic in the factory.
             cassie.env(kind)?;
-            Ok(Factory::new(move || cassie.env(kind).expect("built once already")))
+            Ok(Factory::new(move || {
+                cassie.env(kind).expect("built once already")
+            }))
         }
 
         fn measure(&self, env: &CassieStand, values: &mut [f64]) {
@@ -213,7 +215,7 @@ impl CatalogEnv for CassieStandEnv {
 
     cassie_common!();
 
-    fn factory(&self, _: &CassieStandOptions) -> rl_core::Result<super::Factory<Self::Env>> {
+    fn factory(&self, _: &CassieStandOptions) -> rl_core::Result<super::env::Factory<Self::Env>> {
         Err(rl_core::RlError::InvalidConfig(
             "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask does)".into(),
         ))

@@ -3,12 +3,12 @@
 
 use std::sync::Arc;
 
-use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
+use rl_core::{Env, Result, RlError};
 use serde_json::{Map, Value};
 
-use super::{CatalogEnv, EnvDefaults, Metric, Success};
+use super::env::{CatalogEnv, EnvDefaults};
 use crate::agent::DynAgent;
-use crate::evaluation::{Evaluator, Perturbation};
+use crate::evaluation::{Evaluator, Metric, Perturbation, Success};
 use crate::render::{Driver, Film};
 use crate::spec::RunSpec;
 
@@ -51,7 +51,11 @@ pub trait EnvEntry: Send + Sync {
     ///
     /// # Errors
     /// If the env cannot be built or has no such perturbation.
-    fn evaluator(&self, options: &Map<String, Value>, perturbation: &Perturbation) -> Result<Evaluator>;
+    fn evaluator(
+        &self,
+        options: &Map<String, Value>,
+        perturbation: &Perturbation,
+    ) -> Result<Evaluator>;
 
     /// What evaluations measure ([`CatalogEnv::metrics`]).
     fn metrics(&self) -> &'static [Metric];
@@ -86,7 +90,11 @@ pub trait EnvEntry: Send + Sync {
     /// # Errors
     /// As [`crate::mpi_run::join`].
     #[cfg(feature = "mpi")]
-    fn join_mpi(&self, joining: crate::mpi_run::Joining, options: &Map<String, Value>) -> Result<bool>;
+    fn join_mpi(
+        &self,
+        joining: crate::mpi_run::Joining,
+        options: &Map<String, Value>,
+    ) -> Result<bool>;
 }
 
 /// A [`CatalogEnv`] as an [`EnvEntry`].
@@ -96,7 +104,11 @@ impl<T: CatalogEnv> Registered<T> {
     fn options(&self, options: &Map<String, Value>) -> Result<T::Options> {
         serde_path_to_error::deserialize(Value::Object(options.clone())).map_err(|e| {
             let path = e.path().to_string();
-            let field = if path == "." { String::new() } else { format!(".{path}") };
+            let field = if path == "." {
+                String::new()
+            } else {
+                format!(".{path}")
+            };
             RlError::InvalidConfig(format!(
                 "env {}: options{field}: {}",
                 self.0.name(),
@@ -118,7 +130,7 @@ impl<T: CatalogEnv> EnvEntry for Registered<T> {
     fn resolve_options(&self, section: &Map<String, Value>) -> Result<Map<String, Value>> {
         let mut options = self.options(section)?;
         for file in self.0.files(&mut options) {
-            *file = std::path::absolute(&*file)
+            *file = std::fs::canonicalize(&*file)
                 .ok()
                 .filter(|p| p.is_file())
                 .ok_or_else(|| RlError::Io {
@@ -153,7 +165,11 @@ impl<T: CatalogEnv> EnvEntry for Registered<T> {
         Ok((env.observation_space().dim(), env.action_space().dim()))
     }
 
-    fn evaluator(&self, options: &Map<String, Value>, perturbation: &Perturbation) -> Result<Evaluator> {
+    fn evaluator(
+        &self,
+        options: &Map<String, Value>,
+        perturbation: &Perturbation,
+    ) -> Result<Evaluator> {
         let mut env = self.0.perturbed(&self.options(options)?, perturbation)?;
         let catalog_env = Arc::clone(&self.0);
         Ok(Evaluator::new(
@@ -194,7 +210,7 @@ impl<T: CatalogEnv> EnvEntry for Registered<T> {
                 source,
             })?);
         }
-        Ok(Some(crate::checkpoint::fnv1a(&bytes)))
+        Ok(Some(crate::fingerprint::fnv1a(&bytes)))
     }
 
     fn can_render(&self) -> bool {
@@ -209,36 +225,21 @@ impl<T: CatalogEnv> EnvEntry for Registered<T> {
         seed: u64,
         every: usize,
     ) -> Result<Film> {
-        let renderer = self.0.renderer().ok_or_else(|| {
-            RlError::InvalidConfig(format!("{} has no renderer", self.0.name()))
-        })?;
+        let renderer = self
+            .0
+            .renderer()
+            .ok_or_else(|| RlError::InvalidConfig(format!("{} has no renderer", self.0.name())))?;
         let mut env = self.0.perturbed(&self.options(options)?, perturbation)?;
         crate::render::record(&mut env, renderer, driver, seed, every)
     }
 
     #[cfg(feature = "mpi")]
-    fn join_mpi(&self, joining: crate::mpi_run::Joining, options: &Map<String, Value>) -> Result<bool> {
+    fn join_mpi(
+        &self,
+        joining: crate::mpi_run::Joining,
+        options: &Map<String, Value>,
+    ) -> Result<bool> {
         let factory = self.0.factory(&self.options(options)?)?;
         joining.with_factory(move || factory.make())
     }
-}
-
-/// The policy fits envs with `dims` (observations, actions), or an error naming both sizes.
-///
-/// # Errors
-/// If the lengths differ.
-pub(crate) fn ensure_policy_fits(
-    env: &(impl Env + ?Sized),
-    policy: &GaussianMlpPolicy,
-) -> Result<()> {
-    let (obs, act) = (env.observation_space().dim(), env.action_space().dim());
-    if (policy.observation_dim(), policy.action_dim()) != (obs, act) {
-        return Err(RlError::InvalidConfig(format!(
-            "the policy maps {} observations to {} actions, the env has {obs} and {act} \
-             (was it trained on another env, or with other env options?)",
-            policy.observation_dim(),
-            policy.action_dim()
-        )));
-    }
-    Ok(())
 }

@@ -4,7 +4,7 @@ use rl_algos::PpoConfig;
 use rl_core::Result;
 use rl_envs::Pendulum;
 
-use super::{CatalogEnv, EnvDefaults, Factory, NoOptions};
+use super::env::{CatalogEnv, EnvDefaults, Factory, NoOptions};
 use crate::render::{FilmStyle, Frame, Renderer};
 
 /// Pendulum-v1 ([`Pendulum`]).

@@ -4,7 +4,7 @@ use rl_algos::TrpoConfig;
 use rl_core::Result;
 use rl_envs::PointMass;
 
-use super::{CatalogEnv, EnvDefaults, Factory, NoOptions};
+use super::env::{CatalogEnv, EnvDefaults, Factory, NoOptions};
 
 /// The point mass ([`PointMass`]).
 pub struct PointMassEnv;

@@ -19,7 +19,7 @@ pub struct BandPoint {
 /// Curves with no finite point are left out; with no curve left, the band is empty.
 ///
 /// ```
-/// use cassie_rl::plot::bands::band;
+/// use rl_runner::bands::band;
 /// // Two seeds whose batches ended at different step counts.
 /// let a = vec![(0.0, 0.0), (10.0, 10.0)];
 /// let b = vec![(0.0, 2.0), (4.0, 2.0), (12.0, 2.0)];
