@@ -100,15 +100,15 @@ impl RunSettings {
         }
         let (obs, act) = catalog.get(&self.env.name)?.dims(&self.env.options)?;
         let needed = batch as f64 * bytes_per_step(obs, act);
-        if let Some(available) = available_memory() {
-            if needed > available as f64 {
-                return Err(RlError::InvalidConfig(format!(
-                    "{algorithm}.batch_size {batch} needs about {:.1} GiB for one batch, more \
-                     than the {:.1} GiB of memory available",
-                    needed / GIB,
-                    available as f64 / GIB
-                )));
-            }
+        if let Some(available) = available_memory()
+            && needed > available as f64
+        {
+            return Err(RlError::InvalidConfig(format!(
+                "{algorithm}.batch_size {batch} needs about {:.1} GiB for one batch, more \
+                 than the {:.1} GiB of memory available",
+                needed / GIB,
+                available as f64 / GIB
+            )));
         }
         Ok(())
     }
