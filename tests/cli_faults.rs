@@ -161,6 +161,21 @@ fn compare_resume_with_other_settings_is_refused_and_keeps_the_results() {
     }
     let (ok, out) = compare("pendulum", "400", &["--resume"]);
     assert!(ok && out.contains("skipped"), "{out}");
+    // The same with --out instead of a run directory: the settings are kept beside the CSV.
+    let csv = dir.join("alone.csv");
+    let alone = |steps: &str| {
+        run(binary()
+            .args(["compare", "--algos", "trpo", "--seeds", "0", "--threads", "1", "--resume"])
+            .args(["--env", "pendulum", "--steps", steps, "--set", "trpo.batch_size=200"])
+            .arg("--out")
+            .arg(&csv))
+    };
+    assert!(alone("400").0);
+    assert!(dir.join("alone.config.json").is_file());
+    let before = std::fs::read(&csv).unwrap();
+    let (ok, out) = alone("600");
+    assert!(!ok && out.contains("other settings"), "{out}");
+    assert_eq!(std::fs::read(&csv).unwrap(), before);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

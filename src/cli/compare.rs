@@ -81,6 +81,9 @@ pub struct CompareArgs {
 struct Outputs {
     dir: Option<RunDirectory>,
     csv: PathBuf,
+    /// The settings the CSV was written with: the run directory's config.json, or beside
+    /// `--out` (`curves.config.json` for `curves.csv`).
+    settings: PathBuf,
     policies: Option<PathBuf>,
 }
 
@@ -89,8 +92,8 @@ pub fn compare(args: CompareArgs, catalog: &EnvCatalog) -> CliResult {
     let settings = settings(&args, catalog)?;
     let outputs = outputs(&args, &settings)?;
     let kept = kept_runs(&args, &settings, &outputs)?;
+    write_file(&outputs.settings, settings.to_json().as_bytes())?;
     if let Some(dir) = &outputs.dir {
-        dir.write_settings(&settings)?;
         dir.record_command(&command_line(), args.resume)?;
     }
     let entry = catalog.get(&settings.env.name)?;
@@ -177,7 +180,16 @@ fn outputs(args: &CompareArgs, settings: &RunSettings) -> rl_core::Result<Output
     if let Some(p) = &policies {
         ensure_writable(&p.join("policy.json"))?;
     }
-    Ok(Outputs { dir, csv, policies })
+    let settings = match &dir {
+        Some(d) => d.file("config.json"),
+        None => csv.with_extension("config.json"),
+    };
+    Ok(Outputs {
+        dir,
+        csv,
+        settings,
+        policies,
+    })
 }
 
 /// With `--resume`: the finished runs of the existing CSV, once the settings are the same as
@@ -196,9 +208,10 @@ fn kept_runs(
              start a new comparison (the finished runs are kept as they are)"
         ))
     };
-    if let Some(dir) = &outputs.dir
-        && let Ok(before) = dir.settings()
-    {
+    let recorded = std::fs::read_to_string(&outputs.settings)
+        .ok()
+        .and_then(|text| serde_json::from_str::<RunSettings>(&text).ok());
+    if let Some(before) = recorded {
         let before = RunSettings {
             threads: settings.threads,
             ..before
@@ -206,7 +219,7 @@ fn kept_runs(
         if before != *settings {
             return Err(refuse(format!(
                 "{} was written for other settings (env {}, {} env steps)",
-                dir.file("config.json").display(),
+                outputs.settings.display(),
                 before.env.name,
                 before.steps
             )));
