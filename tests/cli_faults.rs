@@ -165,8 +165,24 @@ fn compare_resume_with_other_settings_is_refused_and_keeps_the_results() {
     let csv = dir.join("alone.csv");
     let alone = |steps: &str| {
         run(binary()
-            .args(["compare", "--algos", "trpo", "--seeds", "0", "--threads", "1", "--resume"])
-            .args(["--env", "pendulum", "--steps", steps, "--set", "trpo.batch_size=200"])
+            .args([
+                "compare",
+                "--algos",
+                "trpo",
+                "--seeds",
+                "0",
+                "--threads",
+                "1",
+                "--resume",
+            ])
+            .args([
+                "--env",
+                "pendulum",
+                "--steps",
+                steps,
+                "--set",
+                "trpo.batch_size=200",
+            ])
             .arg("--out")
             .arg(&csv))
     };

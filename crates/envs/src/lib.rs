@@ -2,6 +2,8 @@
 //!
 //! - [`Pendulum`]: Gymnasium's `Pendulum-v1`, the standard sanity check for continuous control.
 //! - [`PointMass`]: a linear-quadratic problem whose optimum (LQR) is known.
+//! - `cassie` (feature `mujoco`): the planar Cassie and its standing task.
+//! - `gymnasium` (feature `mujoco`): Gymnasium's MuJoCo v5 tasks (so far `InvertedPendulum`).
 
 mod pendulum;
 mod point_mass;
@@ -20,5 +22,7 @@ fn small_task_policy() -> rl_core::GaussianMlpConfig {
 
 #[cfg(feature = "mujoco")]
 pub mod cassie;
+#[cfg(feature = "mujoco")]
+pub mod gymnasium;
 #[cfg(feature = "mujoco")]
 pub mod mujoco_model;

@@ -35,6 +35,7 @@
 mod cassie;
 mod entry;
 mod env;
+mod inverted_pendulum;
 mod pendulum;
 mod point_mass;
 
@@ -46,6 +47,7 @@ pub use crate::evaluation::{Metric, Success};
 pub use cassie::{ActionSpace, CassieStandEnv, CassieStandOptions};
 pub use entry::EnvEntry;
 pub use env::{CatalogEnv, EnvDefaults, EnvOptions, Factory, NoOptions};
+pub use inverted_pendulum::InvertedPendulumEnv;
 pub use pendulum::PendulumEnv;
 pub use point_mass::PointMassEnv;
 
@@ -61,13 +63,14 @@ impl EnvCatalog {
         Self::default()
     }
 
-    /// The envs this workspace ships: `pendulum`, `point-mass`, `cassie-stand` (which needs the
-    /// `mujoco` feature to run).
+    /// The envs this workspace ships: `pendulum`, `point-mass`, and with the `mujoco` feature
+    /// `cassie-stand` and Gymnasium's `inverted-pendulum`.
     pub fn builtin() -> Self {
         let mut catalog = Self::new();
         catalog.register(PendulumEnv).expect("a fresh name");
         catalog.register(PointMassEnv).expect("a fresh name");
         catalog.register(CassieStandEnv).expect("a fresh name");
+        catalog.register(InvertedPendulumEnv).expect("a fresh name");
         catalog
     }
 

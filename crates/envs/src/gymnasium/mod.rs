@@ -1,0 +1,8 @@
+//! Gymnasium's MuJoCo tasks (v5), with our own model files of the same figures and the same
+//! observations, rewards, termination, frame skip and reset noise (feature `mujoco`).
+//! Fidelity tests (`tests/gymnasium_fidelity.rs`) hold them against Gymnasium's models and
+//! against step-by-step traces recorded with gymnasium 1.4.0 on MuJoCo 3.17.0.
+
+mod inverted_pendulum;
+
+pub use inverted_pendulum::{INVERTED_PENDULUM_MJCF, InvertedPendulum};

@@ -1,0 +1,144 @@
+//! Our Gymnasium v5 tasks against Gymnasium's: the compiled models' figures, and one step
+//! from every recorded state (traces of gymnasium 1.4.0 on MuJoCo 3.17.0) giving the same
+//! observation, reward and flags. The reference data live outside the repository: the
+//! folder `GYMNASIUM_REFERENCE_DIR` names (absolute, or relative to the repository root), by
+//! default `../shared/reference/gymnasium`. Absent, these tests say they skipped; with
+//! `GYMNASIUM_REFERENCE_REQUIRED` set (as `.ci/run` sets it) they fail.
+
+#![cfg(feature = "mujoco")]
+
+use std::path::PathBuf;
+
+use mujoco_rs::prelude::*;
+use rl_core::Env;
+use rl_envs::gymnasium::InvertedPendulum;
+
+/// The reference file `name`, or `None` (after saying so) when the folder is absent.
+fn reference_file(name: &str) -> Option<PathBuf> {
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let root = manifest
+        .ancestors()
+        .find(|d| d.join("Cargo.lock").is_file())
+        .unwrap_or(&manifest)
+        .to_path_buf();
+    let dir = std::env::var_os("GYMNASIUM_REFERENCE_DIR").map_or_else(
+        || root.join("../shared/reference/gymnasium"),
+        |d| root.join(d),
+    );
+    let path = dir.join(name);
+    if path.is_file() {
+        return Some(path);
+    }
+    assert!(
+        std::env::var_os("GYMNASIUM_REFERENCE_REQUIRED").is_none(),
+        "the reference file {} is required (GYMNASIUM_REFERENCE_REQUIRED) but absent",
+        path.display()
+    );
+    eprintln!(
+        "skipped: the reference file {} is absent (set GYMNASIUM_REFERENCE_DIR)",
+        path.display()
+    );
+    None
+}
+
+fn close(ours: f64, theirs: f64) -> bool {
+    (ours - theirs).abs() <= 1e-6_f64.max(1e-6 * theirs.abs())
+}
+
+fn same_figures(ours: &MjModel, theirs: &MjModel) {
+    assert_eq!(
+        (ours.ffi().nq, ours.ffi().nv, ours.ffi().nu),
+        (theirs.ffi().nq, theirs.ffi().nv, theirs.ffi().nu)
+    );
+    assert_eq!(ours.opt().timestep, theirs.opt().timestep);
+    assert_eq!(ours.opt().integrator, theirs.opt().integrator);
+    assert_eq!(ours.opt().gravity, theirs.opt().gravity);
+    assert_eq!(ours.body_mass(), theirs.body_mass());
+    assert_eq!(ours.body_inertia(), theirs.body_inertia());
+    assert_eq!(ours.body_pos(), theirs.body_pos());
+    assert_eq!(ours.body_ipos(), theirs.body_ipos());
+    assert_eq!(ours.jnt_range(), theirs.jnt_range());
+    assert_eq!(ours.jnt_limited(), theirs.jnt_limited());
+    assert_eq!(ours.dof_damping(), theirs.dof_damping());
+    assert_eq!(ours.dof_armature(), theirs.dof_armature());
+    assert_eq!(ours.actuator_gear(), theirs.actuator_gear());
+    assert_eq!(ours.actuator_ctrlrange(), theirs.actuator_ctrlrange());
+    assert_eq!(ours.geom_size(), theirs.geom_size());
+}
+
+#[test]
+fn the_inverted_pendulum_model_has_gymnasiums_figures() {
+    let Some(xml) = reference_file("inverted_pendulum.xml") else {
+        return;
+    };
+    let theirs = MjModel::from_xml(&xml).unwrap();
+    let env = InvertedPendulum::new().unwrap();
+    same_figures(env.model(), &theirs);
+}
+
+#[test]
+fn one_step_from_every_recorded_state_is_gymnasiums_inverted_pendulum_step() {
+    let Some(trace) = reference_file("InvertedPendulum-v5.json") else {
+        return;
+    };
+    let trace: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(trace).unwrap()).unwrap();
+    let vector = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let mut env = InvertedPendulum::new().unwrap();
+    let mut checked = 0;
+    for case in trace["cases"].as_array().unwrap() {
+        for step in case["steps"].as_array().unwrap() {
+            env.reset(Some(0));
+            env.set_state(
+                &vector(&step["qpos_before"]),
+                &vector(&step["qvel_before"]),
+                &vector(&step["qacc_warmstart_before"]),
+                step["time_before"].as_f64().unwrap(),
+            )
+            .unwrap();
+            let action: Vec<f32> = vector(&step["action"]).iter().map(|&a| a as f32).collect();
+            let ours = env.step(&action).unwrap();
+            let expected = vector(&step["obs"]);
+            for (o, e) in env.observation_f64().iter().zip(&expected) {
+                assert!(close(*o, *e), "obs {o} vs {e} at step {checked}");
+            }
+            assert_eq!(ours.reward, step["reward"].as_f64().unwrap());
+            assert_eq!(
+                ours.reward,
+                step["info"]["reward_survive"].as_f64().unwrap()
+            );
+            assert_eq!(ours.terminated, step["terminated"].as_bool().unwrap());
+            assert_eq!(ours.truncated, step["truncated"].as_bool().unwrap());
+            checked += 1;
+        }
+    }
+    // Four recorded episodes of random actions: the pole falls within a dozen steps each.
+    assert!(checked >= 40, "{checked} steps");
+}
+
+#[test]
+fn a_seeded_reset_is_uniform_within_the_reset_noise() {
+    let mut env = InvertedPendulum::new().unwrap();
+    let starts: Vec<Vec<f32>> = (0..200).map(|seed| env.reset(Some(seed))).collect();
+    assert_eq!(
+        env.reset(Some(7)),
+        starts[7],
+        "a seed gives its start again"
+    );
+    let all: Vec<f64> = starts.iter().flatten().map(|&x| f64::from(x)).collect();
+    assert!(
+        all.iter()
+            .all(|x| x.abs() <= InvertedPendulum::RESET_NOISE_SCALE + 1e-9)
+    );
+    let mean = all.iter().sum::<f64>() / all.len() as f64;
+    let var = all.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / all.len() as f64;
+    // Uniform on [-0.01, 0.01]: mean 0, variance 0.01^2 / 3.
+    assert!(mean.abs() < 1e-3, "{mean}");
+    assert!((var / (1e-4 / 3.0) - 1.0).abs() < 0.15, "{var}");
+}
