@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use mujoco_rs::prelude::*;
 use rl_core::Env;
-use rl_envs::gymnasium::InvertedPendulum;
+use rl_envs::gymnasium::{InvertedDoublePendulum, InvertedPendulum};
 
 /// The reference file `name`, or `None` (after saying so) when the folder is absent.
 fn reference_file(name: &str) -> Option<PathBuf> {
@@ -64,6 +64,30 @@ fn same_figures(ours: &MjModel, theirs: &MjModel) {
     assert_eq!(ours.actuator_gear(), theirs.actuator_gear());
     assert_eq!(ours.actuator_ctrlrange(), theirs.actuator_ctrlrange());
     assert_eq!(ours.geom_size(), theirs.geom_size());
+    assert_eq!(ours.jnt_margin(), theirs.jnt_margin());
+    assert_eq!(ours.site_pos(), theirs.site_pos());
+}
+
+/// The recorded steps of `file`: each with the state before it.
+fn recorded_steps(file: &str) -> Option<Vec<serde_json::Value>> {
+    let trace = reference_file(file)?;
+    let trace: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(trace).unwrap()).unwrap();
+    let cases = trace["cases"].as_array().unwrap();
+    Some(
+        cases
+            .iter()
+            .flat_map(|c| c["steps"].as_array().unwrap().clone())
+            .collect(),
+    )
+}
+
+fn vector(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 #[test]
@@ -141,4 +165,89 @@ fn a_seeded_reset_is_uniform_within_the_reset_noise() {
     // Uniform on [-0.01, 0.01]: mean 0, variance 0.01^2 / 3.
     assert!(mean.abs() < 1e-3, "{mean}");
     assert!((var / (1e-4 / 3.0) - 1.0).abs() < 0.15, "{var}");
+}
+
+#[test]
+fn the_double_pendulum_model_has_gymnasiums_figures() {
+    let Some(xml) = reference_file("inverted_double_pendulum.xml") else {
+        return;
+    };
+    let theirs = MjModel::from_xml(&xml).unwrap();
+    same_figures(InvertedDoublePendulum::new().unwrap().model(), &theirs);
+}
+
+#[test]
+fn one_step_from_every_recorded_state_is_gymnasiums_double_pendulum_step() {
+    let Some(steps) = recorded_steps("InvertedDoublePendulum-v5.json") else {
+        return;
+    };
+    let mut env = InvertedDoublePendulum::new().unwrap();
+    for (n, step) in steps.iter().enumerate() {
+        env.reset(Some(0));
+        env.set_state(
+            &vector(&step["qpos_before"]),
+            &vector(&step["qvel_before"]),
+            &vector(&step["qacc_warmstart_before"]),
+            step["time_before"].as_f64().unwrap(),
+        )
+        .unwrap();
+        let action: Vec<f32> = vector(&step["action"]).iter().map(|&a| a as f32).collect();
+        let ours = env.step(&action).unwrap();
+        for (o, e) in env.observation_f64().iter().zip(&vector(&step["obs"])) {
+            assert!(close(*o, *e), "obs {o} vs {e} at step {n}");
+        }
+        assert!(
+            close(ours.reward, step["reward"].as_f64().unwrap()),
+            "reward at step {n}"
+        );
+        let info = &step["info"];
+        let terms = env.last_reward();
+        assert_eq!(
+            terms.reward_survive,
+            info["reward_survive"].as_f64().unwrap()
+        );
+        assert!(close(
+            terms.distance_penalty,
+            info["distance_penalty"].as_f64().unwrap()
+        ));
+        assert!(close(
+            terms.velocity_penalty,
+            info["velocity_penalty"].as_f64().unwrap()
+        ));
+        assert_eq!(
+            ours.terminated,
+            step["terminated"].as_bool().unwrap(),
+            "step {n}"
+        );
+        assert_eq!(ours.truncated, step["truncated"].as_bool().unwrap());
+    }
+    assert!(steps.len() >= 30, "{} steps", steps.len());
+}
+
+#[test]
+fn a_seeded_double_pendulum_reset_has_gymnasiums_noise() {
+    let mut env = InvertedDoublePendulum::new().unwrap();
+    let mut positions = Vec::new();
+    let mut speeds = Vec::new();
+    for seed in 0..300 {
+        env.reset(Some(seed));
+        positions.extend(env.positions());
+        speeds.extend(env.observation_f64()[5..8].iter().copied());
+    }
+    assert!(
+        positions
+            .iter()
+            .all(|x| x.abs() <= InvertedDoublePendulum::RESET_NOISE_SCALE + 1e-12)
+    );
+    let var = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64
+    };
+    // Uniform within +-0.1 (variance 0.01 / 3) and normal with std 0.1 (variance 0.01).
+    assert!(
+        (var(&positions) / (0.01 / 3.0) - 1.0).abs() < 0.15,
+        "{}",
+        var(&positions)
+    );
+    assert!((var(&speeds) / 0.01 - 1.0).abs() < 0.15, "{}", var(&speeds));
 }

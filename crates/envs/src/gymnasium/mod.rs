@@ -3,6 +3,10 @@
 //! Fidelity tests (`tests/gymnasium_fidelity.rs`) hold them against Gymnasium's models and
 //! against step-by-step traces recorded with gymnasium 1.4.0 on MuJoCo 3.17.0.
 
+mod inverted_double_pendulum;
 mod inverted_pendulum;
 
+pub use inverted_double_pendulum::{
+    DoublePendulumReward, INVERTED_DOUBLE_PENDULUM_MJCF, InvertedDoublePendulum,
+};
 pub use inverted_pendulum::{INVERTED_PENDULUM_MJCF, InvertedPendulum};

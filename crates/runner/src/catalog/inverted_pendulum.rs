@@ -7,14 +7,14 @@ use crate::evaluation::{EvalSummary, Success};
 pub struct InvertedPendulumEnv;
 
 /// Balanced: every evaluation episode runs the full 1000 steps (return 1000).
-fn balances(summary: &EvalSummary) -> bool {
+pub(super) fn balances(summary: &EvalSummary) -> bool {
     summary.full_length_fraction() >= 1.0
 }
 
 /// RL Zoo's settings for InvertedPendulum (TRPO and PPO: batches of 2048 to 5000 steps,
 /// gamma 0.99, GAE 0.95; here batches of 5000 on a 64 x 64 policy), paths of Gymnasium's
 /// 1000 steps, an MLP value baseline.
-fn defaults() -> EnvDefaults {
+pub(super) fn defaults() -> EnvDefaults {
     EnvDefaults::for_env(rl_core::PolicyGradientConfig {
         batch_size: 5000,
         max_path_length: 1000,

@@ -35,6 +35,7 @@
 mod cassie;
 mod entry;
 mod env;
+mod inverted_double_pendulum;
 mod inverted_pendulum;
 mod pendulum;
 mod point_mass;
@@ -47,6 +48,7 @@ pub use crate::evaluation::{Metric, Success};
 pub use cassie::{ActionSpace, CassieStandEnv, CassieStandOptions};
 pub use entry::EnvEntry;
 pub use env::{CatalogEnv, EnvDefaults, EnvOptions, Factory, NoOptions};
+pub use inverted_double_pendulum::InvertedDoublePendulumEnv;
 pub use inverted_pendulum::InvertedPendulumEnv;
 pub use pendulum::PendulumEnv;
 pub use point_mass::PointMassEnv;
@@ -64,7 +66,7 @@ impl EnvCatalog {
     }
 
     /// The envs this workspace ships: `pendulum`, `point-mass`, and with the `mujoco` feature
-    /// `cassie-stand` and Gymnasium's `inverted-pendulum`.
+    /// `cassie-stand` and Gymnasium's `inverted-pendulum` and `inverted-double-pendulum`.
     pub fn builtin() -> Self {
         let mut catalog = Self::new();
         catalog.register(PendulumEnv).expect("a fresh name");
