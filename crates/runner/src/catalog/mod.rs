@@ -74,6 +74,9 @@ impl EnvCatalog {
         catalog.register(CassieStandEnv).expect("a fresh name");
         catalog.register(InvertedPendulumEnv).expect("a fresh name");
         catalog
+            .register(InvertedDoublePendulumEnv)
+            .expect("a fresh name");
+        catalog
     }
 
     /// Adds `env`.
