@@ -219,7 +219,7 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
         }
         Command::Envs => {
             for entry in catalog.entries() {
-                say!("{:<18} {}", entry.name(), entry.about());
+                say!("{:<26} {}", entry.name(), entry.about());
             }
         }
     }
