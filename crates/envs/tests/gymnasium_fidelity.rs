@@ -13,32 +13,16 @@ use mujoco_rs::prelude::*;
 use rl_core::Env;
 use rl_envs::gymnasium::{InvertedDoublePendulum, InvertedPendulum};
 
-/// The reference file `name`, or `None` (after saying so) when the folder is absent.
+mod common;
+
+/// Gymnasium's reference file `name` (see the module docs), or `None` when absent.
 fn reference_file(name: &str) -> Option<PathBuf> {
-    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let root = manifest
-        .ancestors()
-        .find(|d| d.join("Cargo.lock").is_file())
-        .unwrap_or(&manifest)
-        .to_path_buf();
-    let dir = std::env::var_os("GYMNASIUM_REFERENCE_DIR").map_or_else(
-        || root.join("../shared/reference/gymnasium"),
-        |d| root.join(d),
-    );
-    let path = dir.join(name);
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        std::env::var_os("GYMNASIUM_REFERENCE_REQUIRED").is_none(),
-        "the reference file {} is required (GYMNASIUM_REFERENCE_REQUIRED) but absent",
-        path.display()
-    );
-    eprintln!(
-        "skipped: the reference file {} is absent (set GYMNASIUM_REFERENCE_DIR)",
-        path.display()
-    );
-    None
+    common::reference_file_in(
+        "GYMNASIUM_REFERENCE_DIR",
+        "../shared/reference/gymnasium",
+        "GYMNASIUM_REFERENCE_REQUIRED",
+        name,
+    )
 }
 
 fn close(ours: f64, theirs: f64) -> bool {

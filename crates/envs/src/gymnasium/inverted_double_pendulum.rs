@@ -6,7 +6,9 @@ use mujoco_rs::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use rl_core::{BoxSpace, Env, Result, RlError, Step, env::check_action};
+use rl_core::{BoxSpace, Env, Result, Step, env::check_action};
+
+use super::simulation::{Simulation, compiled};
 
 /// Our model of Gymnasium's `inverted_double_pendulum.xml`, written out: the same bodies,
 /// geoms (masses and inertias from their volumes), joints (damping 0.05, the slider's limit
@@ -48,15 +50,7 @@ pub const INVERTED_DOUBLE_PENDULUM_MJCF: &str = r#"<mujoco model="inverted-doubl
 /// The compiled model, once per process.
 fn model() -> Result<Arc<MjModel>> {
     static MODEL: OnceLock<std::result::Result<Arc<MjModel>, String>> = OnceLock::new();
-    MODEL
-        .get_or_init(|| {
-            crate::mujoco_model::warnings_to_stderr();
-            MjModel::from_xml_string(INVERTED_DOUBLE_PENDULUM_MJCF)
-                .map(Arc::new)
-                .map_err(|e| e.to_string())
-        })
-        .clone()
-        .map_err(|e| RlError::InvalidConfig(format!("the double pendulum's model: {e}")))
+    compiled(&MODEL, INVERTED_DOUBLE_PENDULUM_MJCF, "the double pendulum")
 }
 
 /// The terms of the last step's reward, as Gymnasium's `info` reports them.
@@ -87,7 +81,7 @@ pub struct DoublePendulumReward {
 /// assert!(step.reward > 9.0 && !step.terminated);
 /// ```
 pub struct InvertedDoublePendulum {
-    data: MjData<Arc<MjModel>>,
+    sim: Simulation,
     rng: ChaCha8Rng,
     steps: usize,
     last_reward: DoublePendulumReward,
@@ -111,7 +105,7 @@ impl InvertedDoublePendulum {
     /// If MuJoCo cannot compile the model.
     pub fn new() -> Result<Self> {
         Ok(Self {
-            data: MjData::new(model()?),
+            sim: Simulation::new(model()?),
             rng: ChaCha8Rng::seed_from_u64(0),
             steps: 0,
             last_reward: DoublePendulumReward::default(),
@@ -122,7 +116,7 @@ impl InvertedDoublePendulum {
 
     /// The compiled model.
     pub fn model(&self) -> &MjModel {
-        self.data.model()
+        self.sim.data.model()
     }
 
     /// Sets the state (positions, velocities, the solver's warm start and the time), as the
@@ -137,22 +131,15 @@ impl InvertedDoublePendulum {
         warmstart: &[f64],
         time: f64,
     ) -> Result<()> {
-        let fits = qpos.len() == 3 && qvel.len() == 3 && warmstart.len() == 3;
-        rl_core::error::require(fits, "the double pendulum has 3 positions and 3 velocities")?;
-        self.data.qpos_mut().copy_from_slice(qpos);
-        self.data.qvel_mut().copy_from_slice(qvel);
-        self.data.qacc_warmstart_mut().copy_from_slice(warmstart);
-        self.data.set_time(time);
-        self.data.forward();
-        Ok(())
+        self.sim.set_state(qpos, qvel, warmstart, time)
     }
 
     /// The observation in full precision.
     pub fn observation_f64(&self) -> Vec<f64> {
-        let (q, v) = (self.data.qpos(), self.data.qvel());
+        let (q, v) = (self.sim.data.qpos(), self.sim.data.qvel());
         let mut obs = vec![q[0], q[1].sin(), q[2].sin(), q[1].cos(), q[2].cos()];
         obs.extend(v.iter().map(|x| x.clamp(-10.0, 10.0)));
-        obs.push(self.data.qfrc_constraint()[0].clamp(-10.0, 10.0));
+        obs.push(self.sim.data.qfrc_constraint()[0].clamp(-10.0, 10.0));
         obs
     }
 
@@ -163,7 +150,7 @@ impl InvertedDoublePendulum {
 
     /// The cart's position and the two hinge angles (rad).
     pub fn positions(&self) -> [f64; 3] {
-        let q = self.data.qpos();
+        let q = self.sim.data.qpos();
         [q[0], q[1], q[2]]
     }
 }
@@ -192,9 +179,7 @@ impl Env for InvertedDoublePendulum {
         let qvel: Vec<f64> = (0..3)
             .map(|_| noise * self.rng.sample::<f64, _>(StandardNormal))
             .collect();
-        self.data.reset();
-        self.set_state(&qpos, &qvel, &[0.0; 3], 0.0)
-            .expect("the model's sizes");
+        self.sim.reset_to(&qpos, &qvel).expect("the model's sizes");
         self.steps = 0;
         self.last_reward = DoublePendulumReward::default();
         self.observation_f64().iter().map(|&x| x as f32).collect()
@@ -203,14 +188,11 @@ impl Env for InvertedDoublePendulum {
     fn step(&mut self, action: &[f32]) -> Result<Step> {
         check_action(&self.action_space, action)?;
         // MuJoCo clamps the control to its range, as in Gymnasium.
-        self.data.ctrl_mut()[0] = f64::from(action[0]);
-        for _ in 0..Self::FRAME_SKIP {
-            self.data.step();
-        }
+        self.sim.advance(&[f64::from(action[0])], Self::FRAME_SKIP);
         self.steps += 1;
-        let [x, _, y] = self.data.site_xpos()[0];
+        let [x, _, y] = self.sim.data.site_xpos()[0];
         let terminated = y <= 1.0;
-        let (w1, w2) = (self.data.qvel()[1], self.data.qvel()[2]);
+        let (w1, w2) = (self.sim.data.qvel()[1], self.sim.data.qvel()[2]);
         self.last_reward = DoublePendulumReward {
             reward_survive: if terminated {
                 0.0

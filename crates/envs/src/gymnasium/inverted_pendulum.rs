@@ -5,7 +5,9 @@ use std::sync::{Arc, OnceLock};
 use mujoco_rs::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rl_core::{BoxSpace, Env, Result, RlError, Step, env::check_action};
+use rl_core::{BoxSpace, Env, Result, Step, env::check_action};
+
+use super::simulation::{Simulation, compiled};
 
 /// Our model of Gymnasium's `inverted_pendulum.xml`, written out: the same bodies, geoms
 /// (so the same masses and inertias from their volumes at MuJoCo's default density), joints,
@@ -39,15 +41,7 @@ pub const INVERTED_PENDULUM_MJCF: &str = r#"<mujoco model="inverted-pendulum">
 /// The compiled model, once per process.
 fn model() -> Result<Arc<MjModel>> {
     static MODEL: OnceLock<std::result::Result<Arc<MjModel>, String>> = OnceLock::new();
-    MODEL
-        .get_or_init(|| {
-            crate::mujoco_model::warnings_to_stderr();
-            MjModel::from_xml_string(INVERTED_PENDULUM_MJCF)
-                .map(Arc::new)
-                .map_err(|e| e.to_string())
-        })
-        .clone()
-        .map_err(|e| RlError::InvalidConfig(format!("the inverted pendulum's model: {e}")))
+    compiled(&MODEL, INVERTED_PENDULUM_MJCF, "the inverted pendulum")
 }
 
 /// Gymnasium's `InvertedPendulum-v5`: observation `[cart x, pole angle, their velocities]`,
@@ -67,7 +61,7 @@ fn model() -> Result<Arc<MjModel>> {
 /// assert_eq!((step.reward, step.terminated), (1.0, false));
 /// ```
 pub struct InvertedPendulum {
-    data: MjData<Arc<MjModel>>,
+    sim: Simulation,
     rng: ChaCha8Rng,
     steps: usize,
     observation_space: BoxSpace,
@@ -91,7 +85,7 @@ impl InvertedPendulum {
     pub fn new() -> Result<Self> {
         let model = model()?;
         Ok(Self {
-            data: MjData::new(model),
+            sim: Simulation::new(model),
             rng: ChaCha8Rng::seed_from_u64(0),
             steps: 0,
             observation_space: BoxSpace::unbounded(4),
@@ -101,7 +95,7 @@ impl InvertedPendulum {
 
     /// The compiled model.
     pub fn model(&self) -> &MjModel {
-        self.data.model()
+        self.sim.data.model()
     }
 
     /// Sets the state (positions, velocities, the solver's warm start and the time), as the
@@ -116,32 +110,23 @@ impl InvertedPendulum {
         warmstart: &[f64],
         time: f64,
     ) -> Result<()> {
-        let lengths_fit = qpos.len() == 2 && qvel.len() == 2 && warmstart.len() == 2;
-        rl_core::error::require(
-            lengths_fit,
-            "the inverted pendulum has 2 positions and 2 velocities",
-        )?;
-        self.data.qpos_mut().copy_from_slice(qpos);
-        self.data.qvel_mut().copy_from_slice(qvel);
-        self.data.qacc_warmstart_mut().copy_from_slice(warmstart);
-        self.data.set_time(time);
-        self.data.forward();
-        Ok(())
+        self.sim.set_state(qpos, qvel, warmstart, time)
     }
 
     /// The observation in full precision: positions, then velocities.
     pub fn observation_f64(&self) -> Vec<f64> {
-        self.data
+        self.sim
+            .data
             .qpos()
             .iter()
-            .chain(self.data.qvel())
+            .chain(self.sim.data.qvel())
             .copied()
             .collect()
     }
 
     /// The cart's position and the pole's angle (rad, 0 upright).
     pub fn positions(&self) -> [f64; 2] {
-        [self.data.qpos()[0], self.data.qpos()[1]]
+        [self.sim.data.qpos()[0], self.sim.data.qpos()[1]]
     }
 }
 
@@ -166,9 +151,7 @@ impl Env for InvertedPendulum {
         let mut draw = || self.rng.random_range(-noise..=noise);
         let qpos = [draw(), draw()];
         let qvel = [draw(), draw()];
-        self.data.reset();
-        self.set_state(&qpos, &qvel, &[0.0; 2], 0.0)
-            .expect("the model's sizes");
+        self.sim.reset_to(&qpos, &qvel).expect("the model's sizes");
         self.steps = 0;
         self.observation_f64().iter().map(|&x| x as f32).collect()
     }
@@ -176,10 +159,7 @@ impl Env for InvertedPendulum {
     fn step(&mut self, action: &[f32]) -> Result<Step> {
         check_action(&self.action_space, action)?;
         // MuJoCo clamps the control to its range, as in Gymnasium.
-        self.data.ctrl_mut()[0] = f64::from(action[0]);
-        for _ in 0..Self::FRAME_SKIP {
-            self.data.step();
-        }
+        self.sim.advance(&[f64::from(action[0])], Self::FRAME_SKIP);
         self.steps += 1;
         let observation = self.observation_f64();
         let terminated =

@@ -5,6 +5,7 @@
 
 mod inverted_double_pendulum;
 mod inverted_pendulum;
+mod simulation;
 
 pub use inverted_double_pendulum::{
     DoublePendulumReward, INVERTED_DOUBLE_PENDULUM_MJCF, InvertedDoublePendulum,
