@@ -118,7 +118,13 @@ fn every_shipped_preset_resolves_for_both_algorithms() {
         let s =
             RunSettings::resolve(&EnvCatalog::builtin(), &config, &Overrides::default()).unwrap();
         for algorithm in Algorithm::ALL {
-            s.check(&EnvCatalog::builtin(), algorithm).unwrap();
+            match s.check(&EnvCatalog::builtin(), algorithm) {
+                Ok(()) => {}
+                // Without MuJoCo the MuJoCo envs cannot be built to learn their sizes; their
+                // algorithm settings are still checked above by resolving them.
+                Err(e) if !cfg!(feature = "mujoco") && e.to_string().contains("needs MuJoCo") => {}
+                Err(e) => panic!("{}: {algorithm}: {e}", path.display()),
+            }
         }
         assert!(config.steps().unwrap().is_some(), "{}", path.display());
         seen += 1;
