@@ -4,11 +4,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use rl_core::{Result, RlError};
+use rl_runner::EnvCatalog;
 use rl_runner::checkpoint::TrainedOn;
 use rl_runner::config::RunConfig;
 use rl_runner::evaluation::Perturbation;
 use rl_runner::spec::EnvChoice;
-use rl_runner::{EnvCatalog, Overrides, RunSettings};
 
 /// The main job's preset: what `train` runs when neither `--config` nor `--env` is given,
 /// built into the binary with the preset it extends.
@@ -76,8 +76,13 @@ impl EnvArgs {
             }
         }
         self.apply(&mut config)?;
-        let settings = RunSettings::resolve(catalog, &config, &Overrides::default())?;
-        Ok(settings.env)
+        let name = config
+            .env()
+            .name
+            .clone()
+            .unwrap_or_else(|| rl_runner::spec::DEFAULT_ENV.to_string());
+        let options = catalog.get(&name)?.resolve_options(&config.env().options)?;
+        Ok(EnvChoice { name, options })
     }
 }
 

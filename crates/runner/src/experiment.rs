@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 use std::time::Instant;
 
 use rl_algos::TrainingState;
-use rl_core::Result;
+use rl_core::{Policy, Result};
 
 use crate::agent::DynAgent;
 use crate::catalog::EnvCatalog;
@@ -80,8 +80,16 @@ pub fn run(
 ) -> Result<RunOutcome> {
     let settings = &spec.settings;
     let entry = catalog.get(&settings.env.name)?;
-    settings.check(catalog, spec.algorithm)?;
+    // The full check, without building an env only to learn its sizes: the agent's policy
+    // has them.
+    settings.check_sizes(spec.algorithm)?;
     let mut agent = entry.agent(spec)?;
+    let policy = agent.policy();
+    settings.check_memory(
+        spec.algorithm,
+        policy.observation_dim(),
+        policy.action_dim(),
+    )?;
     if let Some(state) = resume {
         agent.restore(state)?;
     }

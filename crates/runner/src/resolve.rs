@@ -82,6 +82,14 @@ impl RunSettings {
     /// # Errors
     /// Naming the setting and what would fit.
     pub fn check(&self, catalog: &EnvCatalog, algorithm: Algorithm) -> Result<()> {
+        self.check_sizes(algorithm)?;
+        let (obs, act) = catalog.get(&self.env.name)?.dims(&self.env.options)?;
+        self.check_memory(algorithm, obs, act)
+    }
+
+    /// The checks of [`check`](Self::check) that need no env: counts, `algorithm`'s config,
+    /// its batch against the budget.
+    pub(crate) fn check_sizes(&self, algorithm: Algorithm) -> Result<()> {
         rl_core::error::require(self.eval_every > 0, "eval_every must be positive")?;
         rl_core::error::require(self.eval_episodes > 0, "eval_episodes must be positive")?;
         rl_core::error::require(self.threads > 0, "threads must be positive")?;
@@ -98,7 +106,13 @@ impl RunSettings {
                 self.steps
             )));
         }
-        let (obs, act) = catalog.get(&self.env.name)?.dims(&self.env.options)?;
+        Ok(())
+    }
+
+    /// Whether a batch of `algorithm` fits in memory on an env of `obs` observations and
+    /// `act` actions.
+    pub(crate) fn check_memory(&self, algorithm: Algorithm, obs: usize, act: usize) -> Result<()> {
+        let batch = self.common(algorithm).batch_size;
         let needed = batch as f64 * bytes_per_step(obs, act);
         if let Some(available) = available_memory()
             && needed > available as f64

@@ -216,9 +216,7 @@ impl CatalogEnv for CassieStandEnv {
     cassie_common!();
 
     fn factory(&self, _: &CassieStandOptions) -> rl_core::Result<super::env::Factory<Self::Env>> {
-        Err(rl_core::RlError::InvalidConfig(
-            "cassie-stand needs MuJoCo: build with --features mujoco (cargo xtask does)".into(),
-        ))
+        Err(super::env::needs_mujoco(self.name()))
     }
 
     fn perturbed(

@@ -151,3 +151,11 @@ pub trait CatalogEnv: Send + Sync + 'static {
         None
     }
 }
+
+/// The error of an env that needs MuJoCo in a build without the `mujoco` feature.
+#[cfg_attr(feature = "mujoco", allow(dead_code))]
+pub(super) fn needs_mujoco(name: &str) -> RlError {
+    RlError::InvalidConfig(format!(
+        "{name} needs MuJoCo: build with --features mujoco (cargo xtask does)"
+    ))
+}

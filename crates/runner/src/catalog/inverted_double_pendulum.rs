@@ -1,7 +1,7 @@
 //! `inverted-double-pendulum`: Gymnasium's InvertedDoublePendulum-v5 (MuJoCo).
 
 use super::env::{CatalogEnv, EnvDefaults, NoOptions};
-use super::inverted_pendulum::{balances, defaults};
+use super::inverted_pendulum::{balancing, defaults};
 use crate::evaluation::Success;
 
 /// InvertedDoublePendulum-v5 (`rl_envs::gymnasium::InvertedDoublePendulum`), with the
@@ -24,11 +24,7 @@ macro_rules! double_pendulum_common {
         }
 
         fn success(&self) -> Option<Success> {
-            Some(Success {
-                label: "balances",
-                criterion: "every episode the full 1000 steps",
-                test: balances,
-            })
+            Some(balancing())
         }
     };
 }
@@ -107,9 +103,6 @@ impl CatalogEnv for InvertedDoublePendulumEnv {
     double_pendulum_common!();
 
     fn factory(&self, _: &NoOptions) -> rl_core::Result<super::env::Factory<Self::Env>> {
-        Err(rl_core::RlError::InvalidConfig(
-            "inverted-double-pendulum needs MuJoCo: build with --features mujoco (cargo xtask does)"
-                .into(),
-        ))
+        Err(super::env::needs_mujoco(self.name()))
     }
 }

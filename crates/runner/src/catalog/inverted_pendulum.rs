@@ -6,9 +6,18 @@ use crate::evaluation::{EvalSummary, Success};
 /// InvertedPendulum-v5 (`rl_envs::gymnasium::InvertedPendulum`).
 pub struct InvertedPendulumEnv;
 
-/// Balanced: every evaluation episode runs the full 1000 steps (return 1000).
-pub(super) fn balances(summary: &EvalSummary) -> bool {
+/// Balanced: every evaluation episode runs the full 1000 steps.
+fn balances(summary: &EvalSummary) -> bool {
     summary.full_length_fraction() >= 1.0
+}
+
+/// The balancing tasks' success: [`balances`].
+pub(super) fn balancing() -> Success {
+    Success {
+        label: "balances",
+        criterion: "every episode the full 1000 steps",
+        test: balances,
+    }
 }
 
 /// RL Zoo's settings for InvertedPendulum (TRPO and PPO: batches of 2048 to 5000 steps,
@@ -43,11 +52,7 @@ macro_rules! inverted_pendulum_common {
         }
 
         fn success(&self) -> Option<Success> {
-            Some(Success {
-                label: "balances",
-                criterion: "every episode the full 1000 steps",
-                test: balances,
-            })
+            Some(balancing())
         }
     };
 }
@@ -122,9 +127,6 @@ impl CatalogEnv for InvertedPendulumEnv {
     inverted_pendulum_common!();
 
     fn factory(&self, _: &NoOptions) -> rl_core::Result<super::env::Factory<Self::Env>> {
-        Err(rl_core::RlError::InvalidConfig(
-            "inverted-pendulum needs MuJoCo: build with --features mujoco (cargo xtask does)"
-                .into(),
-        ))
+        Err(super::env::needs_mujoco(self.name()))
     }
 }
