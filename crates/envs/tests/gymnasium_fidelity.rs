@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use mujoco_rs::prelude::*;
 use rl_core::Env;
-use rl_envs::gymnasium::{InvertedDoublePendulum, InvertedPendulum};
+use rl_envs::gymnasium::{InvertedDoublePendulum, InvertedPendulum, Locomotion, LocomotionTask};
 
 mod common;
 
@@ -50,6 +50,25 @@ fn same_figures(ours: &MjModel, theirs: &MjModel) {
     assert_eq!(ours.geom_size(), theirs.geom_size());
     assert_eq!(ours.jnt_margin(), theirs.jnt_margin());
     assert_eq!(ours.site_pos(), theirs.site_pos());
+    // What contacts, limits and passive forces depend on (the locomotion tasks).
+    assert_eq!(ours.opt().density, theirs.opt().density);
+    assert_eq!(ours.opt().viscosity, theirs.opt().viscosity);
+    assert_eq!(ours.qpos0(), theirs.qpos0());
+    assert_eq!(ours.geom_friction(), theirs.geom_friction());
+    assert_eq!(ours.geom_solref(), theirs.geom_solref());
+    assert_eq!(ours.geom_solimp(), theirs.geom_solimp());
+    assert_eq!(ours.geom_margin(), theirs.geom_margin());
+    assert_eq!(ours.geom_condim(), theirs.geom_condim());
+    assert_eq!(ours.geom_contype(), theirs.geom_contype());
+    assert_eq!(ours.geom_conaffinity(), theirs.geom_conaffinity());
+    assert_eq!(ours.geom_pos(), theirs.geom_pos());
+    assert_eq!(ours.geom_quat(), theirs.geom_quat());
+    assert_eq!(ours.jnt_stiffness(), theirs.jnt_stiffness());
+    assert_eq!(ours.jnt_solref(), theirs.jnt_solref());
+    assert_eq!(ours.jnt_solimp(), theirs.jnt_solimp());
+    assert_eq!(ours.jnt_pos(), theirs.jnt_pos());
+    assert_eq!(ours.jnt_axis(), theirs.jnt_axis());
+    assert_eq!(ours.dof_frictionloss(), theirs.dof_frictionloss());
 }
 
 /// The recorded steps of `file`: each with the state before it.
@@ -234,4 +253,144 @@ fn a_seeded_double_pendulum_reset_has_gymnasiums_noise() {
         var(&positions)
     );
     assert!((var(&speeds) / 0.01 - 1.0).abs() < 0.15, "{}", var(&speeds));
+}
+
+/// Gymnasium's model file and trace of a locomotion task.
+fn locomotion_files(task: LocomotionTask) -> (&'static str, &'static str) {
+    match task {
+        LocomotionTask::Hopper => ("hopper.xml", "Hopper-v5.json"),
+        LocomotionTask::Walker2d => ("walker2d_v5.xml", "Walker2d-v5.json"),
+        LocomotionTask::HalfCheetah => ("half_cheetah.xml", "HalfCheetah-v5.json"),
+        LocomotionTask::Swimmer => ("swimmer.xml", "Swimmer-v5.json"),
+    }
+}
+
+#[test]
+fn the_locomotion_models_have_gymnasiums_figures() {
+    for task in LocomotionTask::ALL {
+        let Some(xml) = reference_file(locomotion_files(task).0) else {
+            return;
+        };
+        let theirs = MjModel::from_xml(&xml).unwrap();
+        same_figures(Locomotion::new(task).unwrap().model(), &theirs);
+    }
+}
+
+/// One step from every recorded state of `task`: Gymnasium's observation, reward, flags and
+/// every `info` value (and no other `info` key).
+fn one_step_from_every_recorded_state(task: LocomotionTask) {
+    let Some(steps) = recorded_steps(locomotion_files(task).1) else {
+        return;
+    };
+    let mut env = Locomotion::new(task).unwrap();
+    for (n, step) in steps.iter().enumerate() {
+        env.reset(Some(0));
+        env.set_state(
+            &vector(&step["qpos_before"]),
+            &vector(&step["qvel_before"]),
+            &vector(&step["qacc_warmstart_before"]),
+            step["time_before"].as_f64().unwrap(),
+        )
+        .unwrap();
+        let action: Vec<f32> = vector(&step["action"]).iter().map(|&a| a as f32).collect();
+        let ours = env.step(&action).unwrap();
+        let expected = vector(&step["obs"]);
+        assert_eq!(env.observation_f64().len(), expected.len());
+        for (i, (o, e)) in env.observation_f64().iter().zip(&expected).enumerate() {
+            assert!(close(*o, *e), "{task:?} obs[{i}] {o} vs {e} at step {n}");
+        }
+        let reward = step["reward"].as_f64().unwrap();
+        assert!(
+            close(ours.reward, reward),
+            "{task:?} reward {} vs {reward} at step {n}",
+            ours.reward
+        );
+        let info = step["info"].as_object().unwrap();
+        let keys: Vec<&str> = env.info().iter().map(|(k, _)| *k).collect();
+        let theirs: Vec<&str> = info.keys().map(String::as_str).collect();
+        assert_eq!(
+            keys.len(),
+            theirs.len(),
+            "{task:?} info keys {keys:?} vs {theirs:?}"
+        );
+        for (key, value) in env.info() {
+            let expected = info[key].as_f64().unwrap();
+            assert!(
+                close(value, expected),
+                "{task:?} {key} {value} vs {expected} at step {n}"
+            );
+        }
+        assert_eq!(
+            ours.terminated,
+            step["terminated"].as_bool().unwrap(),
+            "{task:?} step {n}"
+        );
+        assert_eq!(ours.truncated, step["truncated"].as_bool().unwrap());
+    }
+    assert!(steps.len() >= 100, "{task:?}: {} steps", steps.len());
+}
+
+#[test]
+fn one_step_from_every_recorded_state_is_gymnasiums_hopper_step() {
+    one_step_from_every_recorded_state(LocomotionTask::Hopper);
+}
+
+#[test]
+fn one_step_from_every_recorded_state_is_gymnasiums_walker2d_step() {
+    one_step_from_every_recorded_state(LocomotionTask::Walker2d);
+}
+
+#[test]
+fn one_step_from_every_recorded_state_is_gymnasiums_half_cheetah_step() {
+    one_step_from_every_recorded_state(LocomotionTask::HalfCheetah);
+}
+
+#[test]
+fn one_step_from_every_recorded_state_is_gymnasiums_swimmer_step() {
+    one_step_from_every_recorded_state(LocomotionTask::Swimmer);
+}
+
+/// Variance of `v` about its mean.
+fn variance(v: &[f64]) -> f64 {
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64
+}
+
+#[test]
+fn a_seeded_locomotion_reset_has_gymnasiums_noise() {
+    for task in LocomotionTask::ALL {
+        let spec = task.spec();
+        let mut env = Locomotion::new(task).unwrap();
+        let rest = env.model().qpos0().to_vec();
+        assert_eq!(
+            env.reset(Some(3)),
+            env.reset(Some(3)),
+            "{task:?}: a seed repeats"
+        );
+        let (mut positions, mut velocities) = (Vec::new(), Vec::new());
+        for seed in 0..300 {
+            env.reset(Some(seed));
+            positions.extend(env.data().qpos().iter().zip(&rest).map(|(q, r)| q - r));
+            velocities.extend(env.data().qvel().iter().copied());
+            assert!(env.is_healthy(), "{task:?}: an unhealthy start");
+        }
+        let s = spec.reset_noise_scale;
+        assert!(
+            positions.iter().all(|x| x.abs() <= s * (1.0 + 1e-9)),
+            "{task:?}"
+        );
+        let uniform = s * s / 3.0;
+        assert!(
+            (variance(&positions) / uniform - 1.0).abs() < 0.15,
+            "{task:?} positions"
+        );
+        let expected = match spec.velocity_noise {
+            rl_envs::gymnasium::VelocityNoise::Uniform => uniform,
+            rl_envs::gymnasium::VelocityNoise::Normal => s * s,
+        };
+        assert!(
+            (variance(&velocities) / expected - 1.0).abs() < 0.15,
+            "{task:?} velocities"
+        );
+    }
 }

@@ -2,12 +2,27 @@
 //! observations, rewards, termination, frame skip and reset noise (feature `mujoco`).
 //! Fidelity tests (`tests/gymnasium_fidelity.rs`) hold them against Gymnasium's models and
 //! against step-by-step traces recorded with gymnasium 1.4.0 on MuJoCo 3.17.0.
+//!
+//! The balance tasks are an env each ([`InvertedPendulum`], [`InvertedDoublePendulum`]); the
+//! four locomotion tasks are one env, [`Locomotion`], of a [`LocomotionTask`].
 
+mod half_cheetah;
+mod hopper;
 mod inverted_double_pendulum;
 mod inverted_pendulum;
+mod locomotion;
 mod simulation;
+mod swimmer;
+mod walker2d;
 
+pub use half_cheetah::HALF_CHEETAH_MJCF;
+pub use hopper::HOPPER_MJCF;
 pub use inverted_double_pendulum::{
     DoublePendulumReward, INVERTED_DOUBLE_PENDULUM_MJCF, InvertedDoublePendulum,
 };
 pub use inverted_pendulum::{INVERTED_PENDULUM_MJCF, InvertedPendulum};
+pub use locomotion::{
+    HealthyRanges, Locomotion, LocomotionInfo, LocomotionTask, TaskSpec, VelocityNoise,
+};
+pub use swimmer::SWIMMER_MJCF;
+pub use walker2d::WALKER2D_MJCF;
