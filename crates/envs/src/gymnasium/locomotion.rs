@@ -45,6 +45,14 @@ impl LocomotionTask {
         }
     }
 
+    /// The env step's duration, the model's timestep times the frame skip (s).
+    ///
+    /// # Errors
+    /// If MuJoCo cannot compile the model.
+    pub fn dt(self) -> Result<f64> {
+        Ok(self.model()?.opt().timestep * self.spec().frame_skip as f64)
+    }
+
     /// The compiled model, once per process and task.
     fn model(self) -> Result<Arc<MjModel>> {
         type Cell = OnceLock<std::result::Result<Arc<MjModel>, String>>;
@@ -162,6 +170,9 @@ pub struct Locomotion {
     rng: ChaCha8Rng,
     steps: usize,
     clip_actions: bool,
+    noise_multiplier: f64,
+    push: Option<(usize, f64)>,
+    total_mass: f64,
     dt: f64,
     rest_qpos: Vec<f64>,
     last_info: LocomotionInfo,
@@ -183,6 +194,7 @@ impl Locomotion {
         let (nq, nv, nu) = (model.ffi().nq, model.ffi().nv, model.ffi().nu);
         let dt = model.opt().timestep * spec.frame_skip as f64;
         let rest_qpos = model.qpos0().to_vec();
+        let total_mass = model.body_mass().iter().sum();
         let obs_dim = nq as usize - spec.excluded_positions + nv as usize;
         Ok(Self {
             task,
@@ -191,6 +203,9 @@ impl Locomotion {
             rng: ChaCha8Rng::seed_from_u64(0),
             steps: 0,
             clip_actions: false,
+            noise_multiplier: 1.0,
+            push: None,
+            total_mass,
             dt,
             rest_qpos,
             last_info: LocomotionInfo::default(),
@@ -203,6 +218,40 @@ impl Locomotion {
     pub fn with_action_clipping(mut self, clip: bool) -> Self {
         self.clip_actions = clip;
         self
+    }
+
+    /// Multiplies the reset noise (1: Gymnasium's), for robustness sweeps.
+    ///
+    /// # Errors
+    /// If `multiplier` is negative or not finite.
+    pub fn with_reset_noise_multiplier(mut self, multiplier: f64) -> Result<Self> {
+        if !(multiplier.is_finite() && multiplier >= 0.0) {
+            return Err(rl_core::RlError::InvalidConfig(format!(
+                "the reset noise scale must be a non-negative number, not {multiplier}"
+            )));
+        }
+        self.noise_multiplier = multiplier;
+        Ok(self)
+    }
+
+    /// Pushes the whole robot along +x before env step `step` of every episode: its x
+    /// velocity changes by `impulse` (N s) over its total mass.
+    ///
+    /// # Errors
+    /// If `impulse` is not finite.
+    pub fn with_push(mut self, step: usize, impulse: f64) -> Result<Self> {
+        if !impulse.is_finite() {
+            return Err(rl_core::RlError::InvalidConfig(format!(
+                "the push impulse must be a number, not {impulse}"
+            )));
+        }
+        self.push = Some((step, impulse));
+        Ok(self)
+    }
+
+    /// The robot's mass (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
     }
 
     /// Which task this is.
@@ -218,6 +267,21 @@ impl Locomotion {
     /// The simulation's state (body positions for drawing).
     pub fn data(&self) -> &MjData<Arc<MjModel>> {
         &self.sim.data
+    }
+
+    /// Every capsule's two end points in the world (m), for stick figures.
+    pub fn capsules(&self) -> Vec<[[f64; 3]; 2]> {
+        let (model, data) = (self.model(), &self.sim.data);
+        (0..model.ffi().ngeom as usize)
+            .filter(|&g| model.geom_type()[g] == MjtGeomBase::mjGEOM_CAPSULE)
+            .map(|g| {
+                let (c, m) = (data.geom_xpos()[g], data.geom_xmat()[g]);
+                let half = model.geom_size()[g][1];
+                // The capsule's axis is its frame's z: xmat's (row-major) third column.
+                let end = |s: f64| std::array::from_fn(|i| c[i] + s * half * m[3 * i + 2]);
+                [end(1.0), end(-1.0)]
+            })
+            .collect()
     }
 
     /// The env step's duration, `timestep * frame_skip` (s).
@@ -320,7 +384,7 @@ impl Env for Locomotion {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
-        let noise = self.spec.reset_noise_scale;
+        let noise = self.spec.reset_noise_scale * self.noise_multiplier;
         let qpos: Vec<f64> = self
             .rest_qpos
             .iter()
@@ -352,6 +416,12 @@ impl Env for Locomotion {
                 }
             })
             .collect();
+        if let Some((step, impulse)) = self.push
+            && step == self.steps
+        {
+            // The planar root's x slide carries the whole robot.
+            self.sim.data.qvel_mut()[0] += impulse / self.total_mass;
+        }
         let before = self.planar_position();
         // MuJoCo clamps the control to its range, as in Gymnasium.
         self.sim.advance(&action, self.spec.frame_skip);

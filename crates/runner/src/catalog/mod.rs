@@ -28,7 +28,7 @@
 //! let mut catalog = EnvCatalog::builtin();
 //! catalog.register(MyPendulum).unwrap();
 //! assert!(catalog.get("my-pendulum").is_ok());
-//! let unknown = catalog.get("hopper").err().unwrap().to_string();
+//! let unknown = catalog.get("ant").err().unwrap().to_string();
 //! assert!(unknown.contains("my-pendulum"), "{unknown}");
 //! ```
 
@@ -37,6 +37,7 @@ mod entry;
 mod env;
 mod inverted_double_pendulum;
 mod inverted_pendulum;
+mod locomotion;
 mod pendulum;
 mod point_mass;
 
@@ -50,6 +51,7 @@ pub use entry::EnvEntry;
 pub use env::{CatalogEnv, EnvDefaults, EnvOptions, Factory, NoOptions};
 pub use inverted_double_pendulum::InvertedDoublePendulumEnv;
 pub use inverted_pendulum::InvertedPendulumEnv;
+pub use locomotion::{LocomotionEnv, LocomotionOptions};
 pub use pendulum::PendulumEnv;
 pub use point_mass::PointMassEnv;
 
@@ -66,7 +68,8 @@ impl EnvCatalog {
     }
 
     /// The envs this workspace ships: `pendulum`, `point-mass`, and with the `mujoco` feature
-    /// `cassie-stand` and Gymnasium's `inverted-pendulum` and `inverted-double-pendulum`.
+    /// `cassie-stand` and Gymnasium's `inverted-pendulum`, `inverted-double-pendulum`,
+    /// `hopper`, `walker2d`, `half-cheetah` and `swimmer`.
     pub fn builtin() -> Self {
         let mut catalog = Self::new();
         catalog.register(PendulumEnv).expect("a fresh name");
@@ -76,6 +79,9 @@ impl EnvCatalog {
         catalog
             .register(InvertedDoublePendulumEnv)
             .expect("a fresh name");
+        for task in LocomotionEnv::all() {
+            catalog.register(task).expect("a fresh name");
+        }
         catalog
     }
 
