@@ -307,6 +307,37 @@ fn cassie_stand_operational_space_over_mpi_is_the_one_process_run() {
     );
 }
 
+/// Gymnasium's tasks too: Hopper with TRPO (episodes that end early, so the ranks' path
+/// counts differ), Walker2d with PPO.
+#[cfg(feature = "mujoco")]
+#[test]
+fn gymnasium_locomotion_over_mpi_is_the_one_process_run() {
+    same_run_on_every_rank_count(
+        "hopper-trpo",
+        &[
+            "--config",
+            "configs/hopper.json",
+            "--steps",
+            "1200",
+            "--set",
+            "trpo.batch_size=600",
+        ],
+    );
+    same_run_on_every_rank_count(
+        "walker2d-ppo",
+        &[
+            "--config",
+            "configs/walker2d.json",
+            "--algo",
+            "ppo",
+            "--steps",
+            "1200",
+            "--set",
+            "ppo.batch_size=600",
+        ],
+    );
+}
+
 #[test]
 fn ranks_with_another_config_end_the_run_on_rank_0_before_anything_is_written() {
     if !have_mpirun() {

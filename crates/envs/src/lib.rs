@@ -3,7 +3,7 @@
 //! - [`Pendulum`]: Gymnasium's `Pendulum-v1`, the standard sanity check for continuous control.
 //! - [`PointMass`]: a linear-quadratic problem whose optimum (LQR) is known.
 //! - `cassie` (feature `mujoco`): the planar Cassie and its standing task.
-//! - `gymnasium` (feature `mujoco`): Gymnasium's MuJoCo v5 tasks (so far `InvertedPendulum` and `InvertedDoublePendulum`).
+//! - `gymnasium` (feature `mujoco`): Gymnasium's MuJoCo v5 tasks (`InvertedPendulum`, `InvertedDoublePendulum`, and `Locomotion`: Hopper, Walker2d, HalfCheetah, Swimmer).
 
 mod pendulum;
 mod point_mass;
