@@ -400,9 +400,9 @@ fn unknown_envs_and_options_are_errors_naming_them() {
             .unwrap_err()
             .to_string()
     };
-    let err = resolve(r#"{"env": {"name": "hopper"}}"#);
+    let err = resolve(r#"{"env": {"name": "humanoid"}}"#);
     assert!(
-        err.contains("hopper") && err.contains("cassie-stand"),
+        err.contains("humanoid") && err.contains("cassie-stand"),
         "{err}"
     );
     let err = resolve(r#"{"env": {"name": "pendulum", "action_space": "torque"}}"#);
