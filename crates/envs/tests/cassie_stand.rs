@@ -254,3 +254,76 @@ fn reset_noise_and_pushes_act_as_specified() {
         .is_err()
     );
 }
+
+/// Random pushes (the push-trained stand): each seeded reset draws its own push, the same
+/// for the same seed, in the configured ranges and in both directions; the push acts at its
+/// drawn step; bad ranges are errors naming the field.
+#[test]
+fn random_pushes_are_drawn_per_episode_within_their_ranges() {
+    use rl_envs::cassie::RandomPushes;
+    let mut env = env();
+    env.set_reset_noise(0.0).unwrap();
+    let pushes = RandomPushes {
+        probability: 1.0,
+        first_step: 3,
+        last_step: 12,
+        min_impulse: 3.0,
+        max_impulse: 6.0,
+    };
+    env.set_random_pushes(Some(pushes)).unwrap();
+    let mass: f64 = env.model().body_mass().iter().sum();
+    // Per episode: the step at which the forward momentum jumps, and by how much.
+    let episode = |env: &mut CassieStand, seed: u64| {
+        env.reset(Some(seed));
+        let mut last = env.centre_of_mass_velocity_x();
+        let mut jump = (0, 0.0_f64);
+        for step in 0..16 {
+            let action = env.standing_action().unwrap();
+            env.step(&action).unwrap();
+            let vx = env.centre_of_mass_velocity_x();
+            let gained = mass * (vx - last);
+            if gained.abs() > jump.1.abs() {
+                jump = (step, gained);
+            }
+            last = vx;
+        }
+        jump
+    };
+    let jumps: Vec<_> = (0..8).map(|seed| episode(&mut env, seed)).collect();
+    for &(step, gained) in &jumps {
+        assert!((3..=12).contains(&step), "{jumps:?}");
+        assert!(
+            (2.6..=6.6).contains(&gained.abs()),
+            "an impulse of 3-6 N s: {jumps:?}"
+        );
+    }
+    assert!(jumps.iter().any(|j| j.1 > 0.0) && jumps.iter().any(|j| j.1 < 0.0));
+    assert!(jumps.windows(2).any(|w| w[0].0 != w[1].0), "{jumps:?}");
+    assert_eq!(
+        episode(&mut env, 5),
+        jumps[5],
+        "the same seed, the same push"
+    );
+    let mut bad = |p: RandomPushes| env.set_random_pushes(Some(p)).unwrap_err().to_string();
+    assert!(
+        bad(RandomPushes {
+            probability: 1.5,
+            ..pushes
+        })
+        .contains("probability")
+    );
+    assert!(
+        bad(RandomPushes {
+            first_step: 20,
+            ..pushes
+        })
+        .contains("first_step")
+    );
+    assert!(
+        bad(RandomPushes {
+            min_impulse: 9.0,
+            ..pushes
+        })
+        .contains("min_impulse")
+    );
+}

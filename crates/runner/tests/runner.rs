@@ -286,6 +286,62 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
     }
 }
 
+/// The push-trained stand (`env.pushes`): training episodes are pushed (the returns differ
+/// from the unpushed task's), the run is the same on 1 and 2 threads, and bad ranges are
+/// errors naming the field.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
+    let json = |pushes: &str| {
+        format!(
+            r#"{{"env": {{"name": "cassie-stand", "action_space": "operational-space"{pushes}}},
+                 "trpo": {{"batch_size": 1000, "max_path_length": 300}}}}"#
+        )
+    };
+    let pushed = json(
+        r#", "pushes": {"first_step": 5, "last_step": 50, "min_impulse": 20, "max_impulse": 30}"#,
+    );
+    let rows = |json: &str, threads: usize| -> Vec<_> {
+        let mut s = settings(json, 2000);
+        s.threads = threads;
+        s.eval_every = 100;
+        s.eval_episodes = 1;
+        run(
+            &EnvCatalog::builtin(),
+            &spec(Algorithm::Trpo, 0, s),
+            None,
+            &mut |_: &CurvePoint| {},
+        )
+        .unwrap()
+        .curve
+        .iter()
+        .map(|p| p.stats.without_times())
+        .collect()
+    };
+    let calm = rows(&json(""), 2);
+    let shoved = rows(&pushed, 2);
+    assert_ne!(calm, shoved, "20-30 N s pushes change the episodes");
+    assert_eq!(shoved, rows(&pushed, 1), "1 and 2 threads");
+    let config = RunConfig::from_json_str(
+        &json(
+            r#", "pushes": {"first_step": 9, "last_step": 5, "min_impulse": 1, "max_impulse": 2}"#,
+        ),
+        "inline",
+    )
+    .unwrap();
+    let s = RunSettings::resolve(&EnvCatalog::builtin(), &config, &Overrides::default()).unwrap();
+    let err = run(
+        &EnvCatalog::builtin(),
+        &spec(Algorithm::Trpo, 0, s),
+        None,
+        &mut |_: &CurvePoint| {},
+    )
+    .err()
+    .expect("first_step after last_step")
+    .to_string();
+    assert!(err.contains("first_step"), "{err}");
+}
+
 /// A run stopped after any iteration and resumed from the checkpoint the runner handed out
 /// then gives the rows of the uninterrupted run, bit for bit (timings aside): TRPO with the
 /// tuned torque preset (normalised observations, an MLP baseline with Adam) and REINFORCE in

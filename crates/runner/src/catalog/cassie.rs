@@ -45,6 +45,42 @@ pub struct CassieStandOptions {
     /// instead of the built-in model; stored absolute.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<PathBuf>,
+    /// Push the robot during training and evaluation episodes, at most once each, with a
+    /// random impulse at a random step (the push-trained stand); absent: never (the study's
+    /// task). Robustness sweeps push on their own terms instead.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pushes: Option<PushOptions>,
+}
+
+/// The pushes of a push-trained `cassie-stand` (`env.pushes`): one per episode with
+/// probability `probability`, at a control step uniform in `first_step..=last_step`, of an
+/// impulse uniform in `min_impulse..=max_impulse` N s along the walking direction, forwards or
+/// backwards with equal chance.
+///
+/// ```
+/// let p: rl_runner::catalog::PushOptions = serde_json::from_str(
+///     r#"{"first_step": 50, "last_step": 800, "min_impulse": 4, "max_impulse": 14}"#,
+/// ).unwrap();
+/// assert_eq!(p.probability, 1.0);
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PushOptions {
+    /// The chance that an episode is pushed, in [0, 1] (default 1).
+    #[serde(default = "always")]
+    pub probability: f64,
+    /// The earliest control step (5 ms each) of a push.
+    pub first_step: usize,
+    /// The latest control step of a push.
+    pub last_step: usize,
+    /// The smallest impulse's size (N s).
+    pub min_impulse: f64,
+    /// The largest impulse's size (N s).
+    pub max_impulse: f64,
+}
+
+fn always() -> f64 {
+    1.0
 }
 
 /// The planar Cassie standing task.
@@ -135,11 +171,24 @@ mod with_mujoco {
 
         fn factory(&self, options: &CassieStandOptions) -> Result<Factory<CassieStand>> {
             let (cassie, kind) = Self::standing(options)?;
+            let pushes = options
+                .pushes
+                .as_ref()
+                .map(|p| rl_envs::cassie::RandomPushes {
+                    probability: p.probability,
+                    first_step: p.first_step,
+                    last_step: p.last_step,
+                    min_impulse: p.min_impulse,
+                    max_impulse: p.max_impulse,
+                });
+            let make = move || -> Result<CassieStand> {
+                let mut env = cassie.env(kind)?;
+                env.set_random_pushes(pushes)?;
+                Ok(env)
+            };
             // One env first, so that a failure is an error here, not a panic in the factory.
-            cassie.env(kind)?;
-            Ok(Factory::new(move || {
-                cassie.env(kind).expect("built once already")
-            }))
+            make()?;
+            Ok(Factory::new(move || make().expect("built once already")))
         }
 
         fn measure(&self, env: &CassieStand, values: &mut [f64]) {

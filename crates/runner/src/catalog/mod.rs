@@ -46,7 +46,7 @@ use std::sync::Arc;
 use rl_core::{Result, RlError};
 
 pub use crate::evaluation::{Metric, Success};
-pub use cassie::{ActionSpace, CassieStandEnv, CassieStandOptions};
+pub use cassie::{ActionSpace, CassieStandEnv, CassieStandOptions, PushOptions};
 pub use entry::EnvEntry;
 pub use env::{CatalogEnv, EnvDefaults, EnvOptions, Factory, NoOptions};
 pub use inverted_double_pendulum::InvertedDoublePendulumEnv;

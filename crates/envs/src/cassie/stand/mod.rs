@@ -2,13 +2,16 @@
 //!
 //! This file holds the env itself (state, step, observation, reward); its parts live beside
 //! it: `standing_cassie` (a model plus its standing pose), `stance` (how that pose is found),
-//! `rig` (the test rig that holds the pelvis), `scripted` (the scripted standing controllers).
+//! `rig` (the test rig that holds the pelvis), `scripted` (the scripted standing controllers),
+//! `random_pushes` (the pushes drawn per episode for training under pushes).
 
+mod random_pushes;
 mod rig;
 mod scripted;
 mod stance;
 mod standing_cassie;
 
+pub use random_pushes::RandomPushes;
 use rig::PelvisHold;
 pub use scripted::{PITCH_FEEDBACK, STANDING_PD};
 use stance::HOME_QPOS;
@@ -157,6 +160,7 @@ pub struct CassieStand {
     steps: usize,
     reset_noise: f64,
     push: Option<Push>,
+    random_pushes: Option<RandomPushes>,
     rng: ChaCha8Rng,
     observation_space: BoxSpace,
     action_space: BoxSpace,
@@ -263,6 +267,7 @@ impl CassieStand {
             steps: 0,
             reset_noise: RESET_NOISE,
             push: None,
+            random_pushes: None,
             rng: ChaCha8Rng::seed_from_u64(0),
             observation_space: BoxSpace::unbounded(18),
             action_space: BoxSpace::new(low, high),
@@ -361,6 +366,20 @@ impl CassieStand {
             )));
         }
         self.push = push;
+        Ok(())
+    }
+
+    /// Draws each episode's push at its reset (see [`RandomPushes`]), for training a stance
+    /// that recovers; it replaces any push of [`set_push`](Self::set_push). `None`: no
+    /// random pushes (the task's default).
+    ///
+    /// # Errors
+    /// If the ranges are invalid ([`RandomPushes::validate`]).
+    pub fn set_random_pushes(&mut self, pushes: Option<RandomPushes>) -> Result<()> {
+        if let Some(p) = &pushes {
+            p.validate()?;
+        }
+        self.random_pushes = pushes;
         Ok(())
     }
 
@@ -493,6 +512,9 @@ impl Env for CassieStand {
         let noise = self.reset_noise;
         for m in &self.motors {
             qpos[m.qpos] += self.rng.random_range(-noise..=noise);
+        }
+        if let Some(pushes) = self.random_pushes {
+            self.push = pushes.draw(&mut self.rng);
         }
         self.set_state(&qpos);
         self.start_episode()
