@@ -301,27 +301,43 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
     let pushed = json(
         r#", "pushes": {"first_step": 5, "last_step": 50, "min_impulse": 20, "max_impulse": 30}"#,
     );
-    let rows = |json: &str, threads: usize| -> Vec<_> {
+    let rows = |json: &str, threads: usize| {
         let mut s = settings(json, 2000);
         s.threads = threads;
         s.eval_every = 100;
         s.eval_episodes = 1;
-        run(
+        let curve = run(
             &EnvCatalog::builtin(),
             &spec(Algorithm::Trpo, 0, s),
             None,
             &mut |_: &CurvePoint| {},
         )
         .unwrap()
-        .curve
-        .iter()
-        .map(|p| p.stats.without_times())
-        .collect()
+        .curve;
+        let stats: Vec<_> = curve.iter().map(|p| p.stats.without_times()).collect();
+        stats
     };
     let calm = rows(&json(""), 2);
     let shoved = rows(&pushed, 2);
-    assert_ne!(calm, shoved, "20-30 N s pushes change the episodes");
+    assert_ne!(
+        calm, shoved,
+        "20-30 N s pushes change the training episodes"
+    );
     assert_eq!(shoved, rows(&pushed, 1), "1 and 2 threads");
+    // Evaluations are of the task as trained: the same policy, pushed and not.
+    let evaluate = |json: &str| {
+        let config = RunConfig::from_json_str(json, "inline").unwrap();
+        let catalog = EnvCatalog::builtin();
+        let entry = catalog.get("cassie-stand").unwrap();
+        let options = &config.env().options;
+        entry
+            .evaluator(options, &Default::default())
+            .unwrap()
+            .evaluate(&fresh_policy(18, 7), 2, 0)
+            .unwrap()
+            .mean_return()
+    };
+    assert_ne!(evaluate(&json("")), evaluate(&pushed));
     let config = RunConfig::from_json_str(
         &json(
             r#", "pushes": {"first_step": 9, "last_step": 5, "min_impulse": 1, "max_impulse": 2}"#,

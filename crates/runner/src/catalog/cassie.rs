@@ -200,6 +200,11 @@ mod with_mujoco {
             options: &CassieStandOptions,
             perturbation: &Perturbation,
         ) -> Result<CassieStand> {
+            if perturbation.is_none() {
+                // The task as trained, its random pushes (if any) included.
+                return Ok(self.factory(options)?.make());
+            }
+            // A sweep's own pushes and starts, instead of the task's random pushes.
             let (model, kind) = Self::standing(options)?;
             let mut env = model.env(kind)?;
             let scale = perturbation.reset_noise_scale;
