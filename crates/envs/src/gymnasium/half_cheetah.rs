@@ -1,6 +1,6 @@
 //! `HalfCheetah-v5`: a planar quadruped (torso, head, back and front legs) running forward.
 
-use super::locomotion::{TaskSpec, VelocityNoise};
+use super::task_spec::{TaskSpec, VelocityNoise};
 
 /// Our model of Gymnasium's `half_cheetah.xml`, written out: the same capsules scaled to a
 /// total mass of 14 kg, joints (armature 0.1, each leg joint's own stiffness and damping,

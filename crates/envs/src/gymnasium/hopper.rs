@@ -1,6 +1,6 @@
 //! `Hopper-v5`: a one-legged hopper (torso, thigh, leg, foot) hopping forward.
 
-use super::locomotion::{HealthyRanges, TaskSpec, VelocityNoise};
+use super::task_spec::{HealthyRanges, TaskSpec, VelocityNoise};
 
 /// Our model of Gymnasium's `hopper.xml`, written out: the same capsules (masses and
 /// inertias from their volumes at MuJoCo's default density), joints (armature 1, damping 1,

@@ -13,6 +13,7 @@ mod inverted_pendulum;
 mod locomotion;
 mod simulation;
 mod swimmer;
+mod task_spec;
 mod walker2d;
 
 pub use half_cheetah::HALF_CHEETAH_MJCF;
@@ -21,8 +22,7 @@ pub use inverted_double_pendulum::{
     DoublePendulumReward, INVERTED_DOUBLE_PENDULUM_MJCF, InvertedDoublePendulum,
 };
 pub use inverted_pendulum::{INVERTED_PENDULUM_MJCF, InvertedPendulum};
-pub use locomotion::{
-    HealthyRanges, Locomotion, LocomotionInfo, LocomotionTask, TaskSpec, VelocityNoise,
-};
+pub use locomotion::{Locomotion, LocomotionInfo, LocomotionTask};
 pub use swimmer::SWIMMER_MJCF;
+pub use task_spec::{HealthyRanges, TaskSpec, VelocityNoise};
 pub use walker2d::WALKER2D_MJCF;

@@ -1,6 +1,6 @@
 //! `Swimmer-v5`: three capsules linked by two motors, swimming in a viscous fluid.
 
-use super::locomotion::{TaskSpec, VelocityNoise};
+use super::task_spec::{TaskSpec, VelocityNoise};
 
 /// Our model of Gymnasium's `swimmer.xml`, written out: the same three capsules at density
 /// 1000, free to slide and turn in the plane, joints with armature 0.1 (the two motors'

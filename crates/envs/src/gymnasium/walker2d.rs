@@ -1,6 +1,6 @@
 //! `Walker2d-v5`: a planar biped (torso, two thighs, legs and feet) walking forward.
 
-use super::locomotion::{HealthyRanges, TaskSpec, VelocityNoise};
+use super::task_spec::{HealthyRanges, TaskSpec, VelocityNoise};
 
 /// Our model of Gymnasium's `walker2d_v5.xml`, written out: the same capsules at density
 /// 1000 (masses and inertias from their volumes), joints (armature 0.01, damping 0.1, the
