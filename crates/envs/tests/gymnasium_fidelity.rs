@@ -93,6 +93,26 @@ fn vector(v: &serde_json::Value) -> Vec<f64> {
         .collect()
 }
 
+/// The state a recorded step starts from (Gymnasium's `set_state`: positions, velocities,
+/// the solver's warm start, the time) and the action it took.
+struct Before {
+    qpos: Vec<f64>,
+    qvel: Vec<f64>,
+    warmstart: Vec<f64>,
+    time: f64,
+    action: Vec<f32>,
+}
+
+fn before(step: &serde_json::Value) -> Before {
+    Before {
+        qpos: vector(&step["qpos_before"]),
+        qvel: vector(&step["qvel_before"]),
+        warmstart: vector(&step["qacc_warmstart_before"]),
+        time: step["time_before"].as_f64().unwrap(),
+        action: vector(&step["action"]).iter().map(|&a| a as f32).collect(),
+    }
+}
+
 #[test]
 fn the_inverted_pendulum_model_has_gymnasiums_figures() {
     let Some(xml) = reference_file("inverted_pendulum.xml") else {
@@ -122,15 +142,10 @@ fn one_step_from_every_recorded_state_is_gymnasiums_inverted_pendulum_step() {
     for case in trace["cases"].as_array().unwrap() {
         for step in case["steps"].as_array().unwrap() {
             env.reset(Some(0));
-            env.set_state(
-                &vector(&step["qpos_before"]),
-                &vector(&step["qvel_before"]),
-                &vector(&step["qacc_warmstart_before"]),
-                step["time_before"].as_f64().unwrap(),
-            )
-            .unwrap();
-            let action: Vec<f32> = vector(&step["action"]).iter().map(|&a| a as f32).collect();
-            let ours = env.step(&action).unwrap();
+            let b = before(step);
+            env.set_state(&b.qpos, &b.qvel, &b.warmstart, b.time)
+                .unwrap();
+            let ours = env.step(&b.action).unwrap();
             let expected = vector(&step["obs"]);
             for (o, e) in env.observation_f64().iter().zip(&expected) {
                 assert!(close(*o, *e), "obs {o} vs {e} at step {checked}");
@@ -187,15 +202,10 @@ fn one_step_from_every_recorded_state_is_gymnasiums_double_pendulum_step() {
     let mut env = InvertedDoublePendulum::new().unwrap();
     for (n, step) in steps.iter().enumerate() {
         env.reset(Some(0));
-        env.set_state(
-            &vector(&step["qpos_before"]),
-            &vector(&step["qvel_before"]),
-            &vector(&step["qacc_warmstart_before"]),
-            step["time_before"].as_f64().unwrap(),
-        )
-        .unwrap();
-        let action: Vec<f32> = vector(&step["action"]).iter().map(|&a| a as f32).collect();
-        let ours = env.step(&action).unwrap();
+        let b = before(step);
+        env.set_state(&b.qpos, &b.qvel, &b.warmstart, b.time)
+            .unwrap();
+        let ours = env.step(&b.action).unwrap();
         for (o, e) in env.observation_f64().iter().zip(&vector(&step["obs"])) {
             assert!(close(*o, *e), "obs {o} vs {e} at step {n}");
         }
@@ -285,15 +295,10 @@ fn one_step_from_every_recorded_state(task: LocomotionTask) {
     let mut env = Locomotion::new(task).unwrap();
     for (n, step) in steps.iter().enumerate() {
         env.reset(Some(0));
-        env.set_state(
-            &vector(&step["qpos_before"]),
-            &vector(&step["qvel_before"]),
-            &vector(&step["qacc_warmstart_before"]),
-            step["time_before"].as_f64().unwrap(),
-        )
-        .unwrap();
-        let action: Vec<f32> = vector(&step["action"]).iter().map(|&a| a as f32).collect();
-        let ours = env.step(&action).unwrap();
+        let b = before(step);
+        env.set_state(&b.qpos, &b.qvel, &b.warmstart, b.time)
+            .unwrap();
+        let ours = env.step(&b.action).unwrap();
         let expected = vector(&step["obs"]);
         assert_eq!(env.observation_f64().len(), expected.len());
         for (i, (o, e)) in env.observation_f64().iter().zip(&expected).enumerate() {

@@ -4,7 +4,8 @@
 
 use rl_runner::config::RunConfig;
 use rl_runner::{
-    Algorithm, CurvePoint, EnvCatalog, Overrides, RunObserver, RunSettings, RunSpec, run,
+    Algorithm, CurvePoint, EnvCatalog, Overrides, RunObserver, RunOutcome, RunSettings, RunSpec,
+    run,
 };
 
 fn temp(name: &str, content: &str) -> std::path::PathBuf {
@@ -143,6 +144,11 @@ fn settings(json: &str, steps: usize) -> RunSettings {
     RunSettings::resolve(&EnvCatalog::builtin(), &config, &overrides).unwrap()
 }
 
+/// A run from the start on the built-in catalog, nothing observed.
+fn run_unobserved(spec: &RunSpec) -> rl_core::Result<RunOutcome> {
+    run(&EnvCatalog::builtin(), spec, None, &mut |_: &CurvePoint| {})
+}
+
 fn spec(algorithm: Algorithm, seed: u64, settings: RunSettings) -> RunSpec {
     RunSpec {
         algorithm,
@@ -158,15 +164,10 @@ fn an_out_of_range_setting_is_rejected_before_training() {
         r#"{"env": {"name": "point-mass"}, "trpo": {"step_size": -1.0}}"#,
         100,
     );
-    let err = run(
-        &EnvCatalog::builtin(),
-        &spec(Algorithm::Trpo, 0, s),
-        None,
-        &mut |_: &CurvePoint| {},
-    )
-    .err()
-    .expect("negative KL radius must be rejected")
-    .to_string();
+    let err = run_unobserved(&spec(Algorithm::Trpo, 0, s))
+        .err()
+        .expect("negative KL radius must be rejected")
+        .to_string();
     assert!(err.contains("step_size"), "{err}");
 }
 
@@ -198,13 +199,7 @@ fn a_short_run_reports_every_iteration_and_evaluates_on_its_schedule() {
     let mut s = settings(r#"{"env": {"name": "point-mass"}}"#, 3000);
     s.eval_every = 100;
     s.eval_episodes = 3;
-    let outcome = run(
-        &EnvCatalog::builtin(),
-        &spec(Algorithm::Reinforce, 4, s),
-        None,
-        &mut |_: &CurvePoint| {},
-    )
-    .unwrap();
+    let outcome = run_unobserved(&spec(Algorithm::Reinforce, 4, s)).unwrap();
     let curve = outcome.curve;
     assert_eq!(curve.len(), 3);
     assert!(curve[..2].iter().all(|p| p.eval.is_none()));
@@ -266,14 +261,7 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
         );
         s.eval_every = 100;
         s.eval_episodes = 1;
-        let curve = run(
-            &EnvCatalog::builtin(),
-            &spec(Algorithm::Trpo, 0, s),
-            None,
-            &mut |_: &CurvePoint| {},
-        )
-        .unwrap()
-        .curve;
+        let curve = run_unobserved(&spec(Algorithm::Trpo, 0, s)).unwrap().curve;
         assert_eq!(curve.len(), 2, "{options}");
         for p in &curve {
             assert!(p.stats.average_return.is_finite());
@@ -306,16 +294,11 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
         s.threads = threads;
         s.eval_every = 100;
         s.eval_episodes = 1;
-        let curve = run(
-            &EnvCatalog::builtin(),
-            &spec(Algorithm::Trpo, 0, s),
-            None,
-            &mut |_: &CurvePoint| {},
-        )
-        .unwrap()
-        .curve;
-        let stats: Vec<_> = curve.iter().map(|p| p.stats.without_times()).collect();
-        stats
+        let curve = run_unobserved(&spec(Algorithm::Trpo, 0, s)).unwrap().curve;
+        curve
+            .iter()
+            .map(|p| p.stats.without_times())
+            .collect::<Vec<_>>()
     };
     let calm = rows(&json(""), 2);
     let shoved = rows(&pushed, 2);
@@ -338,23 +321,16 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
             .mean_return()
     };
     assert_ne!(evaluate(&json("")), evaluate(&pushed));
-    let config = RunConfig::from_json_str(
+    let s = settings(
         &json(
             r#", "pushes": {"first_step": 9, "last_step": 5, "min_impulse": 1, "max_impulse": 2}"#,
         ),
-        "inline",
-    )
-    .unwrap();
-    let s = RunSettings::resolve(&EnvCatalog::builtin(), &config, &Overrides::default()).unwrap();
-    let err = run(
-        &EnvCatalog::builtin(),
-        &spec(Algorithm::Trpo, 0, s),
-        None,
-        &mut |_: &CurvePoint| {},
-    )
-    .err()
-    .expect("first_step after last_step")
-    .to_string();
+        2000,
+    );
+    let err = run_unobserved(&spec(Algorithm::Trpo, 0, s))
+        .err()
+        .expect("first_step after last_step")
+        .to_string();
     assert!(err.contains("first_step"), "{err}");
 }
 

@@ -136,7 +136,7 @@ impl Locomotion {
         let model = task.model()?;
         let spec = task.spec();
         let (nq, nv, nu) = (model.ffi().nq, model.ffi().nv, model.ffi().nu);
-        let dt = model.opt().timestep * spec.frame_skip as f64;
+        let dt = task.dt()?;
         let rest_qpos = model.qpos0().to_vec();
         let total_mass = model.body_mass().iter().sum();
         let obs_dim = nq as usize - spec.excluded_positions + nv as usize;
@@ -250,13 +250,23 @@ impl Locomotion {
 
     /// The observation in full precision.
     pub fn observation_f64(&self) -> Vec<f64> {
+        self.observed().collect()
+    }
+
+    /// The observation's values: `qpos` without the excluded positions, then `qvel`
+    /// (clipped where the task clips it).
+    fn observed(&self) -> impl Iterator<Item = f64> + '_ {
         let (q, v) = (self.sim.data.qpos(), self.sim.data.qvel());
         let clip = self.spec.velocity_clip.unwrap_or(f64::INFINITY);
         q[self.spec.excluded_positions..]
             .iter()
             .copied()
-            .chain(v.iter().map(|x| x.clamp(-clip, clip)))
-            .collect()
+            .chain(v.iter().map(move |x| x.clamp(-clip, clip)))
+    }
+
+    /// The observation the policy sees, built once per step without an `f64` copy.
+    fn observation(&self) -> Vec<f32> {
+        self.observed().map(|x| x as f32).collect()
     }
 
     /// Whether the legged tasks' health check holds now (always for the others).
@@ -344,7 +354,7 @@ impl Env for Locomotion {
         self.sim.reset_to(&qpos, &qvel).expect("the model's sizes");
         self.steps = 0;
         self.last_info = LocomotionInfo::default();
-        self.observation_f64().iter().map(|&x| x as f32).collect()
+        self.observation()
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step> {
@@ -392,7 +402,7 @@ impl Env for Locomotion {
         };
         let i = &self.last_info;
         Ok(Step {
-            observation: self.observation_f64().iter().map(|&x| x as f32).collect(),
+            observation: self.observation(),
             reward: i.reward_forward + i.reward_survive + i.reward_ctrl,
             terminated: !healthy,
             truncated: self.steps >= Self::MAX_EPISODE_STEPS,
