@@ -125,12 +125,15 @@ impl IterationStats {
         wall_time: f64,
     ) -> Self {
         let (average_return, std_return, max_return, min_return) = return_summary(batch);
-        // The std is state-independent, so one (any) observation gives the entropy.
-        let one = Tensor::<2>::zeros(
-            [1, policy.observation_dim()],
-            &policy.device().without_autodiff(),
-        );
-        let distribution = policy.valid().distribution(one);
+        // A state-independent std: one (any) observation gives the std and entropy. A
+        // state-dependent one (gSDE): their means over the batch's states.
+        let plain = policy.device().without_autodiff();
+        let states = if policy.has_state_dependent_std() {
+            batch.observations(&plain)
+        } else {
+            Tensor::<2>::zeros([1, policy.observation_dim()], &plain)
+        };
+        let distribution = policy.valid().distribution(states);
         let stds: Vec<f64> = to_vec_f64(distribution.log_std.clone())
             .into_iter()
             .map(f64::exp)

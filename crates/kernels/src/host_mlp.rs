@@ -142,7 +142,29 @@ pub struct MlpPasses {
     tangent: Vec<f32>,
 }
 
+impl MlpPasses {
+    /// The input of layer `i` in the last forward pass, `[rows, fan_in]` row-major: the batch
+    /// for `i = 0`, then each hidden layer's tanh output (for the last layer: the network's
+    /// last hidden features).
+    ///
+    /// # Panics
+    /// If no forward pass reached layer `i`.
+    pub fn layer_input(&self, i: usize) -> &[f32] {
+        &self.inputs[i]
+    }
+
+    /// The output of the last forward pass, `[rows, output]` row-major.
+    pub fn output(&self) -> &[f32] {
+        &self.output
+    }
+}
+
 impl HostMlp {
+    /// The number of layers (hidden and output).
+    pub fn depth(&self) -> usize {
+        self.layers.len()
+    }
+
     /// A host copy of the current weights of `layers` (input layer first), with a tanh after
     /// every layer but the last.
     ///

@@ -8,8 +8,11 @@ mod common;
 use burn::prelude::*;
 use common::{finite_difference, random_problem, relative_error};
 use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rl_core::policy::Exploration;
+use rl_core::policy::exploration::VARIANCE_EPSILON;
 use rl_core::tensor::{cpu_device, scalar};
-use rl_core::{DiagGaussian, FisherVectorProduct, GaussianMlpPolicy, Policy};
+use rl_core::{DiagGaussian, FisherVectorProduct, GaussianMlpConfig, GaussianMlpPolicy, Policy};
 
 fn f64_device() -> Device {
     rl_core::tensor::configure_f64();
@@ -33,6 +36,56 @@ fn autodiff_gradient(
 
 fn mean_kl(old: &DiagGaussian, policy: &GaussianMlpPolicy, obs: &Tensor<2>) -> Tensor<1> {
     old.kl(&policy.distribution(obs.clone())).mean()
+}
+
+/// A gSDE policy with the network of [`random_problem`]'s and a `[latent, action]` log-std
+/// matrix drawn from `seed`, with that problem's batch.
+fn gsde_problem(
+    seed: u64,
+    od: usize,
+    ad: usize,
+    n: usize,
+    device: &Device,
+) -> (GaussianMlpPolicy, Tensor<2>, Tensor<2>) {
+    let (raw, obs, act) = random_problem(seed, od, ad, 5, n, device);
+    let config = GaussianMlpConfig {
+        exploration: Exploration::StateDependent { resample_every: 4 },
+        ..raw.config().clone()
+    };
+    let policy = GaussianMlpPolicy::new(od, ad, &config, seed, device).unwrap();
+    let mut params = raw.flat_params();
+    params.truncate(params.len() - ad);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5DE);
+    params.extend((0..5 * ad).map(|_| rng.random_range(-1.0..0.5)));
+    (policy.with_flat_params(&params).unwrap(), obs, act)
+}
+
+/// gSDE's distribution written out, `policy`'s parameters with the std's features taken from
+/// `held` (the features are constants of the gradient and of the Fisher product, as in
+/// Stable-Baselines3: finite differences must hold them too).
+fn held_features_distribution(
+    policy: &GaussianMlpPolicy,
+    held: &GaussianMlpPolicy,
+    obs: &Tensor<2>,
+) -> DiagGaussian {
+    let inputs = held.mean_network.layer_inputs(obs.clone());
+    let features = inputs.last().unwrap().clone().into_data();
+    let features = Tensor::<2>::from_data(features, &obs.device());
+    let [latent, ad] = [features.dims()[1], policy.action_dim()];
+    let sigma_squared = policy
+        .log_std
+        .val()
+        .reshape([latent, ad])
+        .mul_scalar(2.0)
+        .exp();
+    let variance = features
+        .powi_scalar(2)
+        .matmul(sigma_squared)
+        .add_scalar(VARIANCE_EPSILON);
+    DiagGaussian {
+        mean: policy.mean_network.forward(obs.clone()),
+        log_std: variance.log().mul_scalar(0.5),
+    }
 }
 
 /// Relative error of the autodiff gradient of the mean log-likelihood against central
@@ -65,6 +118,16 @@ fn log_likelihood_gradient_error(
 /// Relative error of the exact Fisher-vector product against a central finite-difference
 /// Hessian-vector product of the mean KL, in a direction drawn from `seed`.
 fn fisher_product_error(policy: &GaussianMlpPolicy, obs: &Tensor<2>, seed: u64) -> f64 {
+    fisher_product_error_of(policy, obs, seed, |p, o| p.distribution(o.clone()))
+}
+
+/// [`fisher_product_error`] with the KL of the distributions `distribution` gives.
+fn fisher_product_error_of(
+    policy: &GaussianMlpPolicy,
+    obs: &Tensor<2>,
+    seed: u64,
+    distribution: impl Fn(&GaussianMlpPolicy, &Tensor<2>) -> DiagGaussian,
+) -> f64 {
     let old = policy
         .valid()
         .distribution(obs.clone().without_autodiff())
@@ -82,7 +145,7 @@ fn fisher_product_error(policy: &GaussianMlpPolicy, obs: &Tensor<2>, seed: u64) 
             .map(|(t, d)| t + sign * eps * d)
             .collect();
         let p = policy.clone().with_flat_params(&x).unwrap();
-        autodiff_gradient(&p, |p| mean_kl(&old, p, obs))
+        autodiff_gradient(&p, |p| old.kl(&distribution(p, obs)).mean())
     };
     let (up, down) = (grad_at(1.0), grad_at(-1.0));
     let hv: Vec<f64> = up
@@ -160,6 +223,39 @@ proptest! {
         let (ufv, vfu) = (dot(&u, &fv), dot(&v, &fu));
         prop_assert!((ufv - vfu).abs() <= 1e-9 * ufv.abs().max(1.0), "u.Fv {ufv} != v.Fu {vfu}");
         prop_assert!(dot(&v, &fv) > 0.0, "v.Fv = {} is not positive", dot(&v, &fv));
+    }
+
+    #[test]
+    fn with_state_dependent_exploration_the_gradient_and_fisher_product_are_exact(seed in 0u64..1000, od in 1usize..5, ad in 1usize..4, n in 2usize..12) {
+        let ad_dev = f64_device().autodiff();
+        let (policy, obs, act) = gsde_problem(seed, od, ad, n, &ad_dev);
+        let plain_obs = obs.clone().without_autodiff();
+        let base = policy.valid();
+        // The policy's distribution is the one written out here...
+        let (a, b) = (base.distribution(plain_obs.clone()), held_features_distribution(&base, &base, &plain_obs));
+        let gap = relative_error(&rl_core::tensor::to_vec_f64(a.log_std), &rl_core::tensor::to_vec_f64(b.log_std));
+        prop_assert!(gap < 1e-12, "log-std {gap}");
+        prop_assert!(base.has_state_dependent_std());
+
+        // ...its log-likelihood gradient is exact with the features held...
+        let analytic = autodiff_gradient(&policy, |p| mean_log_likelihood(p, &obs, &act));
+        let plain_act = act.clone().without_autodiff();
+        let numeric = finite_difference(
+            |x| {
+                let p = base.clone().with_flat_params(x).unwrap();
+                scalar(held_features_distribution(&p, &base, &plain_obs).log_likelihood(plain_act.clone()).mean())
+            },
+            &policy.flat_params(),
+            1e-6,
+        );
+        let err = relative_error(&analytic, &numeric);
+        report("gSDE log-likelihood gradient", err);
+        prop_assert!(err < 1e-6, "gradient: relative error {err}");
+
+        // ...and so is the Fisher product, the Hessian of the KL with the features held.
+        let err = fisher_product_error_of(&policy, &obs, seed, |p, o| held_features_distribution(p, &policy, o));
+        report("gSDE Fisher-vector product", err);
+        prop_assert!(err < 1e-6, "Fisher product: relative error {err}");
     }
 
     #[test]

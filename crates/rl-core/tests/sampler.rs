@@ -214,11 +214,21 @@ fn walk() -> Walk {
 
 #[test]
 fn the_parallel_sampler_returns_the_serial_batches_for_any_thread_count() {
+    for exploration in [
+        rl_core::policy::Exploration::Independent,
+        rl_core::policy::Exploration::StateDependent { resample_every: 3 },
+    ] {
+        parallel_batches_are_the_serial_ones(exploration);
+    }
+}
+
+fn parallel_batches_are_the_serial_ones(exploration: rl_core::policy::Exploration) {
     let wide = GaussianMlpPolicy::new(
         1,
         1,
         &GaussianMlpConfig {
             init_std: 1.5,
+            exploration,
             ..GaussianMlpConfig::default()
         },
         5,
@@ -239,7 +249,7 @@ fn the_parallel_sampler_returns_the_serial_batches_for_any_thread_count() {
         let mut parallel = ParallelSampler::new(&walk, threads, 40, 9).unwrap();
         for (i, (want, n)) in expected.iter().zip([300, 1, 555, 40]).enumerate() {
             let got = parallel.obtain_samples(&wide, n).unwrap();
-            assert_eq!(&got, want, "{threads} threads, batch {i}");
+            assert_eq!(&got, want, "{threads} threads, batch {i}, {exploration:?}");
         }
         assert_eq!(parallel.paths_started(), serial.paths_started());
     }

@@ -10,6 +10,7 @@
 //! on which path ran.
 
 use rl_core::optimizer::HostAdamExt;
+use rl_core::policy::exploration::{log_std_jacobian, state_dependent_variances};
 use rl_core::resume::Resumable;
 use rl_core::tensor::to_vec_f32;
 use rl_core::{FirstOrderOptimizer, GaussianMlpPolicy, Policy, Result};
@@ -25,6 +26,8 @@ pub(super) struct HostStep<'a> {
     network: HostMlp,
     log_std: Vec<f32>,
     log_std_range: (f32, f32),
+    /// gSDE: the log-std parameters are a `[latent, action]` matrix, the std per state.
+    state_dependent: bool,
     adam: HostAdam,
     parameters: Vec<RecordedParameter>,
     passes: MlpPasses,
@@ -52,7 +55,7 @@ impl<'a> HostStep<'a> {
         parameters.push(RecordedParameter {
             id: policy.log_std.id.val(),
             path: "log_std".into(),
-            shape: vec![policy.action_dim()],
+            shape: vec![policy.log_std.val().dims()[0]],
         });
         let mut adam = HostAdam::new(optimizer.learning_rate(), parameters.len());
         adam.restore(&optimizer.state()?, &parameters)?;
@@ -60,6 +63,7 @@ impl<'a> HostStep<'a> {
         Ok(Self {
             log_std: to_vec_f32(policy.log_std.val()),
             log_std_range: (lo as f32, hi as f32),
+            state_dependent: policy.has_state_dependent_std(),
             gradients: network.gradient_buffers(),
             network,
             adam,
@@ -78,22 +82,37 @@ impl MinibatchStep for HostStep<'_> {
     type Policy = GaussianMlpPolicy;
 
     fn ratios(&mut self, m: &Minibatch) -> Vec<f64> {
-        let (rows, ad) = (m.rows, self.log_std.len());
+        let (rows, ad) = (m.rows, self.policy.action_dim());
         let input = match self.policy.normalizer() {
             Some(filter) => filter.normalize(&m.observations),
             None => m.observations.clone(),
         };
-        let mean = self.network.forward(&input, rows, &mut self.passes);
-        let std: Vec<f64> = self.log_std.iter().map(|&l| f64::from(l).exp()).collect();
-        let log_norm = -0.5 * (2.0 * std::f64::consts::PI).ln() * ad as f64
-            - self.log_std.iter().map(|&l| f64::from(l)).sum::<f64>();
+        self.network.forward(&input, rows, &mut self.passes);
+        let mean = self.passes.output();
+        let constant = -0.5 * (2.0 * std::f64::consts::PI).ln() * ad as f64;
         let (lo, hi) = (1.0 - self.config.clip_range, 1.0 + self.config.clip_range);
         let mut ratios = Vec::with_capacity(rows);
         self.output_gradient.clear();
-        // The entropy bonus: d(-c H)/d log_std_j = -c for every j.
-        let mut log_std_gradient = vec![-self.config.entropy_coefficient; ad];
+        // gSDE: each row's variances, from the network's last hidden features.
+        let features = self.passes.layer_input(self.network.depth() - 1);
+        let variances = self
+            .state_dependent
+            .then(|| state_dependent_variances(features, rows, &self.log_std, ad));
+        let mut std: Vec<f64> = self.log_std.iter().map(|&l| f64::from(l).exp()).collect();
+        let mut log_norm = constant - self.log_std.iter().map(|&l| f64::from(l)).sum::<f64>();
+        let mut log_std_gradient = match variances {
+            // The entropy bonus: d(-c H)/d log_std_j = -c for every j.
+            None => vec![-self.config.entropy_coefficient; ad],
+            Some(_) => vec![0.0; self.log_std.len()],
+        };
+        let (mut row_gradient, mut jacobian) = (vec![0.0; ad], Vec::new());
         let mut z = vec![0.0; ad];
         for i in 0..rows {
+            if let Some(variances) = &variances {
+                let v = &variances[i * ad..(i + 1) * ad];
+                std = v.iter().map(|v| v.sqrt()).collect();
+                log_norm = constant - 0.5 * v.iter().map(|v| v.ln()).sum::<f64>();
+            }
             let (a, mu) = (
                 &m.actions[i * ad..(i + 1) * ad],
                 &mean[i * ad..(i + 1) * ad],
@@ -117,7 +136,27 @@ impl MinibatchStep for HostStep<'_> {
             for j in 0..ad {
                 // d log pi / d mean = z / std; d log pi / d log_std = z^2 - 1.
                 self.output_gradient.push((weight * z[j] / std[j]) as f32);
-                log_std_gradient[j] += weight * (z[j] * z[j] - 1.0);
+                match variances {
+                    None => log_std_gradient[j] += weight * (z[j] * z[j] - 1.0),
+                    // The entropy bonus per row: d(-c mean_n H_n)/d log_std_nj = -c / rows.
+                    Some(_) => {
+                        row_gradient[j] = weight * (z[j] * z[j] - 1.0)
+                            - self.config.entropy_coefficient / rows as f64;
+                    }
+                }
+            }
+            if let Some(variances) = &variances {
+                // On to the parameters: d log_std_j / d L[k][j], held features.
+                let latent = self.log_std.len() / ad;
+                log_std_jacobian(
+                    &features[i * latent..(i + 1) * latent],
+                    &self.log_std,
+                    &variances[i * ad..(i + 1) * ad],
+                    &mut jacobian,
+                );
+                for (k, (g, &d)) in log_std_gradient.iter_mut().zip(&jacobian).enumerate() {
+                    *g += row_gradient[k % ad] * d;
+                }
             }
             ratios.push(ratio);
         }

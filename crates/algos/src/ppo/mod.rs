@@ -457,10 +457,17 @@ mod tests {
     use rl_core::{Env, LinearFeatureBaseline, Sampler, process_samples};
 
     /// The host passes take the tensor path's steps: the same shuffles, ratios and clipping,
-    /// the parameters equal up to `f32` rounding.
+    /// the parameters equal up to `f32` rounding; with gSDE's state-dependent std too.
     #[test]
     fn host_steps_match_tensor_steps() {
-        for (normalize, entropy_coefficient) in [(false, 0.0), (true, 0.01)] {
+        let gsde = rl_core::policy::Exploration::StateDependent { resample_every: 4 };
+        let independent = rl_core::policy::Exploration::Independent;
+        for (normalize, entropy_coefficient, exploration) in [
+            (false, 0.0, independent),
+            (true, 0.01, independent),
+            (false, 0.0, gsde),
+            (true, 0.01, gsde),
+        ] {
             let mut config = PpoConfig {
                 epochs: 3,
                 minibatch_size: 64,
@@ -473,6 +480,10 @@ mod tests {
                 })
             };
             config.common.policy.normalize_observations = normalize;
+            config.common.policy.exploration = exploration;
+            if !exploration.is_independent() {
+                config.common.policy.init_std = 0.3;
+            }
             let factory = rl_envs::Pendulum::new;
             let mut policy =
                 crate::core::gaussian_mlp_for(&factory, &config.common.policy, 3).unwrap();
@@ -522,7 +533,7 @@ mod tests {
             assert!(moved > 1e-2, "the epochs moved the parameters by {moved}");
             assert!(
                 worst < 1e-4,
-                "host and tensor parameters differ by {worst} (normalize {normalize})"
+                "host and tensor parameters differ by {worst} (normalize {normalize}, {exploration:?})"
             );
             // The host path leaves burn's Adam with moments of the same steps.
             let mut resumed = FirstOrderOptimizer::adam(config.learning_rate);

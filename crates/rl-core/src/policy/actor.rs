@@ -13,6 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use rl_kernels::HostLayer;
 
+use super::Exploration;
+use super::exploration::{state_dependent_noise, state_dependent_variances};
 use crate::normalizer::{CLIP, ObservationNormalizer};
 
 /// A stochastic policy's action distribution, evaluated on the host: a diagonal Gaussian with
@@ -44,6 +46,21 @@ pub trait Actor: Send + Sync {
     fn sample_action<R: Rng + ?Sized>(&self, observation: &[f32], rng: &mut R) -> Vec<f32> {
         let (mean, log_std) = self.mean_and_log_std(observation);
         gaussian_sample(&mean, &log_std, rng)
+    }
+
+    /// Samples the action at `step` of a path, `noise` being the path's exploration state
+    /// (empty at its start, kept by the sampler from step to step): what a policy whose noise
+    /// is correlated in time (gSDE, [`super::Exploration`]) needs. By default independent
+    /// noise, [`Actor::sample_action`].
+    fn sample_action_in_path<R: Rng + ?Sized>(
+        &self,
+        observation: &[f32],
+        step: usize,
+        noise: &mut Vec<f32>,
+        rng: &mut R,
+    ) -> Vec<f32> {
+        let _ = (step, noise);
+        self.sample_action(observation, rng)
     }
 
     /// The distribution's mean: the action used for evaluation.
@@ -83,15 +100,19 @@ impl MlpActor {
 
     /// The network's output at one input.
     pub fn forward(&self, x: &[f32]) -> Vec<f32> {
-        let last = self.layers.len() - 1;
+        self.forward_with_features(x).0
+    }
+
+    /// The network's output at one input, and the last layer's input (the last hidden
+    /// layer's tanh output, or `x` itself without hidden layers).
+    pub fn forward_with_features(&self, x: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let (last, hidden) = self.layers.split_last().expect("at least one layer");
         let mut h = x.to_vec();
-        for (i, layer) in self.layers.iter().enumerate() {
+        for layer in hidden {
             h = layer.forward(&h);
-            if i < last {
-                h.iter_mut().for_each(|v| *v = v.tanh());
-            }
+            h.iter_mut().for_each(|v| *v = v.tanh());
         }
-        h
+        (last.forward(&h), h)
     }
 
     /// The input width.
@@ -106,7 +127,7 @@ impl MlpActor {
 }
 
 /// A [`GaussianMlpPolicy`](super::GaussianMlpPolicy) on the host: its observation filter
-/// (frozen), mean network and log-std.
+/// (frozen), mean network, log-std and exploration.
 ///
 /// Serialisable (serde), so that a distributed sampler can ship the snapshot to other
 /// processes; JSON round-trips it exactly (every `f32` is written in its shortest exact form).
@@ -121,9 +142,12 @@ impl MlpActor {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GaussianMlpActor {
     mean_network: MlpActor,
+    /// One per action dimension, or with gSDE the `[latent, action]` matrix `ln sigma`.
     log_std: Vec<f32>,
     /// `(shift, scale)` of the observation filter: `clip((o - shift) * scale)`.
     filter: Option<(Vec<f32>, Vec<f32>)>,
+    #[serde(default, skip_serializing_if = "Exploration::is_independent")]
+    exploration: Exploration,
 }
 
 impl GaussianMlpActor {
@@ -131,11 +155,29 @@ impl GaussianMlpActor {
         mean_network: MlpActor,
         log_std: Vec<f32>,
         normalizer: Option<&ObservationNormalizer>,
+        exploration: Exploration,
     ) -> Self {
         Self {
             mean_network,
             log_std,
             filter: normalizer.map(ObservationNormalizer::shift_and_scale),
+            exploration,
+        }
+    }
+
+    /// The mean and the last hidden features at one observation (through the filter).
+    fn mean_and_features(&self, observation: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        match &self.filter {
+            None => self.mean_network.forward_with_features(observation),
+            Some((shift, scale)) => {
+                // The same f32 operations as `ObservationNormalizer::normalize`.
+                let x: Vec<f32> = observation
+                    .iter()
+                    .zip(shift.iter().zip(scale))
+                    .map(|(&o, (&s, &k))| ((o - s) * k).clamp(-CLIP as f32, CLIP as f32))
+                    .collect();
+                self.mean_network.forward_with_features(&x)
+            }
         }
     }
 }
@@ -146,22 +188,99 @@ impl Actor for GaussianMlpActor {
     }
 
     fn action_dim(&self) -> usize {
-        self.log_std.len()
+        self.mean_network.output_size()
     }
 
     fn mean_and_log_std(&self, observation: &[f32]) -> (Vec<f32>, Vec<f32>) {
-        let mean = match &self.filter {
-            None => self.mean_network.forward(observation),
-            Some((shift, scale)) => {
-                // The same f32 operations as `ObservationNormalizer::normalize`.
-                let x: Vec<f32> = observation
+        let (mean, features) = self.mean_and_features(observation);
+        let log_std = match self.exploration {
+            Exploration::Independent => self.log_std.clone(),
+            Exploration::StateDependent { .. } => {
+                state_dependent_variances(&features, 1, &self.log_std, mean.len())
                     .iter()
-                    .zip(shift.iter().zip(scale))
-                    .map(|(&o, (&s, &k))| ((o - s) * k).clamp(-CLIP as f32, CLIP as f32))
-                    .collect();
-                self.mean_network.forward(&x)
+                    .map(|v| (0.5 * v.ln()) as f32)
+                    .collect()
             }
         };
-        (mean, self.log_std.clone())
+        (mean, log_std)
+    }
+
+    fn sample_action_in_path<R: Rng + ?Sized>(
+        &self,
+        observation: &[f32],
+        step: usize,
+        noise: &mut Vec<f32>,
+        rng: &mut R,
+    ) -> Vec<f32> {
+        let Exploration::StateDependent { resample_every } = self.exploration else {
+            return self.sample_action(observation, rng);
+        };
+        let (mut action, features) = self.mean_and_features(observation);
+        let e = state_dependent_noise(
+            &features,
+            &self.log_std,
+            action.len(),
+            resample_every,
+            step,
+            noise,
+            rng,
+        );
+        action.iter_mut().zip(e).for_each(|(a, e)| *a += e);
+        action
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
+    use rand::SeedableRng;
+
+    #[test]
+    fn a_gsde_actor_is_its_policy_and_holds_its_noise() {
+        let config = GaussianMlpConfig {
+            hidden_sizes: vec![8, 8],
+            init_std: 0.4,
+            exploration: Exploration::StateDependent { resample_every: 3 },
+            ..GaussianMlpConfig::default()
+        };
+        let device = crate::tensor::cpu_device();
+        let policy = GaussianMlpPolicy::new(3, 2, &config, 4, &device).unwrap();
+        let actor = policy.actor();
+        let (o1, o2) = ([0.3f32, -0.2, 0.9], [-1.0f32, 0.5, 0.1]);
+        for o in [o1, o2] {
+            let (pm, ps) = policy.mean_and_log_std(&o);
+            let (am, ls) = actor.mean_and_log_std(&o);
+            let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5);
+            assert!(close(&pm, &am) && close(&ps, &ls), "{ps:?} against {ls:?}");
+        }
+        // Same state, same held noise: the same action until the matrix is drawn again.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let mut noise = Vec::new();
+        let a0 = actor.sample_action_in_path(&o1, 0, &mut noise, &mut rng);
+        assert_eq!(
+            actor.sample_action_in_path(&o1, 1, &mut noise, &mut rng),
+            a0
+        );
+        assert_eq!(
+            actor.sample_action_in_path(&o1, 2, &mut noise, &mut rng),
+            a0
+        );
+        assert_ne!(
+            actor.sample_action_in_path(&o1, 3, &mut noise, &mut rng),
+            a0
+        );
+        // The held matrix gives another state its own noise, phi(s)^T E.
+        let mut other = noise.clone();
+        let b = actor.sample_action_in_path(&o2, 4, &mut other, &mut rng);
+        let (mean, features) = actor.mean_and_features(&o2);
+        for j in 0..2 {
+            let e: f32 = features
+                .iter()
+                .enumerate()
+                .map(|(i, p)| p * noise[i * 2 + j])
+                .sum();
+            assert!((b[j] - mean[j] - e).abs() < 1e-5);
+        }
     }
 }

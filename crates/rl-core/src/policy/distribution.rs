@@ -4,7 +4,8 @@ use burn::prelude::*;
 use std::f64::consts::PI;
 
 /// A batch of diagonal Gaussians: per-sample means `[N, A]` and a shared log-std `[1, A]`
-/// (state-independent, as in rllab's `GaussianMLPPolicy`). All methods are differentiable.
+/// (state-independent, as in rllab's `GaussianMLPPolicy`) or per-sample log-stds `[N, A]`
+/// (gSDE, [`super::Exploration::StateDependent`]). All methods are differentiable.
 ///
 /// ```
 /// use burn::prelude::*;
@@ -18,7 +19,7 @@ use std::f64::consts::PI;
 pub struct DiagGaussian {
     /// Means, `[N, A]`.
     pub mean: Tensor<2>,
-    /// Log standard deviations, `[1, A]`, broadcast over the batch.
+    /// Log standard deviations, `[1, A]` broadcast over the batch, or `[N, A]`.
     pub log_std: Tensor<2>,
 }
 
@@ -37,14 +38,17 @@ impl DiagGaussian {
         per_dim.sum_dim(1).reshape([n]).add_scalar(constant)
     }
 
-    /// Entropy per sample, `[N]` (equal for all samples: the std is state-independent).
+    /// Entropy per sample, `[N]` (equal for all samples when the std is state-independent).
     pub fn entropy(&self) -> Tensor<1> {
         let n = self.mean.dims()[0];
+        let rows = self.log_std.dims()[0];
         let h = self
             .log_std
             .clone()
-            .add_scalar(0.5 * (2.0 * PI * std::f64::consts::E).ln());
-        h.sum_dim(1).reshape([1]).repeat_dim(0, n)
+            .add_scalar(0.5 * (2.0 * PI * std::f64::consts::E).ln())
+            .sum_dim(1)
+            .reshape([rows]);
+        if rows == n { h } else { h.repeat_dim(0, n) }
     }
 
     /// `KL(self || other)` per sample, `[N]`.

@@ -1,4 +1,5 @@
-//! rllab's `GaussianMLPPolicy`: an MLP mean and a state-independent learnable log-std.
+//! rllab's `GaussianMLPPolicy`: an MLP mean and a state-independent learnable log-std; or,
+//! as an option, Stable-Baselines3's gSDE std ([`Exploration::StateDependent`]).
 
 use std::cell::RefCell;
 
@@ -7,7 +8,8 @@ use burn::prelude::*;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::{DiagGaussian, HostMlp, Mlp, MlpPasses, Policy};
+use super::exploration::{VARIANCE_EPSILON, log_std_jacobian, state_dependent_variances};
+use super::{DiagGaussian, Exploration, HostMlp, Mlp, MlpPasses, Policy};
 use crate::normalizer::{CLIP, ObservationNormalizer};
 use crate::tensor::{to_vec_f32, to_vec_f64, vector_f64};
 use crate::{Result, RlError};
@@ -23,7 +25,9 @@ use crate::{Result, RlError};
 pub struct GaussianMlpConfig {
     /// Widths of the tanh hidden layers.
     pub hidden_sizes: Vec<usize>,
-    /// The initial standard deviation of every action dimension (the study used 2.0).
+    /// The initial standard deviation of every action dimension (the study used 2.0); with
+    /// gSDE the initial `sigma[i][j]` of every feature and dimension (RL Zoo's TRPO Pendulum:
+    /// `log_std_init = -2`, i.e. 0.135).
     pub init_std: f64,
     /// The smallest std the policy can reach: log-std is kept at or above `ln(min_std)`, so the
     /// std cannot underflow to zero (and log-likelihoods cannot blow up).
@@ -37,6 +41,9 @@ pub struct GaussianMlpConfig {
     /// algorithm updates the filter from every batch. Off by default (rllab's default).
     #[serde(default)]
     pub normalize_observations: bool,
+    /// Independent noise per step (the default), or gSDE (see [`Exploration`]).
+    #[serde(default, skip_serializing_if = "Exploration::is_independent")]
+    pub exploration: Exploration,
 }
 
 impl Default for GaussianMlpConfig {
@@ -48,6 +55,7 @@ impl Default for GaussianMlpConfig {
             max_std: 100.0,
             output_scale: 0.1,
             normalize_observations: false,
+            exploration: Exploration::Independent,
         }
     }
 }
@@ -81,11 +89,35 @@ impl GaussianMlpConfig {
             self.init_std >= self.min_std && self.init_std <= self.max_std,
             "init_std must lie in [min_std, max_std]",
         )?;
-        ok(self.output_scale.is_finite(), "output_scale must be finite")
+        ok(self.output_scale.is_finite(), "output_scale must be finite")?;
+        if let Exploration::StateDependent { resample_every } = self.exploration {
+            ok(
+                resample_every >= 1,
+                "exploration.resample_every must be at least 1",
+            )?;
+            ok(
+                !self.hidden_sizes.is_empty(),
+                "state-dependent exploration needs a hidden layer (its features)",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// How many log-std parameters a policy with this config has for `action_dim` actions:
+    /// one per dimension, or with gSDE one per last-hidden feature and dimension.
+    pub fn log_std_len(&self, action_dim: usize) -> usize {
+        match self.exploration {
+            Exploration::Independent => action_dim,
+            Exploration::StateDependent { .. } => {
+                self.hidden_sizes.last().copied().unwrap_or(0) * action_dim
+            }
+        }
     }
 }
 
-/// A Gaussian policy `a ~ N(mlp(s), diag(exp(log_std))^2)`.
+/// A Gaussian policy `a ~ N(mlp(s), diag(exp(log_std))^2)`; with gSDE
+/// ([`Exploration::StateDependent`]) the std depends on the state through the network's last
+/// hidden features.
 ///
 /// ```
 /// use rl_core::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
@@ -98,7 +130,8 @@ impl GaussianMlpConfig {
 pub struct GaussianMlpPolicy {
     /// The mean network.
     pub mean_network: Mlp,
-    /// Log standard deviations, one per action dimension.
+    /// Log standard deviations, one per action dimension; with gSDE the `[latent, action]`
+    /// matrix `ln sigma`, row-major.
     pub log_std: Param<Tensor<1>>,
     #[module(skip)]
     config: GaussianMlpConfig,
@@ -129,7 +162,10 @@ impl GaussianMlpPolicy {
         sizes.push(action_dim);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mean_network = Mlp::new(&sizes, config.output_scale, &mut rng, device);
-        let log_std = vector_f64(&vec![config.init_std.ln(); action_dim], device);
+        let log_std = vector_f64(
+            &vec![config.init_std.ln(); config.log_std_len(action_dim)],
+            device,
+        );
         Ok(Self {
             mean_network,
             log_std: Param::from_tensor(log_std),
@@ -145,7 +181,7 @@ impl GaussianMlpPolicy {
         &self.config
     }
 
-    /// The current standard deviations.
+    /// The current standard deviations (with gSDE the `sigma[i][j]`, not a state's std).
     pub fn std(&self) -> Vec<f64> {
         to_vec_f64(self.log_std.val())
             .into_iter()
@@ -210,6 +246,7 @@ impl Policy for GaussianMlpPolicy {
             super::MlpActor::new(&self.mean_network),
             crate::tensor::to_vec_f32(self.log_std.val()),
             self.normalizer.as_ref(),
+            self.config.exploration,
         )
     }
 
@@ -227,13 +264,41 @@ impl Policy for GaussianMlpPolicy {
 
     fn distribution(&self, observations: Tensor<2>) -> DiagGaussian {
         let a = self.action_dim();
-        DiagGaussian {
-            mean: self.mean_network.forward(self.network_input(observations)),
-            log_std: self.log_std.val().reshape([1, a]),
+        let input = self.network_input(observations);
+        match self.config.exploration {
+            Exploration::Independent => DiagGaussian {
+                mean: self.mean_network.forward(input),
+                log_std: self.log_std.val().reshape([1, a]),
+            },
+            Exploration::StateDependent { .. } => {
+                let (mean, features) = self.mean_network.forward_with_features(input);
+                let latent = features.dims()[1];
+                // sigma_j(s)^2 = sum_i phi_i(s)^2 sigma_ij^2 + eps, the features constants.
+                let sigma_squared = self
+                    .log_std
+                    .val()
+                    .reshape([latent, a])
+                    .mul_scalar(2.0)
+                    .exp();
+                let variance = features
+                    .detach()
+                    .powi_scalar(2)
+                    .matmul(sigma_squared)
+                    .add_scalar(VARIANCE_EPSILON);
+                DiagGaussian {
+                    mean,
+                    log_std: variance.log().mul_scalar(0.5),
+                }
+            }
         }
     }
 
     fn mean_and_log_std(&self, observation: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        if !self.config.exploration.is_independent() {
+            let obs = crate::tensor::matrix(observation, 1, observation.len(), &self.device());
+            let d = self.distribution(obs);
+            return (to_vec_f32(d.mean), to_vec_f32(d.log_std));
+        }
         // The rollout loop's call: filter on the host (the same f32 operations as
         // `network_input`), sparing three tensor operations per step.
         let input = match &self.normalizer {
@@ -249,6 +314,10 @@ impl Policy for GaussianMlpPolicy {
             crate::tensor::to_vec_f32(mean),
             crate::tensor::to_vec_f32(log_std),
         )
+    }
+
+    fn has_state_dependent_std(&self) -> bool {
+        !self.config.exploration.is_independent()
     }
 
     fn observe_batch(&mut self, batch: &crate::Batch) {
@@ -287,47 +356,149 @@ impl super::FisherVectorProduct for GaussianMlpPolicy {
 
     fn fisher_operator(&self, observations: Tensor<2>) -> super::FisherOperator {
         // KL(old || new) for diagonal Gaussians has Hessian, at new = old:
-        //   mean block:    (1/N) sum_i J_i^T diag(exp(-2 log_std)) J_i   (J_i = d mean(s_i) / d theta)
-        //   log-std block: 2 I, no cross terms.
+        //   mean block:    (1/N) sum_i J_i^T diag(exp(-2 log_std(s_i))) J_i   (J_i = d mean(s_i) / d theta)
+        //   log-std block: (2/N) sum_i G_i^T G_i   (G_i = d log_std(s_i) / d log-std parameters;
+        //                  the identity without gSDE, so 2 I), no cross terms.
         // J v comes from a forward-mode pass, J^T u from the reverse pass, both at the network's
         // activations, which are computed once for all the products of a solve.
         let input = self.network_input(observations.without_autodiff());
-        let inv_var = self
-            .log_std
-            .val()
-            .without_autodiff()
-            .mul_scalar(-2.0)
-            .exp()
-            .reshape([1, self.action_dim()]);
+        let (inv_var, std_block) = self.fisher_parts(&input);
         if rl_kernels::is_ndarray_f32(&input) {
-            host_fisher_operator(&self.mean_network, input, inv_var)
+            host_fisher_operator(&self.mean_network, input, inv_var, std_block)
         } else {
-            tensor_fisher_operator(self.mean_network.clone(), input, inv_var)
+            tensor_fisher_operator(self.mean_network.clone(), input, inv_var, std_block)
+        }
+    }
+}
+
+impl GaussianMlpPolicy {
+    /// What the Fisher product needs beyond the network at its (filtered) `input`: the
+    /// inverse variances (`[1, action]`, or `[N, action]` with gSDE) and the log-std block.
+    fn fisher_parts(&self, input: &Tensor<2>) -> (Tensor<2>, StdBlock) {
+        match self.config.exploration {
+            Exploration::Independent => (
+                self.log_std
+                    .val()
+                    .without_autodiff()
+                    .mul_scalar(-2.0)
+                    .exp()
+                    .reshape([1, self.action_dim()]),
+                StdBlock::Identity,
+            ),
+            Exploration::StateDependent { .. } => {
+                let features = self.mean_network.layer_inputs(input.clone());
+                let features = to_vec_f32(features.last().expect("the input is there").clone());
+                let log_std = to_vec_f32(self.log_std.val());
+                let (rows, a) = (input.dims()[0], self.action_dim());
+                let variances = state_dependent_variances(&features, rows, &log_std, a);
+                let inv_var: Vec<f32> = variances.iter().map(|v| (1.0 / v) as f32).collect();
+                let inv_var = crate::tensor::matrix(&inv_var, rows, a, &input.device());
+                (
+                    inv_var,
+                    StdBlock::state_dependent(&features, &log_std, &variances, a),
+                )
+            }
+        }
+    }
+}
+
+/// The log-std block of the Fisher matrix: `2 I` for a state-independent std, `(2/N) sum_i
+/// G_i^T G_i` with gSDE (`G_i[j][(k, j)] = d ln sigma_j(s_i) / d L[k][j]`, kept per row).
+enum StdBlock {
+    Identity,
+    StateDependent {
+        /// Per row, the `[latent, action]` Jacobian of the log-stds (one column per dimension).
+        jacobians: Vec<f64>,
+        rows: usize,
+        action_dim: usize,
+    },
+}
+
+impl StdBlock {
+    fn state_dependent(features: &[f32], log_std: &[f32], variances: &[f64], a: usize) -> Self {
+        let rows = variances.len() / a;
+        let latent = log_std.len() / a;
+        let mut jacobians = Vec::with_capacity(rows * latent * a);
+        let mut row = Vec::new();
+        for i in 0..rows {
+            log_std_jacobian(
+                &features[i * latent..(i + 1) * latent],
+                log_std,
+                &variances[i * a..(i + 1) * a],
+                &mut row,
+            );
+            jacobians.extend_from_slice(&row);
+        }
+        StdBlock::StateDependent {
+            jacobians,
+            rows,
+            action_dim: a,
+        }
+    }
+
+    /// The number of log-std parameters, given the action dimension.
+    fn len(&self, action_dim: usize) -> usize {
+        match self {
+            StdBlock::Identity => action_dim,
+            StdBlock::StateDependent {
+                jacobians, rows, ..
+            } => jacobians.len() / (*rows).max(1),
+        }
+    }
+
+    /// The block times `v` (the log-std part of a Fisher-vector product's vector).
+    fn product(&self, v: &[f64]) -> Vec<f64> {
+        match self {
+            StdBlock::Identity => v.iter().map(|x| 2.0 * x).collect(),
+            StdBlock::StateDependent {
+                jacobians,
+                rows,
+                action_dim,
+            } => {
+                let mut out = vec![0.0; v.len()];
+                let mut g_v = vec![0.0; *action_dim];
+                for g in jacobians.chunks_exact(v.len()) {
+                    // (G v)_j = sum_k G[(k, j)] v[(k, j)], then G^T of it.
+                    g_v.iter_mut().for_each(|x| *x = 0.0);
+                    for (k, (&gk, &vk)) in g.iter().zip(v).enumerate() {
+                        g_v[k % action_dim] += gk * vk;
+                    }
+                    for (k, (o, &gk)) in out.iter_mut().zip(g).enumerate() {
+                        *o += gk * g_v[k % action_dim];
+                    }
+                }
+                let scale = 2.0 / *rows as f64;
+                out.iter_mut().for_each(|x| *x *= scale);
+                out
+            }
         }
     }
 }
 
 /// [`GaussianMlpPolicy::fisher_operator`] in tensor operations, on any backend, at the
-/// network's input `input` with `inv_var = exp(-2 log_std)` as a `[1, action_dim]` row.
+/// network's input `input` with `inv_var = exp(-2 log_std)` as a `[1, action_dim]` row (or
+/// `[N, action_dim]` with gSDE).
 fn tensor_fisher_operator(
     network: Mlp,
     input: Tensor<2>,
     inv_var: Tensor<2>,
+    std_block: StdBlock,
 ) -> super::FisherOperator {
     let n_mean = network.num_params();
     let [_, action_dim] = inv_var.dims();
+    let n_std = std_block.len(action_dim);
     let n = input.dims()[0];
     let layer_inputs = network.layer_inputs(input);
     Box::new(move |v: &[f64]| {
         assert_eq!(
             v.len(),
-            n_mean + action_dim,
+            n_mean + n_std,
             "Fisher-vector product: wrong vector length"
         );
         let jv = network.jvp_at(&layer_inputs, &v[..n_mean]);
         let u = (jv * inv_var.clone()).div_scalar(n as f64);
         let mut fv = network.vjp_at(&layer_inputs, u);
-        fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
+        fv.extend(std_block.product(&v[n_mean..]));
         fv
     })
 }
@@ -338,11 +509,13 @@ fn host_fisher_operator(
     network: &Mlp,
     input: Tensor<2>,
     inv_var: Tensor<2>,
+    std_block: StdBlock,
 ) -> super::FisherOperator {
     let [n, _] = input.dims();
     let n_mean = network.num_params();
+    let action_dim = inv_var.dims()[1];
+    let n_std = std_block.len(action_dim);
     let inv_var = to_vec_f32(inv_var);
-    let action_dim = inv_var.len();
     let host = HostMlp::of(&network.layers);
     let mut passes = MlpPasses::default();
     host.forward(&to_vec_f32(input), n, &mut passes);
@@ -352,19 +525,21 @@ fn host_fisher_operator(
     Box::new(move |v: &[f64]| {
         assert_eq!(
             v.len(),
-            n_mean + action_dim,
+            n_mean + n_std,
             "Fisher-vector product: wrong vector length"
         );
         let (passes, gradients, u) = &mut *scratch.borrow_mut();
         let jv = host.jvp(passes, &v[..n_mean]);
         u.clear();
+        // One inverse-variance row for all rows, or (gSDE) one per row.
         u.extend(
             jv.chunks_exact(action_dim)
-                .flat_map(|row| row.iter().zip(&inv_var).map(|(&j, &w)| (j * w) / count)),
+                .zip(inv_var.chunks_exact(action_dim).cycle())
+                .flat_map(|(row, w)| row.iter().zip(w).map(|(&j, &w)| (j * w) / count)),
         );
         host.parameter_gradients(passes, u, gradients);
         let mut fv: Vec<f64> = gradients.iter().flatten().map(|&g| f64::from(g)).collect();
-        fv.extend(v[n_mean..].iter().map(|x| 2.0 * x));
+        fv.extend(std_block.product(&v[n_mean..]));
         fv
     })
 }
@@ -421,14 +596,18 @@ mod tests {
     fn the_host_fisher_operator_equals_the_tensor_one_bit_for_bit() {
         let device = cpu_device();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        for (obs_dim, action_dim, rows, hidden) in [
-            (18, 6, 300, vec![32, 32]),
-            (3, 1, 1, vec![64, 64]),
-            (4, 2, 17, vec![8]),
+        let gsde = Exploration::StateDependent { resample_every: 4 };
+        for (obs_dim, action_dim, rows, hidden, exploration) in [
+            (18, 6, 300, vec![32, 32], Exploration::Independent),
+            (3, 1, 1, vec![64, 64], Exploration::Independent),
+            (4, 2, 17, vec![8], Exploration::Independent),
+            (18, 6, 300, vec![32, 32], gsde),
+            (3, 1, 5, vec![64, 64], gsde),
         ] {
             let config = GaussianMlpConfig {
                 hidden_sizes: hidden,
                 init_std: 0.7,
+                exploration,
                 ..GaussianMlpConfig::default()
             };
             let policy = GaussianMlpPolicy::new(obs_dim, action_dim, &config, 1, &device).unwrap();
@@ -436,14 +615,16 @@ mod tests {
                 .map(|_| rng.random_range(-2.0..2.0))
                 .collect();
             let input = matrix(&x, rows, obs_dim, &device);
-            let inv_var = policy
-                .log_std
-                .val()
-                .mul_scalar(-2.0)
-                .exp()
-                .reshape([1, action_dim]);
-            let host = host_fisher_operator(&policy.mean_network, input.clone(), inv_var.clone());
-            let tensor = tensor_fisher_operator(policy.mean_network.clone(), input, inv_var);
+            let (inv_var, std_block) = policy.fisher_parts(&input);
+            let host = host_fisher_operator(
+                &policy.mean_network,
+                input.clone(),
+                inv_var.clone(),
+                std_block,
+            );
+            let (inv_var, std_block) = policy.fisher_parts(&input);
+            let tensor =
+                tensor_fisher_operator(policy.mean_network.clone(), input, inv_var, std_block);
             for _ in 0..3 {
                 let v: Vec<f64> = (0..policy.num_params())
                     .map(|_| rng.random_range(-1.0..1.0))

@@ -70,6 +70,16 @@ impl Mlp {
         })
     }
 
+    /// [`forward`](Mlp::forward), and the last layer's input (the last hidden layer's tanh
+    /// output: the features of state-dependent exploration), both differentiable.
+    pub fn forward_with_features(&self, x: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let (last, hidden) = self.layers.split_last().expect("at least one layer");
+        let features = hidden
+            .iter()
+            .fold(x, |h, layer| rl_kernels::tanh(layer.forward(h)));
+        (last.forward(features.clone()), features)
+    }
+
     /// Every layer's input for a `[batch, input]` tensor, plain (no autodiff): the input
     /// itself, then each hidden layer's tanh output. What [`Mlp::jvp_at`] and [`Mlp::vjp_at`]
     /// need, computed once for many products at the same parameters.

@@ -2,11 +2,13 @@
 
 mod actor;
 mod distribution;
+pub mod exploration;
 mod gaussian_mlp;
 mod mlp;
 
 pub use actor::{Actor, GaussianMlpActor, MlpActor};
 pub use distribution::DiagGaussian;
+pub use exploration::Exploration;
 pub use gaussian_mlp::{GaussianMlpConfig, GaussianMlpPolicy};
 pub use mlp::Mlp;
 // An `Mlp`'s passes on the host (`HostMlp::of(&mlp.layers)`), in `rl-kernels`.
@@ -47,6 +49,12 @@ pub trait Policy: Module + Clone {
 
     /// The action distribution for a `[N, observation_dim]` batch of observations.
     fn distribution(&self, observations: Tensor<2>) -> DiagGaussian;
+
+    /// Whether the std depends on the observation (gSDE), so that statistics of the std
+    /// must be taken over states. False by default.
+    fn has_state_dependent_std(&self) -> bool {
+        false
+    }
 
     /// Sees each new batch once, before the update: where a policy adapts to its data
     /// outside its parameters, e.g. the running observation filter of [`GaussianMlpPolicy`].

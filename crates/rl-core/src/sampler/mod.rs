@@ -155,11 +155,12 @@ pub fn rollout_while<E: Env, A: Actor>(
         terminated: false,
         truncated: false,
     };
-    for _ in 0..max_path_length {
+    let mut noise = Vec::new(); // the path's exploration state (gSDE's held noise matrix)
+    for t in 0..max_path_length {
         if !wanted() {
             return Ok(None);
         }
-        let action = actor.sample_action(&obs, &mut rng);
+        let action = actor.sample_action_in_path(&obs, t, &mut noise, &mut rng);
         let step = env.step(&action)?;
         path.observations.extend_from_slice(&obs);
         path.actions.extend_from_slice(&action);
