@@ -8,6 +8,7 @@
 pub mod agent;
 pub mod clipped_surrogate;
 mod core;
+pub mod gradient_signal;
 pub mod policy_gradient;
 pub mod ppo;
 pub mod reinforce;

@@ -48,6 +48,10 @@ pub struct IterationStats {
     /// PPO: epochs over the batch it ran (fewer than asked when the KL target stopped it;
     /// 0 for the other algorithms).
     pub epochs: usize,
+    /// TRPO with `noise_scaled_step`: the split-half estimate of the fraction of the natural
+    /// gradient that is signal, which scaled the step (none otherwise).
+    #[serde(default)]
+    pub gradient_signal: Option<f64>,
     /// Mean squared error of the baseline's predictions (before refitting) for the value
     /// targets: the value function's loss on this batch.
     pub value_loss: f64,
@@ -110,6 +114,8 @@ pub struct UpdateSummary {
     pub approx_kl: Option<f64>,
     /// Epochs over the batch (0 for rules that take one step).
     pub epochs: usize,
+    /// TRPO's gradient signal fraction, when it scaled the step.
+    pub gradient_signal: Option<f64>,
 }
 
 impl IterationStats {
@@ -156,6 +162,7 @@ impl IterationStats {
             clip_fraction: update.clip_fraction,
             approx_kl: update.approx_kl,
             epochs: update.epochs,
+            gradient_signal: update.gradient_signal,
             value_loss: samples.value_loss(),
             total_env_steps,
             wall_time,
@@ -206,6 +213,9 @@ impl fmt::Display for IterationStats {
                 "LineSearchSteps {:>2} | StepAccepted {}",
                 self.line_search_steps, self.step_accepted
             )?;
+            if let Some(signal) = self.gradient_signal {
+                write!(f, " | GradientSignal {signal:.3}")?;
+            }
         }
         write!(
             f,

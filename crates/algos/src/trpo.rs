@@ -7,6 +7,10 @@
 //!    with [`ConjugateGradientOptimizer`]: natural-gradient direction by conjugate gradient on
 //!    exact Fisher-vector products, step scaled to the KL radius, backtracking line search that
 //!    accepts only an improving step inside the radius, else keeps the old policy.
+//!
+//! With `noise_scaled_step`, the step of 3. is first shortened to the part of the gradient that
+//! is signal (a split-half estimate, [`crate::gradient_signal`]): the radius becomes
+//! `delta * clamp(s, 0, 1)^2` for the signal fraction `s`, and no step is taken at `s <= 0`.
 
 use std::collections::BTreeMap;
 
@@ -21,6 +25,7 @@ use rl_core::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::gradient_signal::signal_fraction;
 use crate::policy_gradient::PolicyGradient;
 use crate::stats::UpdateSummary;
 use crate::surrogate::SurrogateProblem;
@@ -53,6 +58,11 @@ pub struct TrpoConfig {
     /// `subsample_factor`, 0.1 by default there and so in the study. The conjugate gradient's
     /// ten products dominate an update at batch 15000 (about 67 ms each on the whole batch).
     pub fisher_subsample: f64,
+    /// Shorten each step to the fraction of the natural gradient that is signal (a split-half
+    /// estimate over the batch's paths; docs/algorithms.md): full steps while the batches
+    /// agree on a direction, short or none once the gradient is mostly sampling noise, as
+    /// near an optimum. Off by default (the paper's TRPO).
+    pub noise_scaled_step: bool,
 }
 
 /// How a [`TrpoConfig`] is read: its fields plus whatever no field took, which is rejected.
@@ -63,6 +73,8 @@ struct TrpoConfigFields {
     step_size: f64,
     optimizer: ConjugateGradientConfig,
     fisher_subsample: f64,
+    #[serde(default)]
+    noise_scaled_step: bool,
     #[serde(flatten)]
     left_over: BTreeMap<String, serde_json::Value>,
 }
@@ -73,13 +85,19 @@ impl TryFrom<TrpoConfigFields> for TrpoConfig {
     fn try_from(fields: TrpoConfigFields) -> std::result::Result<Self, String> {
         reject_unknown_fields(
             &fields.left_over,
-            &["step_size", "optimizer", "fisher_subsample"],
+            &[
+                "step_size",
+                "optimizer",
+                "fisher_subsample",
+                "noise_scaled_step",
+            ],
         )?;
         Ok(Self {
             common: fields.common,
             step_size: fields.step_size,
             optimizer: fields.optimizer,
             fisher_subsample: fields.fisher_subsample,
+            noise_scaled_step: fields.noise_scaled_step,
         })
     }
 }
@@ -91,6 +109,7 @@ impl Default for TrpoConfig {
             step_size: 0.005,
             optimizer: ConjugateGradientConfig::default(),
             fisher_subsample: 0.1,
+            noise_scaled_step: false,
         }
     }
 }
@@ -108,6 +127,7 @@ impl TrpoConfig {
                 ..ConjugateGradientConfig::default()
             },
             fisher_subsample: 1.0,
+            noise_scaled_step: false,
         }
     }
 
@@ -218,13 +238,33 @@ impl<P: FisherVectorProduct, O: TrustRegionOptimizer> UpdateRule<P> for TrpoUpda
         // The trust-region step on the surrogate.
         let mut problem =
             SurrogateProblem::new(policy.clone(), batch, &samples.advantages, &fisher_rows);
-        let report = self
-            .optimizer
-            .optimize(&mut problem, self.config.step_size)?;
+        let (radius, gradient_signal) = if self.config.noise_scaled_step {
+            let signal = signal_fraction(
+                policy,
+                batch,
+                &samples.advantages,
+                &mut problem,
+                &self.config.optimizer,
+            );
+            let length = signal.map_or(1.0, |s| s.clamp(0.0, 1.0));
+            (self.config.step_size * length * length, signal)
+        } else {
+            (self.config.step_size, None)
+        };
+        if radius <= 0.0 {
+            // No direction the batch's halves agree on: keep the policy.
+            let summary = UpdateSummary {
+                gradient_signal,
+                ..UpdateSummary::default()
+            };
+            return Ok((problem.into_policy(), summary));
+        }
+        let report = self.optimizer.optimize(&mut problem, radius)?;
         let summary = UpdateSummary {
             mean_kl: report.constraint_after,
             line_search_steps: report.steps_tried,
             step_accepted: report.accepted,
+            gradient_signal,
             ..UpdateSummary::default()
         };
         Ok((problem.into_policy(), summary))

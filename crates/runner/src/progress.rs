@@ -61,6 +61,10 @@ pub struct ProgressRow {
     pub approx_kl: Option<f64>,
     /// [`IterationStats::epochs`].
     pub epochs: usize,
+    /// [`IterationStats::gradient_signal`] (TRPO with `noise_scaled_step`; a column files
+    /// written before it may lack).
+    #[serde(default)]
+    pub gradient_signal: Option<f64>,
     /// [`IterationStats::value_loss`] (empty when not measured).
     pub value_loss: Option<f64>,
     /// [`Evaluation::mean_return`].
@@ -84,7 +88,7 @@ pub struct ProgressRow {
 }
 
 /// The fixed columns, in order (the env's metric columns follow).
-pub const COLUMNS: [&str; 30] = [
+pub const COLUMNS: [&str; 31] = [
     "algorithm",
     "env",
     "seed",
@@ -105,6 +109,7 @@ pub const COLUMNS: [&str; 30] = [
     "ClipFraction",
     "ApproxKL",
     "Epochs",
+    "GradientSignal",
     "ValueLoss",
     "EvalReturn",
     "EvalFullLength",
@@ -144,6 +149,7 @@ impl ProgressRow {
             clip_fraction: s.clip_fraction,
             approx_kl: s.approx_kl,
             epochs: s.epochs,
+            gradient_signal: s.gradient_signal,
             value_loss: Some(s.value_loss).filter(|v| v.is_finite()),
             eval_return: e.map(|e| e.mean_return),
             eval_full_length: e.map(|e| e.full_length_fraction),
@@ -197,6 +203,7 @@ impl ProgressRow {
                 clip_fraction: self.clip_fraction,
                 approx_kl: self.approx_kl,
                 epochs: self.epochs,
+                gradient_signal: self.gradient_signal,
                 value_loss: self.value_loss.unwrap_or(f64::NAN),
                 total_env_steps: self.total_env_steps,
                 wall_time: self.wall_time,
@@ -211,6 +218,9 @@ impl ProgressRow {
         }
     }
 }
+
+/// Columns a file of this format may lack (added since format 2; read as empty).
+const OPTIONAL_COLUMNS: [&str; 1] = ["GradientSignal"];
 
 /// The header of a file with `metrics`.
 pub fn header(metrics: &[Metric]) -> Vec<String> {
@@ -335,7 +345,11 @@ pub fn read_csv(path: &Path, run: &str) -> Result<Vec<CurvePoint>> {
     let file = std::fs::File::open(path).map_err(io_error(path))?;
     let mut reader = csv::Reader::from_reader(std::io::BufReader::new(file));
     let headers = reader.headers().map_err(|e| csv_error(path, e))?.clone();
-    if let Some(missing) = COLUMNS.iter().find(|c| !headers.iter().any(|h| h == **c)) {
+    if let Some(missing) = COLUMNS
+        .iter()
+        .filter(|c| !OPTIONAL_COLUMNS.contains(c))
+        .find(|c| !headers.iter().any(|h| h == **c))
+    {
         return Err(bad(format!(
             "no column {missing}: not a progress.csv of this version (files from before the \
              runner's format 2 are not read)"

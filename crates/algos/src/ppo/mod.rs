@@ -323,6 +323,7 @@ impl<P: Policy + 'static, O: GradientOptimizer + 'static> UpdateRule<P> for PpoU
             clip_fraction: (ratios.seen > 0).then(|| ratios.clipped as f64 / ratios.seen as f64),
             approx_kl: (ratios.seen > 0).then(|| ratios.kl_sum / ratios.seen as f64),
             epochs,
+            gradient_signal: None,
         };
         Ok((policy, summary))
     }

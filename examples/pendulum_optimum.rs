@@ -1,0 +1,165 @@
+//! How well can Pendulum-v1 be done at all? Dynamic programming on a grid of (angle, speed)
+//! gives a near-optimal controller for the 200-step episode; rolled out with the env's own
+//! dynamics from the evaluation starts `train` and `compare` use (resets seeded
+//! `1_000_000 + 1000 * seed + i`, ten per training seed) and from 100 common starts, its
+//! returns say what a policy's evaluation could reach on the same starts.
+//!
+//! `cargo run --release --example pendulum_optimum`
+//!
+//! The grid's value function is interpolated, so the controller is near-optimal, not optimal:
+//! its returns are lower bounds of the best achievable (one degree and 0.05 rad/s cells, 41
+//! torques; halving the resolution changes the means by under 7).
+
+use cassie_rl::core::Env;
+use cassie_rl::envs::Pendulum;
+use cassie_rl::envs::angle_normalize;
+use std::f64::consts::PI;
+
+const ANGLES: usize = 361;
+const SPEEDS: usize = 321;
+const TORQUES: usize = 41;
+const HORIZON: usize = Pendulum::MAX_EPISODE_STEPS;
+
+/// Where a grid point goes under one torque: the four cells around the next state, their
+/// bilinear weights, and the step's reward.
+struct Transition {
+    cells: [u32; 4],
+    weights: [f32; 4],
+    reward: f32,
+}
+
+/// The values on the grid, interpolated at an angle and speed.
+fn interpolate(values: &[f32], angle: f64, speed: f64) -> ([u32; 4], [f32; 4], f64) {
+    let angle_step = 2.0 * PI / ANGLES as f64;
+    let speed_step = 2.0 * Pendulum::MAX_SPEED / (SPEEDS - 1) as f64;
+    let a = (angle_normalize(angle) + PI) / angle_step;
+    let i0 = (a.floor() as usize) % ANGLES;
+    let wa = a - a.floor();
+    let i1 = (i0 + 1) % ANGLES;
+    let s = (speed + Pendulum::MAX_SPEED) / speed_step;
+    let j0 = (s.floor().max(0.0) as usize).min(SPEEDS - 2);
+    let ws = s - j0 as f64;
+    let cells = [i0, i1, i0, i1].map(|i| i as u32);
+    let cells = [
+        cells[0] * SPEEDS as u32 + j0 as u32,
+        cells[1] * SPEEDS as u32 + j0 as u32,
+        cells[2] * SPEEDS as u32 + j0 as u32 + 1,
+        cells[3] * SPEEDS as u32 + j0 as u32 + 1,
+    ];
+    let weights = [
+        (1.0 - wa) * (1.0 - ws),
+        wa * (1.0 - ws),
+        (1.0 - wa) * ws,
+        wa * ws,
+    ]
+    .map(|w| w as f32);
+    let value = cells
+        .iter()
+        .zip(&weights)
+        .map(|(&c, &w)| f64::from(w) * f64::from(values.get(c as usize).copied().unwrap_or(0.0)))
+        .sum();
+    (cells, weights, value)
+}
+
+fn torque(k: usize, count: usize) -> f64 {
+    -Pendulum::MAX_TORQUE + 2.0 * Pendulum::MAX_TORQUE * k as f64 / (count - 1) as f64
+}
+
+/// `values[k]`: the best return with `k` steps to go, on the grid.
+fn value_iteration() -> Vec<Vec<f32>> {
+    let cells = ANGLES * SPEEDS;
+    let empty = vec![0.0f32; 0];
+    let mut transitions = Vec::with_capacity(cells * TORQUES);
+    for i in 0..ANGLES {
+        let angle = -PI + 2.0 * PI * i as f64 / ANGLES as f64;
+        for j in 0..SPEEDS {
+            let speed =
+                -Pendulum::MAX_SPEED + 2.0 * Pendulum::MAX_SPEED * j as f64 / (SPEEDS - 1) as f64;
+            for k in 0..TORQUES {
+                let ([a, s], reward) = Pendulum::dynamics([angle, speed], torque(k, TORQUES));
+                let (cells, weights, _) = interpolate(&empty, a, s);
+                transitions.push(Transition {
+                    cells,
+                    weights,
+                    reward: reward as f32,
+                });
+            }
+        }
+    }
+    let mut values = vec![vec![0.0f32; cells]];
+    for _ in 0..HORIZON {
+        let next = values.last().expect("the terminal values");
+        let current: Vec<f32> = transitions
+            .chunks_exact(TORQUES)
+            .map(|options| {
+                options
+                    .iter()
+                    .map(|t| {
+                        t.reward
+                            + t.cells
+                                .iter()
+                                .zip(&t.weights)
+                                .map(|(&c, &w)| w * next[c as usize])
+                                .sum::<f32>()
+                    })
+                    .fold(f32::NEG_INFINITY, f32::max)
+            })
+            .collect();
+        values.push(current);
+    }
+    values
+}
+
+/// One episode from `seed`'s reset with the greedy controller of `values` (201 torques tried
+/// per step through the env's dynamics), stepped by the env itself: its return.
+fn episode(values: &[Vec<f32>], seed: u64) -> f64 {
+    // Closed loop on the observations, as a policy is (the upright balance is unstable: a
+    // state tracked beside the env would drift from it).
+    let state_of = |o: &[f32]| [f64::from(o[1]).atan2(f64::from(o[0])), f64::from(o[2])];
+    let mut env = Pendulum::new();
+    let mut state = state_of(&env.reset(Some(seed)));
+    let mut total = 0.0;
+    for step in 0..HORIZON {
+        let to_go = &values[HORIZON - step - 1];
+        let best = (0..201)
+            .map(|k| {
+                let u = torque(k, 201);
+                let ([a, s], reward) = Pendulum::dynamics(state, u);
+                (u, reward + interpolate(to_go, a, s).2)
+            })
+            .fold(
+                (0.0, f64::NEG_INFINITY),
+                |b, c| if c.1 > b.1 { c } else { b },
+            );
+        let result = env.step(&[best.0 as f32]).expect("a torque in range");
+        total += result.reward;
+        state = state_of(&result.observation);
+    }
+    total
+}
+
+fn main() {
+    let started = std::time::Instant::now();
+    let values = value_iteration();
+    println!(
+        "value iteration on {ANGLES} x {SPEEDS} cells, {TORQUES} torques, {HORIZON} steps: {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+    println!("near-optimal mean return over the ten evaluation starts of each training seed:");
+    let mut means = Vec::new();
+    for seed in 0..6u64 {
+        let returns: Vec<f64> = (0..10)
+            .map(|i| episode(&values, 1_000_000 + 1000 * seed + i))
+            .collect();
+        let mean = returns.iter().sum::<f64>() / returns.len() as f64;
+        means.push(mean);
+        let each: Vec<String> = returns.iter().map(|r| format!("{r:.0}")).collect();
+        println!("  seed {seed}: {mean:8.1}   ({})", each.join(" "));
+    }
+    println!("  seeds 0-4: {:.1}", means[..5].iter().sum::<f64>() / 5.0);
+    let common: f64 = (0..100)
+        .map(|i| episode(&values, 5_000_000 + i))
+        .sum::<f64>()
+        / 100.0;
+    println!("100 common starts (`evaluate --seed 5000000 --episodes 100`): {common:.1}");
+}
