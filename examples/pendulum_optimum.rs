@@ -8,7 +8,7 @@
 //!
 //! The grid's value function is interpolated, so the controller is near-optimal, not optimal:
 //! its returns are lower bounds of the best achievable (one degree and 0.05 rad/s cells, 41
-//! torques; halving the resolution changes the means by under 7).
+//! torques; halving the resolution changes the means by under 6).
 
 use cassie_rl::core::Env;
 use cassie_rl::envs::Pendulum;

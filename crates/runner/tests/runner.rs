@@ -571,3 +571,17 @@ fn pathdiff(path: &std::path::Path) -> String {
     relative.push_str(path.strip_prefix("/").unwrap().to_str().unwrap());
     relative
 }
+
+#[test]
+fn the_pendulum_file_spells_out_the_built_in_settings() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/pendulum.json");
+    let file = RunConfig::load(&path).unwrap();
+    let bare = RunConfig::from_json_str(r#"{"env": {"name": "pendulum"}}"#, "bare").unwrap();
+    let catalog = EnvCatalog::builtin();
+    let from_file = RunSettings::resolve(&catalog, &file, &Overrides::default()).unwrap();
+    let built_in = RunSettings::resolve(&catalog, &bare, &Overrides::default()).unwrap();
+    assert_eq!(from_file.trpo, built_in.trpo);
+    assert_eq!(from_file.reinforce, built_in.reinforce);
+    assert_eq!(from_file.ppo, built_in.ppo);
+    assert_eq!(from_file.baseline, built_in.baseline);
+}

@@ -23,10 +23,14 @@ impl CatalogEnv for PendulumEnv {
     }
 
     /// Its preset ([`Pendulum::preset`]: gamma 0.95, GAE 0.95, batches of 1000 steps, a
-    /// 64 x 64 policy), the algorithms' small-task settings, an MLP value baseline, and
-    /// [`pendulum_ppo`] for PPO.
+    /// 64 x 64 policy), the algorithms' small-task settings and an MLP value baseline; TRPO's
+    /// policy explores with gSDE ([`pendulum_gsde_policy`]), PPO is [`pendulum_ppo`].
     fn defaults(&self, _: &NoOptions) -> EnvDefaults {
         EnvDefaults {
+            trpo: rl_algos::TrpoConfig::for_env(rl_core::PolicyGradientConfig {
+                policy: pendulum_gsde_policy(),
+                ..Pendulum::preset()
+            }),
             ppo: pendulum_ppo(),
             ..EnvDefaults::for_env(Pendulum::preset())
         }
@@ -41,19 +45,33 @@ impl CatalogEnv for PendulumEnv {
     }
 }
 
-/// PPO on Pendulum-v1: RL Zoo's PPO settings for it (GAE 0.95, 10 epochs, Adam at 1e-3,
-/// clip 0.2) on the pendulum's 64 x 64 policy, with batches of 2048 steps, gamma 0.95 and an
-/// entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9 and none: without RL Zoo's gSDE
-/// (state-dependent exploration, which this policy does not have) those learned better here
-/// (docs/results.md).
+/// The pendulum's 64 x 64 policy exploring with gSDE, noise held for 4 steps (RL Zoo's
+/// `use_sde` with `sde_sample_freq: 4` on Pendulum for TRPO and PPO), `sigma` starting at 0.5
+/// (RL Zoo's TRPO starts at 0.135, which learned slower here).
+fn pendulum_gsde_policy() -> rl_core::GaussianMlpConfig {
+    rl_core::GaussianMlpConfig {
+        init_std: 0.5,
+        exploration: rl_core::policy::Exploration::StateDependent { resample_every: 4 },
+        ..Pendulum::preset().policy
+    }
+}
+
+/// PPO on Pendulum-v1: RL Zoo's PPO update for it (GAE 0.95, Adam at 1e-3, clip 0.2) and its
+/// gSDE exploration on the pendulum's 64 x 64 policy, with batches of 2048 steps, gamma 0.97,
+/// 5 epochs and an entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9, 10 and none: those
+/// learned better here (the sweep in docs/results.md).
 fn pendulum_ppo() -> PpoConfig {
+    let mut common = rl_core::PolicyGradientConfig {
+        batch_size: 2048,
+        policy: pendulum_gsde_policy(),
+        ..Pendulum::preset()
+    };
+    common.advantage.discount = 0.97;
     PpoConfig {
         learning_rate: 1e-3,
         entropy_coefficient: 0.01,
-        ..PpoConfig::for_env(rl_core::PolicyGradientConfig {
-            batch_size: 2048,
-            ..Pendulum::preset()
-        })
+        epochs: 5,
+        ..PpoConfig::for_env(common)
     }
 }
 
