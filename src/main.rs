@@ -109,6 +109,10 @@ enum Command {
     /// Train each algorithm on several seeds and write the learning curves as CSV, with
     /// figures and a summary.
     Compare(cli::compare::CompareArgs),
+    /// The Cassie benchmark suite: every task x algorithm x seed into one resumable
+    /// directory (a `compare` per task), and the suite table (suite.md): success over seeds,
+    /// env steps and wall time to first success, final evaluation and its metrics.
+    Suite(cli::suite::SuiteArgs),
     /// List the envs of the catalog.
     Envs,
 }
@@ -145,8 +149,10 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
-    if matches!(command, Command::Train(_) | Command::Compare(_))
-        && let Err(e) = cli::interrupt::install()
+    if matches!(
+        command,
+        Command::Train(_) | Command::Compare(_) | Command::Suite(_)
+    ) && let Err(e) = cli::interrupt::install()
     {
         eprintln!("warning: {e}");
     }
@@ -165,6 +171,7 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
     match command {
         Command::Train(args) => cli::train::train(args, catalog)?,
         Command::Compare(args) => cli::compare::compare(args, catalog)?,
+        Command::Suite(args) => cli::suite::suite(args, catalog)?,
         Command::Evaluate {
             checkpoint,
             env,

@@ -488,3 +488,58 @@ fn evaluate_finds_the_env_in_the_checkpoint() {
         .arg(&policy));
     assert!(!ok && out.contains("observation"), "the flag wins: {out}");
 }
+
+#[cfg(feature = "mujoco")]
+#[test]
+fn suite_quick_writes_its_table_and_resumes_without_rerunning() {
+    let dir = scratch("suite");
+    let suite = |extra: &[&str]| {
+        run(binary()
+            .args([
+                "suite",
+                "--quick",
+                "--tasks",
+                "stand-operational-space,stand-torque",
+                "--algos",
+                "trpo,ppo",
+                "--seeds",
+                "0",
+                "--threads",
+                "1",
+                "--run-dir",
+            ])
+            .arg(&dir)
+            .args(extra))
+    };
+    let (ok, out) = suite(&[]);
+    assert!(ok, "{out}");
+    let table = std::fs::read_to_string(dir.join("suite.md")).unwrap();
+    for row in [
+        "| stand-operational-space | trpo | 1 |",
+        "| stand-operational-space | ppo | 1 |",
+        "| stand-torque | trpo | 1 |",
+        "| stand-torque | ppo | 1 |",
+    ] {
+        assert!(table.contains(row), "{row}: {table}");
+    }
+    for file in [
+        "command.txt",
+        "stand-torque/curves.csv",
+        "stand-torque/curves.svg",
+        "stand-operational-space/policies/ppo-seed0.json",
+    ] {
+        assert!(dir.join(file).is_file(), "{file}: {out}");
+    }
+    let (ok, out) = suite(&[]);
+    assert!(!ok && out.contains("--resume"), "{out}");
+    let (ok, out) = suite(&["--resume"]);
+    assert!(ok && out.matches("skipped").count() == 4, "{out}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("suite.md")).unwrap(),
+        table,
+        "a resumed suite writes the same table"
+    );
+    let (ok, out) = run(binary().args(["suite", "--tasks", "walk", "--quick"]));
+    assert!(!ok && out.contains("no suite task \"walk\""), "{out}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -8,6 +8,7 @@ use clap::Args;
 use rl_runner::catalog::Metric;
 use rl_runner::checkpoint::TrainedOn;
 use rl_runner::compare::{CompareObserver, CompareSpec, finished_runs};
+use rl_runner::config::RunConfig;
 use rl_runner::run_dir::{RunDirectory, ensure_writable, write_file};
 use rl_runner::training::save_policy;
 use rl_runner::{Algorithm, CurvePoint, DynAgent, EnvCatalog, Overrides, RunSettings};
@@ -89,7 +90,13 @@ struct Outputs {
 
 /// `compare`.
 pub fn compare(args: CompareArgs, catalog: &EnvCatalog) -> CliResult {
-    let settings = settings(&args, catalog)?;
+    let config = load_config(args.config.as_deref(), false)?;
+    compare_config(args, config, catalog)
+}
+
+/// `compare` on `config` (in place of the file of `--config`): what `suite` runs per task.
+pub fn compare_config(args: CompareArgs, config: RunConfig, catalog: &EnvCatalog) -> CliResult {
+    let settings = settings(&args, config, catalog)?;
     let outputs = outputs(&args, &settings)?;
     let kept = kept_runs(&args, &settings, &outputs)?;
     write_file(&outputs.settings, settings.to_json().as_bytes())?;
@@ -133,8 +140,11 @@ pub fn compare(args: CompareArgs, catalog: &EnvCatalog) -> CliResult {
 }
 
 /// The settings of the flags over the config.
-fn settings(args: &CompareArgs, catalog: &EnvCatalog) -> rl_core::Result<RunSettings> {
-    let mut config = load_config(args.config.as_deref(), false)?;
+fn settings(
+    args: &CompareArgs,
+    mut config: RunConfig,
+    catalog: &EnvCatalog,
+) -> rl_core::Result<RunSettings> {
     apply_sets(&mut config, &args.set)?;
     args.env.apply(&mut config)?;
     let eval_every = to_usize(args.eval_every)

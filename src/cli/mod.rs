@@ -10,4 +10,5 @@ pub mod interrupt;
 pub mod output;
 pub mod plot;
 pub mod render;
+pub mod suite;
 pub mod train;

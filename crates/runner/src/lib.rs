@@ -48,6 +48,7 @@ pub mod robustness;
 pub mod run_dir;
 pub mod sampling;
 pub mod spec;
+pub mod suite;
 pub mod summary;
 pub mod training;
 
