@@ -82,7 +82,7 @@ impl<T: Serialize + DeserializeOwned + Default + Clone + std::fmt::Debug + Send 
 pub struct NoOptions {}
 
 /// An env the runner can train on, evaluate, compare and (optionally) render: implemented
-/// once per env, in its own file, and registered in an [`EnvCatalog`].
+/// once per env, in its own file, and registered in an [`EnvCatalog`](crate::EnvCatalog).
 pub trait CatalogEnv: Send + Sync + 'static {
     /// Its options, from the config's `env` section (besides `name`).
     type Options: EnvOptions;

@@ -24,7 +24,7 @@ impl CatalogEnv for PendulumEnv {
 
     /// Its preset ([`Pendulum::preset`]: gamma 0.95, GAE 0.95, batches of 1000 steps, a
     /// 64 x 64 policy), the algorithms' small-task settings and an MLP value baseline; TRPO's
-    /// policy explores with gSDE ([`pendulum_gsde_policy`]), PPO is [`pendulum_ppo`].
+    /// policy explores with gSDE (`pendulum_gsde_policy`), PPO is `pendulum_ppo` (below).
     fn defaults(&self, _: &NoOptions) -> EnvDefaults {
         EnvDefaults {
             trpo: rl_algos::TrpoConfig::for_env(rl_core::PolicyGradientConfig {
