@@ -2,25 +2,20 @@
 //! often the final policy succeeds, how soon each seed first succeeded (env steps and wall
 //! time), and where the runs ended (final evaluation and its metrics).
 
-use crate::{Algorithm, CurvePoint};
+use crate::CurvePoint;
+use crate::summary::{SummaryRow, mean_std, summarize};
 
-/// One task x algorithm of the suite, over its seeds.
+/// One task x algorithm of the suite, over its seeds: the comparison's summary row
+/// ([`summarize`]: seeds, first successes, final evaluations and metrics) and how many final
+/// policies succeed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SuiteRow {
     /// The task's name in the suite.
     pub task: String,
-    /// The algorithm.
-    pub algorithm: Algorithm,
-    /// Seeds with at least one evaluation.
-    pub seeds: Vec<u64>,
+    /// The algorithm's row of the task's comparison.
+    pub summary: SummaryRow,
     /// Seeds whose last evaluation succeeded.
     pub final_successes: usize,
-    /// Per seed that ever succeeded: `(seed, env steps, wall seconds)` at its first success.
-    pub first_success: Vec<(u64, usize, f64)>,
-    /// Per seed: the last evaluation's mean return.
-    pub final_eval_return: Vec<f64>,
-    /// The env's metrics at each seed's last evaluation, by name (one value per seed).
-    pub final_metrics: Vec<(String, Vec<f64>)>,
 }
 
 /// The rows of `task` from its runs' `points` (a `compare` curves file), one per algorithm in
@@ -31,57 +26,26 @@ pub struct SuiteRow {
 /// assert!(rows.is_empty());
 /// ```
 pub fn rows(task: &str, points: &[CurvePoint]) -> Vec<SuiteRow> {
-    let mut algorithms: Vec<Algorithm> = Vec::new();
-    for p in points {
-        if !algorithms.contains(&p.algorithm) {
-            algorithms.push(p.algorithm);
-        }
-    }
-    algorithms
+    summarize(points)
         .into_iter()
-        .map(|algorithm| {
-            let mut row = SuiteRow {
+        .map(|summary| {
+            let final_successes = summary
+                .seeds
+                .iter()
+                .filter(|&&seed| {
+                    points
+                        .iter()
+                        .rev()
+                        .filter(|p| p.algorithm == summary.algorithm && p.run == summary.run)
+                        .find(|p| p.seed == seed && p.eval.is_some())
+                        .is_some_and(CurvePoint::succeeded)
+                })
+                .count();
+            SuiteRow {
                 task: task.to_string(),
-                algorithm,
-                seeds: Vec::new(),
-                final_successes: 0,
-                first_success: Vec::new(),
-                final_eval_return: Vec::new(),
-                final_metrics: Vec::new(),
-            };
-            let mut seeds: Vec<u64> = Vec::new();
-            for p in points.iter().filter(|p| p.algorithm == algorithm) {
-                if !seeds.contains(&p.seed) {
-                    seeds.push(p.seed);
-                }
+                summary,
+                final_successes,
             }
-            for seed in seeds {
-                let evaluated: Vec<&CurvePoint> = points
-                    .iter()
-                    .filter(|p| p.algorithm == algorithm && p.seed == seed && p.eval.is_some())
-                    .collect();
-                let Some(last) = evaluated.last() else {
-                    continue;
-                };
-                let eval = last.eval.as_ref().expect("evaluated");
-                row.seeds.push(seed);
-                row.final_successes += usize::from(eval.succeeded());
-                row.final_eval_return.push(eval.mean_return);
-                for (name, value) in &eval.metrics {
-                    match row.final_metrics.iter_mut().find(|(n, _)| n == name) {
-                        Some((_, values)) => values.push(*value),
-                        None => row.final_metrics.push((name.clone(), vec![*value])),
-                    }
-                }
-                if let Some(first) = evaluated.iter().find(|p| p.succeeded()) {
-                    row.first_success.push((
-                        seed,
-                        first.stats.total_env_steps,
-                        first.stats.wall_time,
-                    ));
-                }
-            }
-            row
         })
         .collect()
 }
@@ -100,11 +64,12 @@ pub fn markdown(rows: &[SuiteRow]) -> String {
          |---|---|---:|---:|---:|---:|---:|---:|---|\n",
     );
     for r in rows {
-        let n = r.seeds.len();
-        let steps: Vec<f64> = r.first_success.iter().map(|s| s.1 as f64).collect();
-        let walls: Vec<f64> = r.first_success.iter().map(|s| s.2).collect();
-        let (mean, std) = mean_std(&r.final_eval_return);
-        let metrics: Vec<String> = r
+        let s = &r.summary;
+        let n = s.seeds.len();
+        let steps: Vec<f64> = s.first_success.iter().map(|f| f.1 as f64).collect();
+        let walls: Vec<f64> = s.first_success.iter().map(|f| f.2).collect();
+        let (mean, std) = mean_std(&s.final_eval_return);
+        let metrics: Vec<String> = s
             .final_metrics
             .iter()
             .map(|(name, values)| format!("{name} {:.4}", mean_std(values).0))
@@ -112,23 +77,16 @@ pub fn markdown(rows: &[SuiteRow]) -> String {
         out.push_str(&format!(
             "| {} | {} | {} | {}/{n} | {}/{n} | {} | {} | {mean:.1} +- {std:.1} | {} |\n",
             r.task,
-            r.algorithm,
+            s.algorithm,
             n,
             r.final_successes,
-            r.first_success.len(),
+            s.first_success.len(),
             median(&steps).map_or("-".into(), |m| format!("{:.0}k", m / 1000.0)),
             median(&walls).map_or("-".into(), |m| format!("{m:.0}")),
             metrics.join(", "),
         ));
     }
     out
-}
-
-fn mean_std(values: &[f64]) -> (f64, f64) {
-    let n = values.len().max(1) as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    (mean, var.sqrt())
 }
 
 fn median(values: &[f64]) -> Option<f64> {
@@ -145,6 +103,7 @@ fn median(values: &[f64]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Algorithm;
     use crate::curve::Evaluation;
 
     fn point(algorithm: Algorithm, seed: u64, steps: usize, success: Option<bool>) -> CurvePoint {
@@ -184,13 +143,13 @@ mod tests {
         let rows = rows("stand", &points);
         assert_eq!(rows.len(), 2);
         let trpo = &rows[0];
-        assert_eq!(trpo.seeds, vec![0, 1]);
+        assert_eq!(trpo.summary.seeds, vec![0, 1]);
         assert_eq!(trpo.final_successes, 1);
         assert_eq!(
-            trpo.first_success,
+            trpo.summary.first_success,
             vec![(0, 20_000, 20.0), (1, 10_000, 10.0)]
         );
-        assert_eq!(trpo.final_eval_return, vec![500.0, 990.0]);
+        assert_eq!(trpo.summary.final_eval_return, vec![500.0, 990.0]);
         let table = markdown(&rows);
         assert!(
             table.contains(

@@ -10,7 +10,7 @@
 //! on which path ran.
 
 use rl_core::optimizer::HostAdamExt;
-use rl_core::policy::exploration::{log_std_jacobian, state_dependent_variances};
+use rl_core::policy::exploration::{log_std_jacobian, sigma_squared, state_dependent_variances};
 use rl_core::resume::Resumable;
 use rl_core::tensor::to_vec_f32;
 use rl_core::{FirstOrderOptimizer, GaussianMlpPolicy, Policy, Result};
@@ -98,7 +98,11 @@ impl MinibatchStep for HostStep<'_> {
         let variances = self
             .state_dependent
             .then(|| state_dependent_variances(features, rows, &self.log_std, ad));
-        let mut std: Vec<f64> = self.log_std.iter().map(|&l| f64::from(l).exp()).collect();
+        // With gSDE the std and normaliser are each row's, set in the loop.
+        let mut std: Vec<f64> = match variances {
+            None => self.log_std.iter().map(|&l| f64::from(l).exp()).collect(),
+            Some(_) => vec![0.0; ad],
+        };
         let mut log_norm = constant - self.log_std.iter().map(|&l| f64::from(l)).sum::<f64>();
         let mut log_std_gradient = match variances {
             // The entropy bonus: d(-c H)/d log_std_j = -c for every j.
@@ -106,11 +110,13 @@ impl MinibatchStep for HostStep<'_> {
             Some(_) => vec![0.0; self.log_std.len()],
         };
         let (mut row_gradient, mut jacobian) = (vec![0.0; ad], Vec::new());
+        let latent = self.log_std.len() / ad;
+        let sigma_squared = variances.as_ref().map(|_| sigma_squared(&self.log_std));
         let mut z = vec![0.0; ad];
         for i in 0..rows {
             if let Some(variances) = &variances {
                 let v = &variances[i * ad..(i + 1) * ad];
-                std = v.iter().map(|v| v.sqrt()).collect();
+                std.iter_mut().zip(v).for_each(|(s, v)| *s = v.sqrt());
                 log_norm = constant - 0.5 * v.iter().map(|v| v.ln()).sum::<f64>();
             }
             let (a, mu) = (
@@ -145,12 +151,11 @@ impl MinibatchStep for HostStep<'_> {
                     }
                 }
             }
-            if let Some(variances) = &variances {
+            if let (Some(variances), Some(sigma_squared)) = (&variances, &sigma_squared) {
                 // On to the parameters: d log_std_j / d L[k][j], held features.
-                let latent = self.log_std.len() / ad;
                 log_std_jacobian(
                     &features[i * latent..(i + 1) * latent],
-                    &self.log_std,
+                    sigma_squared,
                     &variances[i * ad..(i + 1) * ad],
                     &mut jacobian,
                 );

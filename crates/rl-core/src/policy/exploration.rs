@@ -69,10 +69,7 @@ pub fn state_dependent_variances(
         rows * latent,
         "features of the latent width"
     );
-    let sigma_squared: Vec<f64> = log_std
-        .iter()
-        .map(|&l| (2.0 * f64::from(l)).exp())
-        .collect();
+    let sigma_squared = sigma_squared(log_std);
     let mut variances = vec![VARIANCE_EPSILON; rows * action_dim];
     for (phi, out) in features
         .chunks_exact(latent)
@@ -88,20 +85,31 @@ pub fn state_dependent_variances(
     variances
 }
 
-/// `d ln sigma_j(s) / d L[i][j] = phi_i^2 exp(2 L[i][j]) / sigma_j(s)^2` for one row: the
+/// `sigma[i][j]^2 = exp(2 L[i][j])` for the log-std parameters `L`, in `f64`: what
+/// [`state_dependent_variances`] and [`log_std_jacobian`] are made of, computed once per
+/// parameter set rather than per row.
+pub fn sigma_squared(log_std: &[f32]) -> Vec<f64> {
+    log_std
+        .iter()
+        .map(|&l| (2.0 * f64::from(l)).exp())
+        .collect()
+}
+
+/// `d ln sigma_j(s) / d L[i][j] = phi_i^2 sigma[i][j]^2 / sigma_j(s)^2` for one row: the
 /// chain from a state-dependent log-std to its parameters, laid out as `L` (`[latent,
-/// action_dim]`), given the row's `features` and `variances`.
-pub fn log_std_jacobian(features: &[f32], log_std: &[f32], variances: &[f64], into: &mut Vec<f64>) {
+/// action_dim]`), given the row's `features`, `sigma_squared` (of [`sigma_squared`]) and the
+/// row's `variances`.
+pub fn log_std_jacobian(
+    features: &[f32],
+    sigma_squared: &[f64],
+    variances: &[f64],
+    into: &mut Vec<f64>,
+) {
     let action_dim = variances.len();
     into.clear();
-    for (&p, l_row) in features.iter().zip(log_std.chunks_exact(action_dim)) {
+    for (&p, s_row) in features.iter().zip(sigma_squared.chunks_exact(action_dim)) {
         let p2 = f64::from(p) * f64::from(p);
-        into.extend(
-            l_row
-                .iter()
-                .zip(variances)
-                .map(|(&l, &v)| p2 * (2.0 * f64::from(l)).exp() / v),
-        );
+        into.extend(s_row.iter().zip(variances).map(|(&s, &v)| p2 * s / v));
     }
 }
 
@@ -185,7 +193,12 @@ mod tests {
         };
         let variances = state_dependent_variances(&features, 1, &log_std, 2);
         let mut jacobian = Vec::new();
-        log_std_jacobian(&features, &log_std, &variances, &mut jacobian);
+        log_std_jacobian(
+            &features,
+            &sigma_squared(&log_std),
+            &variances,
+            &mut jacobian,
+        );
         for k in 0..log_std.len() {
             let h = 1e-3f32;
             let (mut up, mut down) = (log_std.to_vec(), log_std.to_vec());

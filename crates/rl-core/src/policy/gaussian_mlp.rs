@@ -8,7 +8,9 @@ use burn::prelude::*;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::exploration::{VARIANCE_EPSILON, log_std_jacobian, state_dependent_variances};
+use super::exploration::{
+    VARIANCE_EPSILON, log_std_jacobian, sigma_squared, state_dependent_variances,
+};
 use super::{DiagGaussian, Exploration, HostMlp, Mlp, MlpPasses, Policy};
 use crate::normalizer::{CLIP, ObservationNormalizer};
 use crate::tensor::{to_vec_f32, to_vec_f64, vector_f64};
@@ -418,12 +420,13 @@ impl StdBlock {
     fn state_dependent(features: &[f32], log_std: &[f32], variances: &[f64], a: usize) -> Self {
         let rows = variances.len() / a;
         let latent = log_std.len() / a;
+        let sigma_squared = sigma_squared(log_std);
         let mut jacobians = Vec::with_capacity(rows * latent * a);
         let mut row = Vec::new();
         for i in 0..rows {
             log_std_jacobian(
                 &features[i * latent..(i + 1) * latent],
-                log_std,
+                &sigma_squared,
                 &variances[i * a..(i + 1) * a],
                 &mut row,
             );

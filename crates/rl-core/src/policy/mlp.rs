@@ -63,11 +63,7 @@ impl Mlp {
 
     /// The network's output for a `[batch, input]` tensor.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
-        let n = self.layers.len();
-        self.layers.iter().enumerate().fold(x, |h, (i, layer)| {
-            let z = layer.forward(h);
-            if i + 1 < n { rl_kernels::tanh(z) } else { z }
-        })
+        self.forward_with_features(x).0
     }
 
     /// [`forward`](Mlp::forward), and the last layer's input (the last hidden layer's tanh
