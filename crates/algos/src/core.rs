@@ -113,7 +113,16 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
         baseline.fit(&batch, &samples.value_targets)?;
         self.times.time_baseline = start.elapsed().as_secs_f64();
+        let before = std::env::var_os("RL_FILTER_KL").map(|_| self.policy.clone());
         self.policy.observe_batch(&batch);
+        if let Some(before) = before {
+            let plain = self.policy.device().without_autodiff();
+            let obs = batch.observations(&plain);
+            let a = before.valid().distribution(obs.clone());
+            let b = self.policy.valid().distribution(obs);
+            let kl = rl_core::tensor::scalar(a.kl(&b).mean());
+            eprintln!("FILTER_KL {kl:.6}");
+        }
         Ok((batch, samples))
     }
 

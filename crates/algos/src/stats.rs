@@ -55,6 +55,10 @@ pub struct IterationStats {
     /// Mean squared error of the baseline's predictions (before refitting) for the value
     /// targets: the value function's loss on this batch.
     pub value_loss: f64,
+    /// Standard deviation of the batch's advantages before normalisation (reward units): how
+    /// much the batch's actions differ in what they earn.
+    #[serde(default)]
+    pub advantage_std: f64,
     /// Env steps since training started.
     pub total_env_steps: usize,
     /// Wall-clock seconds since training started.
@@ -164,6 +168,7 @@ impl IterationStats {
             epochs: update.epochs,
             gradient_signal: update.gradient_signal,
             value_loss: samples.value_loss(),
+            advantage_std: samples.advantage_std,
             total_env_steps,
             wall_time,
             times: IterationTimes::default(),

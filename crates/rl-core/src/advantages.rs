@@ -90,6 +90,9 @@ pub struct ProcessedSamples {
     pub baseline_predictions: Vec<f64>,
     /// Mean over paths of the discounted return from the first step.
     pub average_discounted_return: f64,
+    /// Standard deviation of the advantages before any normalisation: how much is at stake
+    /// between the batch's actions, in reward units.
+    pub advantage_std: f64,
 }
 
 impl ProcessedSamples {
@@ -150,9 +153,10 @@ pub fn process_samples<B: Baseline + ?Sized>(
             .copied()
             .unwrap_or(0.0);
     }
+    let advantage_std = variance(&advantages).sqrt();
     if config.normalize && advantages.len() > 1 {
         let mean = advantages.iter().sum::<f64>() / advantages.len() as f64;
-        let std = variance(&advantages).sqrt();
+        let std = advantage_std;
         for a in &mut advantages {
             *a = (*a - mean) / (std + 1e-8);
         }
@@ -162,6 +166,7 @@ pub fn process_samples<B: Baseline + ?Sized>(
         value_targets,
         baseline_predictions,
         average_discounted_return: discounted / batch.paths.len().max(1) as f64,
+        advantage_std,
     }
 }
 

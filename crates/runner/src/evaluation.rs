@@ -5,14 +5,53 @@ use burn::module::Module;
 use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
 use serde::Serialize;
 
-/// A named value measured in evaluation episodes: averaged over each episode's steps, then
-/// over the episodes; progress.csv has it as the column `Eval<name>`.
+/// A named value measured in evaluation episodes: per episode its mean over the steps (or
+/// its value at the last step), then averaged over the episodes; progress.csv has it as the
+/// column `Eval<name>`.
+///
+/// ```
+/// use rl_runner::catalog::Metric;
+/// const SPEED: Metric = Metric::mean("ForwardSpeed", "forward speed (m/s)");
+/// const DISTANCE: Metric = Metric::at_end("Distance", "distance (m)");
+/// assert_ne!(SPEED.aggregate, DISTANCE.aggregate);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Metric {
     /// The column name after `Eval`, e.g. `HeightError`.
     pub name: &'static str,
     /// How the console says it, e.g. `height error (m)`.
     pub label: &'static str,
+    /// What one episode's value is.
+    pub aggregate: Aggregate,
+}
+
+/// How a [`Metric`]'s values over an episode's steps make the episode's value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aggregate {
+    /// Their mean (an error, a speed).
+    StepMean,
+    /// The last one (a count or a distance since the reset).
+    AtEnd,
+}
+
+impl Metric {
+    /// A metric averaged over each episode's steps.
+    pub const fn mean(name: &'static str, label: &'static str) -> Self {
+        Self {
+            name,
+            label,
+            aggregate: Aggregate::StepMean,
+        }
+    }
+
+    /// A metric taken at each episode's last step.
+    pub const fn at_end(name: &'static str, label: &'static str) -> Self {
+        Self {
+            name,
+            label,
+            aggregate: Aggregate::AtEnd,
+        }
+    }
 }
 
 /// An env's success criterion on an evaluation.
@@ -228,7 +267,14 @@ pub(crate) fn run_episodes<E: Env>(
             Ok(EpisodeReport {
                 episode_return: total,
                 length,
-                metrics: sums.iter().map(|s| s / length as f64).collect(),
+                metrics: metrics
+                    .iter()
+                    .zip(sums.iter().zip(&values))
+                    .map(|(m, (sum, last))| match m.aggregate {
+                        Aggregate::StepMean => sum / length as f64,
+                        Aggregate::AtEnd => *last,
+                    })
+                    .collect(),
             })
         })
         .collect::<Result<Vec<_>>>()?;

@@ -67,6 +67,9 @@ pub struct ProgressRow {
     pub gradient_signal: Option<f64>,
     /// [`IterationStats::value_loss`] (empty when not measured).
     pub value_loss: Option<f64>,
+    /// [`IterationStats::advantage_std`] (a column files written before it lack).
+    #[serde(default)]
+    pub advantage_std: Option<f64>,
     /// [`Evaluation::mean_return`].
     pub eval_return: Option<f64>,
     /// [`Evaluation::full_length_fraction`].
@@ -88,7 +91,7 @@ pub struct ProgressRow {
 }
 
 /// The fixed columns, in order (the env's metric columns follow).
-pub const COLUMNS: [&str; 31] = [
+pub const COLUMNS: [&str; 32] = [
     "algorithm",
     "env",
     "seed",
@@ -111,6 +114,7 @@ pub const COLUMNS: [&str; 31] = [
     "Epochs",
     "GradientSignal",
     "ValueLoss",
+    "AdvantageStd",
     "EvalReturn",
     "EvalFullLength",
     "EvalSuccess",
@@ -151,6 +155,7 @@ impl ProgressRow {
             epochs: s.epochs,
             gradient_signal: s.gradient_signal,
             value_loss: Some(s.value_loss).filter(|v| v.is_finite()),
+            advantage_std: Some(s.advantage_std).filter(|v| v.is_finite()),
             eval_return: e.map(|e| e.mean_return),
             eval_full_length: e.map(|e| e.full_length_fraction),
             eval_success: e.and_then(|e| e.success),
@@ -205,6 +210,7 @@ impl ProgressRow {
                 epochs: self.epochs,
                 gradient_signal: self.gradient_signal,
                 value_loss: self.value_loss.unwrap_or(f64::NAN),
+                advantage_std: self.advantage_std.unwrap_or(f64::NAN),
                 total_env_steps: self.total_env_steps,
                 wall_time: self.wall_time,
                 times: IterationTimes {
@@ -220,7 +226,7 @@ impl ProgressRow {
 }
 
 /// Columns a file of this format may lack (added since format 2; read as empty).
-const OPTIONAL_COLUMNS: [&str; 1] = ["GradientSignal"];
+const OPTIONAL_COLUMNS: [&str; 2] = ["GradientSignal", "AdvantageStd"];
 
 /// The header of a file with `metrics`.
 pub fn header(metrics: &[Metric]) -> Vec<String> {
@@ -429,10 +435,7 @@ mod tests {
         }
     }
 
-    const METRICS: &[Metric] = &[Metric {
-        name: "HeightError",
-        label: "height error (m)",
-    }];
+    const METRICS: &[Metric] = &[Metric::mean("HeightError", "height error (m)")];
 
     #[test]
     fn rows_read_back_as_they_were_written() {

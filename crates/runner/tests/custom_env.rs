@@ -130,10 +130,8 @@ impl CatalogEnv for CartEnv {
     }
 
     fn metrics(&self) -> &'static [Metric] {
-        &[Metric {
-            name: "Distance",
-            label: "distance (m)",
-        }]
+        const METRICS: &[Metric] = &[Metric::mean("Distance", "distance (m)")];
+        METRICS
     }
 
     fn measure(&self, env: &Cart, values: &mut [f64]) {

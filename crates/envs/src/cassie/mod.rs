@@ -1,10 +1,11 @@
-//! The planar Cassie biped on MuJoCo (feature `mujoco`): our model of the robot and the
-//! standing task.
+//! The planar Cassie biped on MuJoCo (feature `mujoco`): our model of the robot, the
+//! standing task and the walking task.
 
 pub mod model;
 pub mod operational_space;
 mod planarize;
 mod stand;
+pub mod walk;
 
 pub use model::planar_cassie_mjcf;
 pub use operational_space::{
@@ -16,3 +17,4 @@ pub use stand::{
     Push, RESET_NOISE, RandomPushes, STANDING_HEIGHT, STANDING_PD, SUBSTEPS, StandingCassie,
     physics_seconds,
 };
+pub use walk::CassieWalk;

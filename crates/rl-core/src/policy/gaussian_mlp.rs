@@ -43,6 +43,16 @@ pub struct GaussianMlpConfig {
     /// algorithm updates the filter from every batch. Off by default (rllab's default).
     #[serde(default)]
     pub normalize_observations: bool,
+    /// With `normalize_observations`: each filter update also rescales the first layer (its
+    /// weights by `std_old / std_new`, its bias by the shifted mean) so that the policy's
+    /// actions stay what they were, as PopArt does for value targets (van Hasselt et al.,
+    /// 2016). Then only the algorithm's step changes the policy, inside its trust region or
+    /// clip range: a plain filter update after a batch of falls moved the operational-space
+    /// Cassie policy by a KL of 0.10, five times TRPO's radius (docs/results.md, "Collapse
+    /// after success"). The first batch's update, from the identity filter, is not undone.
+    /// Exact up to f32 rounding and the filter's clip at +-10 std. Off by default.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub keep_actions_on_filter_update: bool,
     /// Independent noise per step (the default), or gSDE (see [`Exploration`]).
     #[serde(default, skip_serializing_if = "Exploration::is_independent")]
     pub exploration: Exploration,
@@ -57,6 +67,7 @@ impl Default for GaussianMlpConfig {
             max_std: 100.0,
             output_scale: 0.1,
             normalize_observations: false,
+            keep_actions_on_filter_update: false,
             exploration: Exploration::Independent,
         }
     }
@@ -196,11 +207,44 @@ impl GaussianMlpPolicy {
         self.normalizer.as_ref()
     }
 
-    /// Adds `observations` (row-major) to the observation filter; nothing without one.
+    /// Adds `observations` (row-major) to the observation filter; nothing without one. With
+    /// [`GaussianMlpConfig::keep_actions_on_filter_update`] (and a filter that has seen a batch
+    /// before) the first layer is rescaled so that every action stays the same.
     pub fn update_normalizer(&mut self, observations: &[f32]) {
-        if let Some(n) = &mut self.normalizer {
-            n.update(observations);
+        let Some(n) = &mut self.normalizer else {
+            return;
+        };
+        let before = (self.config.keep_actions_on_filter_update && n.count() > 0.0)
+            .then(|| n.shift_and_scale());
+        n.update(observations);
+        if let Some(before) = before {
+            let after = n.shift_and_scale();
+            self.keep_first_layer_output(before, after);
         }
+    }
+
+    /// Rescales the first layer so that it gives the same output on the inputs filtered by
+    /// `after` (shift, scale) as before on the inputs filtered by `before`:
+    /// `W' = W s / s'`, `b' = b + W s (m' - m)` per input coordinate.
+    fn keep_first_layer_output(&mut self, before: (Vec<f32>, Vec<f32>), after: (Vec<f32>, Vec<f32>)) {
+        let ((m, s), (m_new, s_new)) = (before, after);
+        let inputs = m.len();
+        let outputs = self.mean_network.layers[0].weight.val().dims()[1];
+        let mut params = crate::flat::flat_params(&self.mean_network);
+        // The first layer's weight [inputs, outputs] (row-major), then its bias.
+        let (weight, rest) = params.split_at_mut(inputs * outputs);
+        let bias = &mut rest[..outputs];
+        for i in 0..inputs {
+            let (s_old, s_new) = (s[i] as f64, s_new[i] as f64);
+            let shift = m_new[i] as f64 - m[i] as f64;
+            for (j, b) in bias.iter_mut().enumerate() {
+                let w = &mut weight[i * outputs + j];
+                *b += *w * s_old * shift;
+                *w *= s_old / s_new;
+            }
+        }
+        self.mean_network = crate::flat::with_flat_params(self.mean_network.clone(), &params)
+            .expect("a finite rescaling of finite weights, of the network's own size");
     }
 
     /// Replaces the observation filter (e.g. with one read from a checkpoint).

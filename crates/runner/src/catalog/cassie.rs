@@ -122,10 +122,8 @@ macro_rules! cassie_common {
         }
 
         fn metrics(&self) -> &'static [Metric] {
-            &[Metric {
-                name: "HeightError",
-                label: "height error (m)",
-            }]
+            const METRICS: &[Metric] = &[Metric::mean("HeightError", "height error (m)")];
+            METRICS
         }
 
         fn success(&self) -> Option<Success> {

@@ -129,10 +129,7 @@ fn defaults(task: Task) -> EnvDefaults {
 }
 
 /// What the evaluations measure: the mean forward speed.
-const METRICS: &[Metric] = &[Metric {
-    name: "ForwardSpeed",
-    label: "forward speed (m/s)",
-}];
+const METRICS: &[Metric] = &[Metric::mean("ForwardSpeed", "forward speed (m/s)")];
 
 impl Task {
     fn name(self) -> &'static str {

@@ -33,6 +33,7 @@
 //! ```
 
 mod cassie;
+mod cassie_walk;
 mod entry;
 mod env;
 mod inverted_double_pendulum;
@@ -45,8 +46,9 @@ use std::sync::Arc;
 
 use rl_core::{Result, RlError};
 
-pub use crate::evaluation::{Metric, Success};
+pub use crate::evaluation::{Aggregate, Metric, Success};
 pub use cassie::{ActionSpace, CassieStandEnv, CassieStandOptions, PushOptions};
+pub use cassie_walk::{CassieWalkEnv, CassieWalkOptions};
 pub use entry::EnvEntry;
 pub use env::{CatalogEnv, EnvDefaults, EnvOptions, Factory, NoOptions};
 pub use inverted_double_pendulum::InvertedDoublePendulumEnv;
@@ -68,13 +70,14 @@ impl EnvCatalog {
     }
 
     /// The envs this workspace ships: `pendulum`, `point-mass`, and with the `mujoco` feature
-    /// `cassie-stand` and Gymnasium's `inverted-pendulum`, `inverted-double-pendulum`,
+    /// `cassie-stand`, `cassie-walk` and Gymnasium's `inverted-pendulum`, `inverted-double-pendulum`,
     /// `hopper`, `walker2d`, `half-cheetah` and `swimmer`.
     pub fn builtin() -> Self {
         let mut catalog = Self::new();
         catalog.register(PendulumEnv).expect("a fresh name");
         catalog.register(PointMassEnv).expect("a fresh name");
         catalog.register(CassieStandEnv).expect("a fresh name");
+        catalog.register(CassieWalkEnv).expect("a fresh name");
         catalog.register(InvertedPendulumEnv).expect("a fresh name");
         catalog
             .register(InvertedDoublePendulumEnv)

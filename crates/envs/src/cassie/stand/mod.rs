@@ -3,8 +3,10 @@
 //! This file holds the env itself (state, step, observation, reward); its parts live beside
 //! it: `standing_cassie` (a model plus its standing pose), `stance` (how that pose is found),
 //! `rig` (the test rig that holds the pelvis), `scripted` (the scripted standing controllers),
-//! `random_pushes` (the pushes drawn per episode for training under pushes).
+//! `random_pushes` (the pushes drawn per episode for training under pushes), `feet` (what the
+//! feet do: their velocities and contact forces).
 
+mod feet;
 mod random_pushes;
 mod rig;
 mod scripted;
@@ -153,6 +155,7 @@ pub struct CassieStand {
     stand_targets: Vec<f64>,
     target_height: f64,
     sites: [[usize; 3]; 2],
+    foot_bodies: [usize; 2],
     pelvis: usize,
     controller: OperationalSpaceController,
     pelvis_hold: Option<PelvisHold>,
@@ -223,6 +226,10 @@ impl CassieStand {
                 sites[s][k] = find(MjtObjBase::mjOBJ_SITE, &format!("{side}-{site}"))?;
             }
         }
+        let foot_bodies = [
+            find(MjtObjBase::mjOBJ_BODY, "left-foot")?,
+            find(MjtObjBase::mjOBJ_BODY, "right-foot")?,
+        ];
         let pelvis = PELVIS_NAMES
             .iter()
             .find_map(|name| model.name_to_id(MjtObjBase::mjOBJ_BODY, name))
@@ -240,10 +247,7 @@ impl CassieStand {
             motor_qpos: std::array::from_fn(|i| sagittal[i].qpos),
             locked_dofs: out_of_plane.iter().map(|m| m.dof).chain(springs).collect(),
             foot_sites: [sites[0][0], sites[1][0]],
-            foot_bodies: [
-                find(MjtObjBase::mjOBJ_BODY, "left-foot")?,
-                find(MjtObjBase::mjOBJ_BODY, "right-foot")?,
-            ],
+            foot_bodies,
             pelvis,
         };
         let controller =
@@ -260,6 +264,7 @@ impl CassieStand {
             stand_targets: Vec::new(),
             target_height: 0.0,
             sites,
+            foot_bodies,
             pelvis,
             controller,
             pelvis_hold: None,
