@@ -30,6 +30,8 @@ pub(crate) struct AgentCore<F, P> {
     clock: Option<Instant>,
     /// The current iteration's timings so far (sampling and baseline).
     times: IterationTimes,
+    /// The KL its observation filter's update caused this iteration, if it has a filter.
+    filter_kl: Option<f64>,
 }
 
 /// A fresh [`GaussianMlpPolicy`] sized for the factory's env, on the autodiff CPU device:
@@ -86,6 +88,7 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
             wall_time_before: 0.0,
             clock: None,
             times: IterationTimes::default(),
+            filter_kl: None,
         })
     }
 
@@ -96,7 +99,10 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
     /// Non-finite rewards, observations or advantages are errors, before anything changes.
     /// A policy that normalises its observations adds this batch to its filter (in path
     /// order, so the same for any sampler), before the update uses it: the old and the new
-    /// policy of the update both see the updated filter, as in OpenAI baselines' TRPO.
+    /// policy of the update both see the updated filter, as in OpenAI baselines' TRPO. The KL
+    /// between the policy before and after that filter update, on the batch, goes into the
+    /// iteration's statistics (`FilterKL`): a change of the policy that no trust region bounds
+    /// unless the filter keeps the actions (`keep_actions_on_filter_update`).
     pub fn sample_and_estimate<S: Sampler, B: Baseline>(
         &mut self,
         sampler: &mut S,
@@ -113,16 +119,14 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         rl_core::error::ensure_finite(samples.advantages.iter().copied(), "advantages")?;
         baseline.fit(&batch, &samples.value_targets)?;
         self.times.time_baseline = start.elapsed().as_secs_f64();
-        let before = std::env::var_os("RL_FILTER_KL").map(|_| self.policy.clone());
+        // What the filter update alone does to the policy: KL(before || after) on the batch.
+        let before = self.policy.has_observation_filter().then(|| self.policy.valid());
         self.policy.observe_batch(&batch);
-        if let Some(before) = before {
-            let plain = self.policy.device().without_autodiff();
-            let obs = batch.observations(&plain);
-            let a = before.valid().distribution(obs.clone());
-            let b = self.policy.valid().distribution(obs);
-            let kl = rl_core::tensor::scalar(a.kl(&b).mean());
-            eprintln!("FILTER_KL {kl:.6}");
-        }
+        self.filter_kl = before.map(|before| {
+            let observations = batch.observations(&self.policy.device().without_autodiff());
+            let after = self.policy.valid().distribution(observations.clone());
+            rl_core::tensor::scalar(before.distribution(observations).kl(&after).mean())
+        });
         Ok((batch, samples))
     }
 
@@ -172,6 +176,7 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
             self.wall_time,
         );
         stats.times = times;
+        stats.filter_kl = self.filter_kl.take();
         self.iteration += 1;
         stats
     }

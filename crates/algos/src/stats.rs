@@ -59,6 +59,10 @@ pub struct IterationStats {
     /// much the batch's actions differ in what they earn.
     #[serde(default)]
     pub advantage_std: f64,
+    /// The mean KL(before || after) on the batch of the policy's observation-filter update
+    /// this iteration (none without a filter): how far the filter alone moved the policy.
+    #[serde(default, rename = "FilterKL")]
+    pub filter_kl: Option<f64>,
     /// Env steps since training started.
     pub total_env_steps: usize,
     /// Wall-clock seconds since training started.
@@ -169,6 +173,7 @@ impl IterationStats {
             gradient_signal: update.gradient_signal,
             value_loss: samples.value_loss(),
             advantage_std: samples.advantage_std,
+            filter_kl: None,
             total_env_steps,
             wall_time,
             times: IterationTimes::default(),

@@ -8,10 +8,6 @@
 //!    exact Fisher-vector products, step scaled to the KL radius, backtracking line search that
 //!    accepts only an improving step inside the radius, else keeps the old policy.
 //!
-//! With `radius_advantage_power` p > 0, the radius of 3. is `delta * (sigma / sigma_max)^p`, for
-//! `sigma` the batch's advantage std before normalisation and `sigma_max` the largest of the run
-//! so far ([`TrpoConfig::radius_advantage_power`]).
-//!
 //! With `noise_scaled_step`, the step of 3. is first shortened to the part of the gradient that
 //! is signal (a split-half estimate, [`crate::gradient_signal`]): the radius becomes
 //! `delta * clamp(s, 0, 1)^2` for the signal fraction `s`, and no step is taken at `s <= 0`.
@@ -67,15 +63,6 @@ pub struct TrpoConfig {
     /// agree on a direction, short or none once the gradient is mostly sampling noise, as
     /// near an optimum. Off by default (the paper's TRPO).
     pub noise_scaled_step: bool,
-    /// Scale the KL radius with what is at stake: `step_size * (sigma / sigma_max)^p` for this
-    /// power `p`, with `sigma` the batch's advantage standard deviation before normalisation and
-    /// `sigma_max` the largest of the run so far. TRPO's penalty form `L(theta) - C KL` with
-    /// `C` proportional to the largest advantage has its best step at a KL proportional to
-    /// `sigma^2` (p = 2): once every path stands and the advantages shrink to tenths of a
-    /// reward, the per-batch normalisation still blows them up to a whole radius's step;
-    /// this keeps the step to the size of the gains. 0 (the default) is the paper's fixed
-    /// radius.
-    pub radius_advantage_power: f64,
 }
 
 /// How a [`TrpoConfig`] is read: its fields plus whatever no field took, which is rejected.
@@ -88,8 +75,6 @@ struct TrpoConfigFields {
     fisher_subsample: f64,
     #[serde(default)]
     noise_scaled_step: bool,
-    #[serde(default)]
-    radius_advantage_power: f64,
     #[serde(flatten)]
     left_over: BTreeMap<String, serde_json::Value>,
 }
@@ -105,7 +90,6 @@ impl TryFrom<TrpoConfigFields> for TrpoConfig {
                 "optimizer",
                 "fisher_subsample",
                 "noise_scaled_step",
-                "radius_advantage_power",
             ],
         )?;
         Ok(Self {
@@ -114,7 +98,6 @@ impl TryFrom<TrpoConfigFields> for TrpoConfig {
             optimizer: fields.optimizer,
             fisher_subsample: fields.fisher_subsample,
             noise_scaled_step: fields.noise_scaled_step,
-            radius_advantage_power: fields.radius_advantage_power,
         })
     }
 }
@@ -127,7 +110,6 @@ impl Default for TrpoConfig {
             optimizer: ConjugateGradientConfig::default(),
             fisher_subsample: 0.1,
             noise_scaled_step: false,
-            radius_advantage_power: 0.0,
         }
     }
 }
@@ -146,7 +128,6 @@ impl TrpoConfig {
             },
             fisher_subsample: 1.0,
             noise_scaled_step: false,
-            radius_advantage_power: 0.0,
         }
     }
 
@@ -163,10 +144,6 @@ impl TrpoConfig {
         require(
             self.fisher_subsample > 0.0 && self.fisher_subsample <= 1.0,
             "fisher_subsample must lie in (0, 1]",
-        )?;
-        require(
-            self.radius_advantage_power >= 0.0 && self.radius_advantage_power.is_finite(),
-            "radius_advantage_power must be a non-negative number (0: a fixed radius)",
         )?;
         require(
             self.optimizer.cg_iterations > 0,
@@ -221,64 +198,8 @@ pub type Trpo<
 pub struct TrpoUpdate<O = ConjugateGradientOptimizer> {
     config: TrpoConfig,
     optimizer: O,
-    /// Draws the Fisher subsample; remembers the run's largest advantage scale.
-    state: TrpoState,
-}
-
-/// What a TRPO update carries from one iteration to the next besides its optimizer.
-struct TrpoState {
     /// Draws the Fisher subsample.
     rng: ChaCha8Rng,
-    /// The largest advantage std (before normalisation) of the run so far; 0 until the
-    /// radius is first scaled ([`TrpoConfig::radius_advantage_power`]).
-    largest_advantage_std: f64,
-}
-
-impl Resumable for TrpoState {
-    // A run that never scaled its radius saves the generator alone, as before the option
-    // existed, so that older checkpoints resume and the default's files are unchanged.
-    fn state(&self) -> Result<serde_json::Value> {
-        if self.largest_advantage_std == 0.0 {
-            return self.rng.state();
-        }
-        Ok(serde_json::json!({
-            "rng": self.rng.state()?,
-            "largest_advantage_std": self.largest_advantage_std,
-        }))
-    }
-
-    fn restore(&mut self, state: &serde_json::Value) -> Result<()> {
-        let Some(rng) = state.get("rng") else {
-            self.rng.restore(state)?;
-            self.largest_advantage_std = 0.0;
-            return Ok(());
-        };
-        let largest: f64 = rl_core::resume::decode(
-            &state["largest_advantage_std"],
-            "TRPO's largest advantage std",
-        )?;
-        rl_core::resume::ensure(largest.is_finite() && largest >= 0.0, || {
-            format!("TRPO's largest advantage std must be a non-negative number, not {largest}")
-        })?;
-        self.rng.restore(rng)?;
-        self.largest_advantage_std = largest;
-        Ok(())
-    }
-}
-
-impl TrpoState {
-    /// The share `(sigma / sigma_max)^power` of the radius for a batch whose advantage std is
-    /// `sigma`, after taking it into the run's largest.
-    fn radius_share(&mut self, advantage_std: f64, power: f64) -> f64 {
-        if power == 0.0 {
-            return 1.0;
-        }
-        self.largest_advantage_std = self.largest_advantage_std.max(advantage_std);
-        if self.largest_advantage_std == 0.0 {
-            return 1.0;
-        }
-        (advantage_std / self.largest_advantage_std).powf(power)
-    }
 }
 
 impl<P: FisherVectorProduct, O: TrustRegionOptimizer> UpdateRule<P> for TrpoUpdate<O> {
@@ -288,10 +209,7 @@ impl<P: FisherVectorProduct, O: TrustRegionOptimizer> UpdateRule<P> for TrpoUpda
 
     fn new(config: TrpoConfig, optimizer: O) -> Self {
         Self {
-            state: TrpoState {
-                rng: ChaCha8Rng::seed_from_u64(config.common.seed ^ 0x7472_706f),
-                largest_advantage_std: 0.0,
-            },
+            rng: ChaCha8Rng::seed_from_u64(config.common.seed ^ 0x7472_706f),
             config,
             optimizer,
         }
@@ -313,7 +231,7 @@ impl<P: FisherVectorProduct, O: TrustRegionOptimizer> UpdateRule<P> for TrpoUpda
         let mut fisher_rows = if fisher_count == n {
             (0..n).collect()
         } else {
-            sample_indices(&mut self.state.rng, n, fisher_count).into_vec()
+            sample_indices(&mut self.rng, n, fisher_count).into_vec()
         };
         fisher_rows.sort_unstable();
 
@@ -333,10 +251,6 @@ impl<P: FisherVectorProduct, O: TrustRegionOptimizer> UpdateRule<P> for TrpoUpda
         } else {
             (self.config.step_size, None)
         };
-        let radius = radius
-            * self
-                .state
-                .radius_share(samples.advantage_std, self.config.radius_advantage_power);
         if radius <= 0.0 {
             // No direction the batch's halves agree on: keep the policy.
             let summary = UpdateSummary {
@@ -368,9 +282,9 @@ impl<P: FisherVectorProduct, O: TrustRegionOptimizer + Resumable> ResumableUpdat
     for TrpoUpdate<O>
 {
     fn resumable_parts(&self) -> (&dyn Resumable, Option<&dyn Resumable>) {
-        (&self.optimizer, Some(&self.state))
+        (&self.optimizer, Some(&self.rng))
     }
     fn resumable_parts_mut(&mut self) -> (&mut dyn Resumable, Option<&mut dyn Resumable>) {
-        (&mut self.optimizer, Some(&mut self.state))
+        (&mut self.optimizer, Some(&mut self.rng))
     }
 }

@@ -70,6 +70,9 @@ pub struct ProgressRow {
     /// [`IterationStats::advantage_std`] (a column files written before it lack).
     #[serde(default)]
     pub advantage_std: Option<f64>,
+    /// [`IterationStats::filter_kl`] (a column files written before it lack).
+    #[serde(default, rename = "FilterKL")]
+    pub filter_kl: Option<f64>,
     /// [`Evaluation::mean_return`].
     pub eval_return: Option<f64>,
     /// [`Evaluation::full_length_fraction`].
@@ -91,7 +94,7 @@ pub struct ProgressRow {
 }
 
 /// The fixed columns, in order (the env's metric columns follow).
-pub const COLUMNS: [&str; 32] = [
+pub const COLUMNS: [&str; 33] = [
     "algorithm",
     "env",
     "seed",
@@ -115,6 +118,7 @@ pub const COLUMNS: [&str; 32] = [
     "GradientSignal",
     "ValueLoss",
     "AdvantageStd",
+    "FilterKL",
     "EvalReturn",
     "EvalFullLength",
     "EvalSuccess",
@@ -156,6 +160,7 @@ impl ProgressRow {
             gradient_signal: s.gradient_signal,
             value_loss: Some(s.value_loss).filter(|v| v.is_finite()),
             advantage_std: Some(s.advantage_std).filter(|v| v.is_finite()),
+            filter_kl: s.filter_kl,
             eval_return: e.map(|e| e.mean_return),
             eval_full_length: e.map(|e| e.full_length_fraction),
             eval_success: e.and_then(|e| e.success),
@@ -211,6 +216,7 @@ impl ProgressRow {
                 gradient_signal: self.gradient_signal,
                 value_loss: self.value_loss.unwrap_or(f64::NAN),
                 advantage_std: self.advantage_std.unwrap_or(f64::NAN),
+                filter_kl: self.filter_kl,
                 total_env_steps: self.total_env_steps,
                 wall_time: self.wall_time,
                 times: IterationTimes {
@@ -226,7 +232,7 @@ impl ProgressRow {
 }
 
 /// Columns a file of this format may lack (added since format 2; read as empty).
-const OPTIONAL_COLUMNS: [&str; 2] = ["GradientSignal", "AdvantageStd"];
+const OPTIONAL_COLUMNS: [&str; 3] = ["GradientSignal", "AdvantageStd", "FilterKL"];
 
 /// The header of a file with `metrics`.
 pub fn header(metrics: &[Metric]) -> Vec<String> {

@@ -274,6 +274,46 @@ fn trpo_runs_on_cassie_stand_in_both_action_spaces_and_on_a_loaded_model() {
     }
 }
 
+/// Smoke test of `cassie-walk` through the runner: TRPO and PPO with small batches, the
+/// evaluation at a fixed command with its gait metrics (distance and touchdowns taken at an
+/// episode's end, never more touchdowns than steps / `MIN_AIR_STEPS`), the same statistics
+/// on 1 and 2 threads. The learning runs are in docs/results.md.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cassie_walk_trains_and_evaluates_its_gait_metrics_the_same_on_any_thread_count() {
+    let run_with = |algorithm, threads| {
+        let mut s = settings(
+            r#"{"env": {"name": "cassie-walk", "command": 0.5},
+                "trpo": {"batch_size": 1000, "max_path_length": 300},
+                "ppo": {"batch_size": 1000, "max_path_length": 300, "epochs": 2}}"#,
+            2000,
+        );
+        s.eval_every = 100;
+        s.eval_episodes = 2;
+        s.threads = threads;
+        run_unobserved(&spec(algorithm, 0, s)).unwrap().curve
+    };
+    for algorithm in [Algorithm::Trpo, Algorithm::Ppo] {
+        let curve = run_with(algorithm, 1);
+        assert_eq!(curve.len(), 2);
+        let eval = curve.last().unwrap().eval.as_ref().unwrap();
+        let metric = |name: &str| eval.metrics.iter().find(|(n, _)| n == name).unwrap().1;
+        assert!((metric("ForwardSpeed") - metric("SpeedError") - 0.5).abs() < 1e-9);
+        for side in ["LeftTouchdowns", "RightTouchdowns"] {
+            let count = metric(side);
+            // Whole counts, averaged over the two episodes.
+            assert!(count >= 0.0 && (count * 2.0).fract() == 0.0, "{side} {count}");
+            assert!(count <= 300.0 / rl_envs::cassie::walk::MIN_AIR_STEPS as f64);
+        }
+        assert!(metric("Distance").is_finite());
+        assert_eq!(eval.success, Some(false), "an untrained policy does not walk");
+        let strip = |c: Vec<rl_runner::CurvePoint>| -> Vec<_> {
+            c.iter().map(|p| p.stats.without_times()).collect()
+        };
+        assert_eq!(strip(curve), strip(run_with(algorithm, 2)), "{algorithm:?}");
+    }
+}
+
 /// The push-trained stand (`env.pushes`): training episodes are pushed (the returns differ
 /// from the unpushed task's), the run is the same on 1 and 2 threads, and bad ranges are
 /// errors naming the field.

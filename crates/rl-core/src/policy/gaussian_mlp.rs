@@ -366,6 +366,10 @@ impl Policy for GaussianMlpPolicy {
         !self.config.exploration.is_independent()
     }
 
+    fn has_observation_filter(&self) -> bool {
+        self.normalizer.is_some()
+    }
+
     fn observe_batch(&mut self, batch: &crate::Batch) {
         if self.normalizer.is_some() {
             let observations: Vec<f32> = batch

@@ -63,6 +63,13 @@ pub trait Policy: Module + Clone {
         let _ = batch;
     }
 
+    /// Whether [`observe_batch`](Policy::observe_batch) can change the policy's actions (a
+    /// running observation filter): then the training loop measures by how much. False by
+    /// default.
+    fn has_observation_filter(&self) -> bool {
+        false
+    }
+
     /// The parameters, flattened (see [`crate::flat`]).
     fn flat_params(&self) -> Vec<f64> {
         crate::flat::flat_params(self)
