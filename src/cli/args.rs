@@ -40,6 +40,10 @@ pub struct EnvArgs {
     /// planar); stored absolute with a fingerprint.
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Shorthand for `--set env.command=M/S` (cassie-walk: walk at this speed in every
+    /// episode, e.g. to evaluate at 0.5 and 1.0 m/s).
+    #[arg(long, allow_negative_numbers = true)]
+    pub command: Option<f64>,
 }
 
 impl EnvArgs {
@@ -54,6 +58,9 @@ impl EnvArgs {
         }
         if let Some(space) = &self.action_space {
             config.set("env.action_space", space)?;
+        }
+        if let Some(speed) = self.command {
+            config.set("env.command", &speed.to_string())?;
         }
         if let Some(model) = &self.model {
             let text = serde_json::to_string(model).expect("a path serialises");

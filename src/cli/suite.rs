@@ -27,7 +27,7 @@ struct SuiteTask {
 }
 
 /// The suite's tasks, easy to hard.
-const TASKS: [SuiteTask; 3] = [
+const TASKS: [SuiteTask; 4] = [
     SuiteTask {
         name: "stand-operational-space",
         about: "cassie-stand, operational-space actions, the tuned preset",
@@ -43,10 +43,15 @@ const TASKS: [SuiteTask; 3] = [
         about: "cassie-stand, torque actions, the tuned preset",
         preset: "cassie-torque-tuned.json",
     },
+    SuiteTask {
+        name: "walk",
+        about: "cassie-walk, torque actions, commanded speeds 0.3-1.0 m/s, its presets",
+        preset: "cassie-walk.json",
+    },
 ];
 
 /// The presets the tasks use, with those they extend.
-const PRESETS: [(&str, &str); 5] = [
+const PRESETS: [(&str, &str); 6] = [
     (
         "cassie-operational-space-study.json",
         include_str!("../../configs/cassie-operational-space-study.json"),
@@ -66,6 +71,10 @@ const PRESETS: [(&str, &str); 5] = [
     (
         "cassie-torque-tuned.json",
         include_str!("../../configs/cassie-torque-tuned.json"),
+    ),
+    (
+        "cassie-walk.json",
+        include_str!("../../configs/cassie-walk.json"),
     ),
 ];
 

@@ -27,7 +27,7 @@ pub const WALKING_TOUCHDOWNS: f64 = 5.0;
 #[serde(deny_unknown_fields)]
 pub struct CassieWalkOptions {
     /// Walk at this speed (m/s) in every episode; absent: a command drawn per episode from
-    /// 0.3-1.0 m/s (training). Evaluate at 0.5 and 1.0 with `--set env.command=0.5`.
+    /// 0.3-1.0 m/s (training). Evaluate at 0.5 and 1.0 with `evaluate --command 0.5`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub command: Option<f64>,
 }
