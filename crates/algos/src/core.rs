@@ -120,7 +120,10 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         baseline.fit(&batch, &samples.value_targets)?;
         self.times.time_baseline = start.elapsed().as_secs_f64();
         // What the filter update alone does to the policy: KL(before || after) on the batch.
-        let before = self.policy.has_observation_filter().then(|| self.policy.valid());
+        let before = self
+            .policy
+            .has_observation_filter()
+            .then(|| self.policy.valid());
         self.policy.observe_batch(&batch);
         self.filter_kl = before.map(|before| {
             let observations = batch.observations(&self.policy.device().without_autodiff());

@@ -20,7 +20,10 @@ fn the_observation_holds_the_body_the_clock_and_the_command() {
     // Phase 0: sin 0, cos 1; then the command, within the range.
     assert_eq!((obs[17], obs[18]), (0.0, 1.0));
     let command = obs[19] as f64;
-    assert!((COMMAND_RANGE.0..=COMMAND_RANGE.1).contains(&command), "{command}");
+    assert!(
+        (COMMAND_RANGE.0..=COMMAND_RANGE.1).contains(&command),
+        "{command}"
+    );
     assert_eq!(command as f32, env.command() as f32);
     // A quarter cycle later the clock reads sin 1, cos 0.
     for _ in 0..GAIT_PERIOD_STEPS / 4 {
@@ -61,7 +64,9 @@ fn same_seed_same_episode_and_rewards_lie_in_zero_to_one() {
         let mut obs = env.reset(Some(11));
         let mut rewards = Vec::new();
         for t in 0..400 {
-            let action: Vec<f32> = (0..6).map(|i| (0.05 * (t + i) as f32).sin() * 0.3).collect();
+            let action: Vec<f32> = (0..6)
+                .map(|i| (0.05 * (t + i) as f32).sin() * 0.3)
+                .collect();
             let step = env.step(&action).unwrap();
             rewards.push(step.reward);
             obs = step.observation;
@@ -82,7 +87,10 @@ fn bad_actions_are_errors() {
     env.reset(Some(0));
     assert!(matches!(
         env.step(&[0.0; 5]),
-        Err(RlError::ActionLength { expected: 6, got: 5 })
+        Err(RlError::ActionLength {
+            expected: 6,
+            got: 5
+        })
     ));
     assert!(env.step(&[f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).is_err());
 }
@@ -94,7 +102,10 @@ fn standing_counts_no_touchdown_and_a_lifted_foot_counts_one_when_it_lands() {
     let mut env = CassieWalk::new().unwrap();
     env.reset(Some(0));
     let forces = env.body().foot_contact_forces();
-    assert!(forces.iter().all(|&f| f > 30.0), "standing: both feet loaded, {forces:?}");
+    assert!(
+        forces.iter().all(|&f| f > 30.0),
+        "standing: both feet loaded, {forces:?}"
+    );
     let weight: f64 = env.body().model().body_mass().iter().sum::<f64>() * 9.81;
     assert!(
         (forces[0] + forces[1] - weight).abs() < 0.2 * weight,

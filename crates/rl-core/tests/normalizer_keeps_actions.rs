@@ -6,7 +6,9 @@ use rl_core::{GaussianMlpConfig, GaussianMlpPolicy, Policy};
 /// Observations `dim` wide of the given offset and spread, deterministic.
 fn observations(n: usize, dim: usize, offset: f32, spread: f32) -> Vec<f32> {
     (0..n * dim)
-        .map(|i| offset + spread * ((((i * 37) % 101) as f32) / 50.0 - 1.0) + 0.01 * (i % dim) as f32)
+        .map(|i| {
+            offset + spread * ((((i * 37) % 101) as f32) / 50.0 - 1.0) + 0.01 * (i % dim) as f32
+        })
         .collect()
 }
 
@@ -25,8 +27,14 @@ fn largest_change(before: &GaussianMlpPolicy, after: &GaussianMlpPolicy, probes:
     probes
         .chunks(5)
         .flat_map(|o| {
-            let (a, b) = (before.deterministic_action(o), after.deterministic_action(o));
-            a.into_iter().zip(b).map(|(x, y)| (x - y).abs()).collect::<Vec<_>>()
+            let (a, b) = (
+                before.deterministic_action(o),
+                after.deterministic_action(o),
+            );
+            a.into_iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .collect::<Vec<_>>()
         })
         .fold(0.0, f32::max)
 }
@@ -48,7 +56,10 @@ fn a_filter_update_keeps_the_actions_when_asked_and_moves_them_otherwise() {
         if keep {
             assert!(change < 1e-5, "the actions moved by {change}");
         } else {
-            assert!(change > 1e-2, "the plain update should move the actions, moved {change}");
+            assert!(
+                change > 1e-2,
+                "the plain update should move the actions, moved {change}"
+            );
         }
     }
 }

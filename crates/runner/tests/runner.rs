@@ -302,11 +302,18 @@ fn cassie_walk_trains_and_evaluates_its_gait_metrics_the_same_on_any_thread_coun
         for side in ["LeftTouchdowns", "RightTouchdowns"] {
             let count = metric(side);
             // Whole counts, averaged over the two episodes.
-            assert!(count >= 0.0 && (count * 2.0).fract() == 0.0, "{side} {count}");
+            assert!(
+                count >= 0.0 && (count * 2.0).fract() == 0.0,
+                "{side} {count}"
+            );
             assert!(count <= 300.0 / rl_envs::cassie::walk::MIN_AIR_STEPS as f64);
         }
         assert!(metric("Distance").is_finite());
-        assert_eq!(eval.success, Some(false), "an untrained policy does not walk");
+        assert_eq!(
+            eval.success,
+            Some(false),
+            "an untrained policy does not walk"
+        );
         let strip = |c: Vec<rl_runner::CurvePoint>| -> Vec<_> {
             c.iter().map(|p| p.stats.without_times()).collect()
         };

@@ -226,7 +226,11 @@ impl GaussianMlpPolicy {
     /// Rescales the first layer so that it gives the same output on the inputs filtered by
     /// `after` (shift, scale) as before on the inputs filtered by `before`:
     /// `W' = W s / s'`, `b' = b + W s (m' - m)` per input coordinate.
-    fn keep_first_layer_output(&mut self, before: (Vec<f32>, Vec<f32>), after: (Vec<f32>, Vec<f32>)) {
+    fn keep_first_layer_output(
+        &mut self,
+        before: (Vec<f32>, Vec<f32>),
+        after: (Vec<f32>, Vec<f32>),
+    ) {
         let ((m, s), (m_new, s_new)) = (before, after);
         let inputs = m.len();
         let outputs = self.mean_network.layers[0].weight.val().dims()[1];
