@@ -106,6 +106,36 @@ enum Command {
         #[arg(long, default_value_t = 2.0)]
         impulse_step: f64,
     },
+    /// A saved policy evaluated at several values of one numeric env option, e.g.
+    /// cassie-walk's speed against its command: `sweep --checkpoint policy.json --option
+    /// command --values 0.3,0.5,0.7,1.0 --metric ForwardSpeed --diagonal --out speeds.svg`.
+    Sweep {
+        /// The policy written by `train` (policy.json) or `train --save`.
+        #[arg(long)]
+        checkpoint: PathBuf,
+        #[command(flatten)]
+        env: EnvArgs,
+        /// The env option swept (a key of the config's `env` section).
+        #[arg(long)]
+        option: String,
+        /// Its values, comma-separated.
+        #[arg(long, value_delimiter = ',', num_args = 1.., required = true, allow_negative_numbers = true)]
+        values: Vec<f64>,
+        #[arg(long, default_value_t = 10, value_parser = cli::train::positive, allow_negative_numbers = true)]
+        episodes: u64,
+        /// Seed of the first episode's reset at each value (then seed + 1, ...).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The metric drawn against the option (with --out).
+        #[arg(long, default_value = "ForwardSpeed")]
+        metric: String,
+        /// Draw the diagonal y = x (the metric should equal the option).
+        #[arg(long)]
+        diagonal: bool,
+        /// Write the figure here (SVG, with a PNG beside it).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Train each algorithm on several seeds and write the learning curves as CSV, with
     /// figures and a summary.
     Compare(cli::compare::CompareArgs),
@@ -223,6 +253,26 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
                 impulse_step,
             };
             cli::evaluate::robustness(catalog, &checkpoint, &env, &sweep)?;
+        }
+        Command::Sweep {
+            checkpoint,
+            env,
+            option,
+            values,
+            episodes,
+            seed,
+            metric,
+            diagonal,
+            out,
+        } => {
+            let sweep = rl_runner::option_sweep::OptionSweep {
+                key: option,
+                values,
+                episodes: count(episodes),
+                seed,
+            };
+            let figure = out.as_deref().map(|out| (metric.as_str(), diagonal, out));
+            cli::evaluate::sweep(catalog, &checkpoint, &env, &sweep, figure)?;
         }
         Command::Envs => {
             for entry in catalog.entries() {

@@ -489,6 +489,97 @@ fn evaluate_finds_the_env_in_the_checkpoint() {
     assert!(!ok && out.contains("observation"), "the flag wins: {out}");
 }
 
+/// A run's checkpoint.json evaluates as its policy.json does (the final checkpoint holds
+/// the final policy).
+#[test]
+fn a_run_checkpoint_evaluates_as_its_policy() {
+    let dir = scratch("checkpoint-policy");
+    let (ok, out) = run(binary()
+        .args([
+            "train",
+            "--env",
+            "point-mass",
+            "--steps",
+            "1000",
+            "--run-dir",
+        ])
+        .arg(&dir));
+    assert!(ok, "{out}");
+    let evaluate = |file: &str| {
+        let (ok, out) = run(binary()
+            .args(["evaluate", "--episodes", "3", "--checkpoint"])
+            .arg(dir.join(file)));
+        assert!(ok, "{file}: {out}");
+        out.lines()
+            .filter(|l| l.contains("mean"))
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    let summary = evaluate("policy.json");
+    assert!(!summary.is_empty());
+    assert_eq!(summary, evaluate("checkpoint.json"));
+}
+
+/// `sweep` evaluates a policy at each value of an env option (cassie-walk's command) and
+/// draws the metric against it, refusing a value the env does not take and a metric it
+/// does not measure.
+#[cfg(feature = "mujoco")]
+#[test]
+fn sweep_evaluates_at_each_value_of_an_option_and_draws_it() {
+    let dir = scratch("sweep");
+    let (ok, out) = run(binary()
+        .args([
+            "train",
+            "--env",
+            "cassie-walk",
+            "--steps",
+            "400",
+            "--eval-every",
+            "100",
+        ])
+        .args([
+            "--set",
+            "trpo.batch_size=400",
+            "--set",
+            "trpo.max_path_length=200",
+        ])
+        .arg("--run-dir")
+        .arg(&dir));
+    assert!(ok, "{out}");
+    let figure = dir.join("speeds.svg");
+    let sweep = |values: &str, metric: &str| {
+        run(binary()
+            .args([
+                "sweep",
+                "--option",
+                "command",
+                "--values",
+                values,
+                "--episodes",
+                "2",
+            ])
+            .args(["--metric", metric, "--diagonal", "--out"])
+            .arg(&figure)
+            .arg("--checkpoint")
+            .arg(dir.join("policy.json")))
+    };
+    let (ok, out) = sweep("0.5,1.0", "ForwardSpeed");
+    assert!(ok, "{out}");
+    let rows = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with("0.5") || l.trim_start().starts_with('1'))
+        .count();
+    assert_eq!(rows, 2, "{out}");
+    assert!(
+        is_svg(&figure) && is_png(&figure.with_extension("png"), 600),
+        "{out}"
+    );
+    let (ok, out) = sweep("5", "ForwardSpeed");
+    assert!(!ok && out.contains("command = 5"), "{out}");
+    let (ok, out) = sweep("0.5", "Speed");
+    assert!(!ok && out.contains("no Speed"), "{out}");
+}
+
 #[cfg(feature = "mujoco")]
 #[test]
 fn suite_quick_writes_its_table_and_resumes_without_rerunning() {

@@ -161,20 +161,21 @@ pub fn default_dir(name: &str) -> PathBuf {
     PathBuf::from("runs").join(format!("{name}-{time}"))
 }
 
-/// The policy of the policy checkpoint at `path`, and the env it records.
+/// The policy of the policy checkpoint at `path` (policy.json, `train --save`), or of a run
+/// checkpoint (a run directory's checkpoint.json, also while the run still trains: its
+/// latest policy), and the env it records.
 ///
 /// # Errors
-/// An unreadable or foreign file, with a hint when it is a run checkpoint.
-pub fn load_policy(path: &Path) -> Result<(rl_core::GaussianMlpPolicy, Option<TrainedOn>)> {
-    let saved = rl_core::checkpoint::PolicyCheckpoint::load(path).map_err(|e| {
-        if path.file_name().is_some_and(|n| n == "checkpoint.json") {
-            RlError::InvalidConfig(format!(
-                "{e} (this looks like a run checkpoint: give the run's policy.json, beside it)"
-            ))
-        } else {
-            e
-        }
-    })?;
+/// An unreadable or foreign file.
+pub fn load_policy(
+    catalog: &EnvCatalog,
+    path: &Path,
+) -> Result<(rl_core::GaussianMlpPolicy, Option<TrainedOn>)> {
+    if path.file_name().is_some_and(|n| n == "checkpoint.json") {
+        let (policy, trained_on) = rl_runner::run_dir::policy_of_checkpoint(catalog, path)?;
+        return Ok((policy, Some(trained_on)));
+    }
+    let saved = rl_core::checkpoint::PolicyCheckpoint::load(path)?;
     let policy = saved
         .policy(&rl_core::tensor::cpu_device())
         .map_err(|e| RlError::Checkpoint {

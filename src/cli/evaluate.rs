@@ -1,4 +1,4 @@
-//! `evaluate` and `robustness`: a saved policy's mean action, on the env it was trained on
+//! `evaluate`, `robustness` and `sweep`: a saved policy's mean action, on the env it was trained on
 //! (unless the flags say otherwise).
 
 use std::path::Path;
@@ -23,7 +23,7 @@ pub fn evaluate(
     seed: u64,
     perturbation: &PerturbationArgs,
 ) -> rl_core::Result<()> {
-    let (policy, trained_on) = load_policy(checkpoint)?;
+    let (policy, trained_on) = load_policy(catalog, checkpoint)?;
     let env = env.over(catalog, trained_on.as_ref())?;
     if let Some(t) = &trained_on
         && t.env == env
@@ -100,10 +100,69 @@ pub fn robustness(
     env: &EnvArgs,
     sweep: &Sweep,
 ) -> rl_core::Result<()> {
-    let (policy, trained_on) = load_policy(checkpoint)?;
+    let (policy, trained_on) = load_policy(catalog, checkpoint)?;
     let env = env.over(catalog, trained_on.as_ref())?;
     let report =
         rl_runner::robustness::measure(catalog.get(&env.name)?, &env.options, &policy, sweep)?;
     say!("{report}");
+    Ok(())
+}
+
+/// `sweep`: a saved policy evaluated at each value of one env option; a table of every
+/// metric, and with `out` a figure of `metric` against the option.
+///
+/// # Errors
+/// An unreadable policy; an option the env does not take; an unknown metric; a figure that
+/// cannot be written.
+pub fn sweep(
+    catalog: &EnvCatalog,
+    checkpoint: &Path,
+    env: &EnvArgs,
+    sweep: &rl_runner::option_sweep::OptionSweep,
+    figure: Option<(&str, bool, &Path)>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (policy, trained_on) = load_policy(catalog, checkpoint)?;
+    let env = env.over(catalog, trained_on.as_ref())?;
+    let entry = catalog.get(&env.name)?;
+    let points = rl_runner::option_sweep::measure(entry, &env.options, &policy, sweep)?;
+    let metrics = entry.metrics();
+    let head: String = metrics.iter().map(|m| format!("  {}", m.label)).collect();
+    say!("{:>10}  full length      return{head}", sweep.key);
+    for p in &points {
+        let cells: String = metrics
+            .iter()
+            .map(|m| {
+                let (mean, _) = p.metric_mean_std(m.name).unwrap_or((f64::NAN, f64::NAN));
+                format!("  {mean:>w$.3}", w = m.label.len())
+            })
+            .collect();
+        say!(
+            "{:>10}  {:>10.0}%  {:>10.2}{cells}",
+            p.value,
+            100.0 * p.summary.full_length_fraction(),
+            p.summary.mean_return()
+        );
+    }
+    if let Some((metric, diagonal, out)) = figure {
+        let label = metrics
+            .iter()
+            .find(|m| m.name == metric)
+            .map(|m| m.label)
+            .ok_or_else(|| {
+                let names: Vec<&str> = metrics.iter().map(|m| m.name).collect();
+                format!(
+                    "{} measures no {metric} (it has: {})",
+                    env.name,
+                    names.join(", ")
+                )
+            })?;
+        let values: Vec<super::plot::sweep::SweepPoint> = points
+            .iter()
+            .filter_map(|p| p.metric_mean_std(metric).map(|(m, s)| (p.value, m, s)))
+            .collect();
+        let title = format!("{}: {label} against {}", env.name, sweep.key);
+        super::plot::sweep::plot_sweep(&values, (&sweep.key, label), diagonal, &title, out)?;
+        say!("figure: {}", out.display());
+    }
     Ok(())
 }

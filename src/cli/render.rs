@@ -37,7 +37,10 @@ pub struct RenderRequest<'a> {
 /// cannot be written.
 pub fn render(catalog: &EnvCatalog, request: &RenderRequest<'_>) -> rl_core::Result<()> {
     ensure_writable(request.out)?;
-    let loaded = request.checkpoint.map(load_policy).transpose()?;
+    let loaded = request
+        .checkpoint
+        .map(|path| load_policy(catalog, path))
+        .transpose()?;
     let trained_on = loaded.as_ref().and_then(|(_, t)| t.as_ref());
     if loaded.is_none() && request.env.env.is_none() {
         return Err(rl_core::RlError::InvalidConfig(
@@ -123,7 +126,7 @@ pub fn draw_episode(
     env: &EnvChoice,
     dir: &RunDirectory,
 ) -> rl_core::Result<PathBuf> {
-    let (policy_net, _) = load_policy(policy)?;
+    let (policy_net, _) = load_policy(catalog, policy)?;
     let film = catalog.get(&env.name)?.film(
         &env.options,
         Driver::Policy(&policy_net),

@@ -41,6 +41,7 @@ pub mod fingerprint;
 pub mod mpi_launch;
 #[cfg(feature = "mpi")]
 pub mod mpi_run;
+pub mod option_sweep;
 pub mod progress;
 pub mod render;
 mod resolve;

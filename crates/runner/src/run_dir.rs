@@ -282,3 +282,43 @@ pub fn prepare_resume(
         kept,
     })
 }
+
+/// The policy of a run's checkpoint.json, also of a run still training (its latest
+/// checkpoint), with the env it trains on: the agent rebuilt from the directory's config.json
+/// and the checkpoint restored into it.
+///
+/// ```no_run
+/// let catalog = rl_runner::EnvCatalog::builtin();
+/// let (policy, trained_on) =
+///     rl_runner::run_dir::policy_of_checkpoint(&catalog, "runs/walk/checkpoint.json".as_ref())?;
+/// # Ok::<(), rl_core::RlError>(())
+/// ```
+///
+/// # Errors
+/// An unreadable or foreign checkpoint; a directory without config.json, or one of another
+/// run.
+pub fn policy_of_checkpoint(
+    catalog: &EnvCatalog,
+    checkpoint: &Path,
+) -> Result<(rl_core::GaussianMlpPolicy, crate::checkpoint::TrainedOn)> {
+    let saved = RunCheckpoint::load(checkpoint)?;
+    let dir = RunDirectory::existing(checkpoint.parent().unwrap_or(Path::new(".")));
+    let settings = dir.settings()?;
+    if saved.trained_on.env != settings.env {
+        return Err(RlError::InvalidConfig(format!(
+            "{}: the checkpoint is of a run on {}, the directory's config.json is for {}",
+            checkpoint.display(),
+            saved.trained_on.env.name,
+            settings.env.name
+        )));
+    }
+    let spec = RunSpec {
+        algorithm: saved.algorithm,
+        seed: saved.seed,
+        settings,
+        checkpoint_every: 0,
+    };
+    let mut agent = catalog.get(&spec.settings.env.name)?.agent(&spec)?;
+    agent.restore(&saved.training)?;
+    Ok((agent.policy().clone(), saved.trained_on))
+}

@@ -8,6 +8,7 @@
 
 pub mod command;
 mod png;
+pub mod sweep;
 
 use std::path::Path;
 
