@@ -143,6 +143,9 @@ enum Command {
     /// directory (a `compare` per task), and the suite table (suite.md): success over seeds,
     /// env steps and wall time to first success, final evaluation and its metrics.
     Suite(cli::suite::SuiteArgs),
+    /// Rerun the experiments behind docs/results.md from the built-in presets and write each
+    /// one's tables and figure into docs/results/, stamped with machine, build and date.
+    Results(cli::results::ResultsArgs),
     /// List the envs of the catalog.
     Envs,
 }
@@ -181,7 +184,7 @@ fn main() {
     }
     if matches!(
         command,
-        Command::Train(_) | Command::Compare(_) | Command::Suite(_)
+        Command::Train(_) | Command::Compare(_) | Command::Suite(_) | Command::Results(_)
     ) && let Err(e) = cli::interrupt::install()
     {
         eprintln!("warning: {e}");
@@ -202,6 +205,7 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
         Command::Train(args) => cli::train::train(args, catalog)?,
         Command::Compare(args) => cli::compare::compare(args, catalog)?,
         Command::Suite(args) => cli::suite::suite(args, catalog)?,
+        Command::Results(args) => cli::results::results(args, catalog)?,
         Command::Evaluate {
             checkpoint,
             env,

@@ -9,6 +9,8 @@ pub mod evaluate;
 pub mod interrupt;
 pub mod output;
 pub mod plot;
+pub mod presets;
 pub mod render;
+pub mod results;
 pub mod suite;
 pub mod train;

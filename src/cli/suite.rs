@@ -15,6 +15,7 @@ use rl_runner::run_dir::RunDirectory;
 use super::args::{EnvArgs, command_line, default_dir};
 use super::compare::{CompareArgs, compare_config};
 use super::output::say;
+use super::presets::PRESETS;
 use super::train::positive;
 
 type CliResult = Result<(), Box<dyn std::error::Error>>;
@@ -48,34 +49,6 @@ const TASKS: [SuiteTask; 4] = [
         about: "cassie-walk, torque actions, commanded speeds 0.3-1.0 m/s, its presets",
         preset: "cassie-walk.json",
     },
-];
-
-/// The presets the tasks use, with those they extend.
-const PRESETS: [(&str, &str); 6] = [
-    (
-        "cassie-operational-space-study.json",
-        include_str!("../../configs/cassie-operational-space-study.json"),
-    ),
-    (
-        "cassie-operational-space-tuned.json",
-        include_str!("../../configs/cassie-operational-space-tuned.json"),
-    ),
-    (
-        "cassie-operational-space-pushed.json",
-        include_str!("../../configs/cassie-operational-space-pushed.json"),
-    ),
-    (
-        "cassie-torque-study.json",
-        include_str!("../../configs/cassie-torque-study.json"),
-    ),
-    (
-        "cassie-torque-tuned.json",
-        include_str!("../../configs/cassie-torque-tuned.json"),
-    ),
-    (
-        "cassie-walk.json",
-        include_str!("../../configs/cassie-walk.json"),
-    ),
 ];
 
 /// `--quick`'s settings over every task's: batches of two short paths and (with

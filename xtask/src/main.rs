@@ -7,7 +7,7 @@
 //!   `mpirun -n R target/release/cassie-rl train ...`; needs an MPI library, docs/cluster.md).
 //! - `cargo xtask test-mpi [ARGS]`: `build-mpi`, then the doc tests with the feature and the
 //!   MPI tests (`tests/mpi.rs`: they run `mpirun` with 1, 2 and 3 ranks).
-//! - `cargo xtask train|compare|suite|evaluate|robustness|render|plot|envs [ARGS]`: fetch MuJoCo, build as `test`
+//! - `cargo xtask train|compare|suite|results|evaluate|robustness|sweep|render|plot|envs [ARGS]`: fetch MuJoCo, build as `test`
 //!   does (one feature set, so neither rebuilds burn after the other), then run that
 //!   subcommand of the `cassie-rl` CLI.
 //!
@@ -64,7 +64,8 @@ fn main() -> ExitCode {
                 rest,
             )
         }),
-        "train" | "compare" | "suite" | "evaluate" | "robustness" | "render" | "plot" | "envs" => {
+        "train" | "compare" | "suite" | "results" | "evaluate" | "robustness" | "sweep"
+        | "render" | "plot" | "envs" => {
             mujoco_dir().and_then(|dir| {
                 // The same build as `test`'s, so that one never rebuilds what the other built.
                 build_all(&dir)?;
@@ -103,7 +104,7 @@ fn main() -> ExitCode {
         }),
         _ => {
             eprintln!(
-                "usage: cargo xtask <fetch-mujoco | test [ARGS] | build-mpi | test-mpi [ARGS] | train|compare|suite|evaluate|robustness|render|plot|envs [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
+                "usage: cargo xtask <fetch-mujoco | test [ARGS] | build-mpi | test-mpi [ARGS] | train|compare|suite|results|evaluate|robustness|sweep|render|plot|envs [ARGS] | regression | example NAME [ARGS] | bench [ARGS]>"
             );
             return if matches!(task, "help" | "--help" | "-h") {
                 ExitCode::SUCCESS

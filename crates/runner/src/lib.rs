@@ -48,6 +48,7 @@ mod resolve;
 pub mod robustness;
 pub mod run_dir;
 pub mod sampling;
+pub mod seed_tables;
 pub mod spec;
 pub mod suite;
 pub mod summary;

@@ -1,0 +1,319 @@
+//! Per-seed result tables computed from runs' curves, for `cassie-rl results`: each seed's
+//! final evaluation and when it first reached a level, and the "no collapse after success"
+//! criterion of issue #23.
+
+use crate::CurvePoint;
+use crate::summary::mean_std;
+
+/// Each (algorithm, seed)'s points in order, in the order the pairs first appear.
+fn by_run(points: &[CurvePoint]) -> Vec<Vec<&CurvePoint>> {
+    let mut runs: Vec<Vec<&CurvePoint>> = Vec::new();
+    for p in points {
+        match runs
+            .iter_mut()
+            .find(|r| r[0].algorithm == p.algorithm && r[0].seed == p.seed && r[0].run == p.run)
+        {
+            Some(run) => run.push(p),
+            None => runs.push(vec![p]),
+        }
+    }
+    for run in &mut runs {
+        run.sort_by_key(|p| p.stats.iteration);
+    }
+    runs
+}
+
+/// What a run's evaluation reached: `Level(x)` an evaluation return of at least `x`, or
+/// `Success` the env's success criterion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reached {
+    /// An evaluation return of at least this.
+    Level(f64),
+    /// The env's success criterion ([`CurvePoint::succeeded`]).
+    Success,
+}
+
+impl Reached {
+    fn test(self, p: &CurvePoint) -> bool {
+        match self {
+            Reached::Level(x) => p.eval.as_ref().is_some_and(|e| e.mean_return >= x),
+            Reached::Success => p.succeeded(),
+        }
+    }
+
+    fn name(self) -> String {
+        match self {
+            Reached::Level(x) => format!("first evaluation >= {x}"),
+            Reached::Success => "first success".into(),
+        }
+    }
+}
+
+/// A Markdown table with a row per (algorithm, seed): the final evaluation return, the env
+/// steps of the first evaluation that `reached`, and per algorithm the mean final return and
+/// how many seeds reached it at all and by each of `deadlines` (env steps).
+///
+/// ```
+/// use rl_runner::seed_tables::{Reached, final_evaluations};
+/// let table = final_evaluations(&[], Reached::Level(-200.0), &[40_000]);
+/// assert!(table.starts_with("| algorithm | seed |"));
+/// ```
+pub fn final_evaluations(points: &[CurvePoint], reached: Reached, deadlines: &[usize]) -> String {
+    let mut out = format!(
+        "| algorithm | seed | final evaluation | {} (env steps) |\n|---|---:|---:|---:|\n",
+        reached.name()
+    );
+    let runs = by_run(points);
+    let mut algorithms: Vec<String> = Vec::new();
+    for run in &runs {
+        let name = run[0].algorithm.to_string();
+        if !algorithms.contains(&name) {
+            algorithms.push(name);
+        }
+    }
+    for algorithm in &algorithms {
+        let mut finals = Vec::new();
+        let mut firsts = Vec::new();
+        let mut seeds = 0;
+        for run in runs
+            .iter()
+            .filter(|r| &r[0].algorithm.to_string() == algorithm)
+        {
+            seeds += 1;
+            let last = run.iter().rev().find_map(|p| p.eval.as_ref());
+            let first = run
+                .iter()
+                .find(|p| reached.test(p))
+                .map(|p| p.stats.total_env_steps);
+            if let Some(e) = last {
+                finals.push(e.mean_return);
+            }
+            firsts.extend(first);
+            out.push_str(&format!(
+                "| {algorithm} | {} | {} | {} |\n",
+                run[0].seed,
+                last.map_or("-".into(), |e| format!("{:.1}", e.mean_return)),
+                first.map_or("never".into(), thousands),
+            ));
+        }
+        let (mean, _) = mean_std(&finals);
+        let mut counts = vec![format!("{} of {seeds}", firsts.len())];
+        counts.extend(deadlines.iter().map(|&d| {
+            let n = firsts.iter().filter(|&&s| s <= d).count();
+            format!("{n} of {seeds} by {}", thousands(d))
+        }));
+        out.push_str(&format!(
+            "| **{algorithm}** | mean | **{mean:.1}** | {} |\n",
+            counts.join("; ")
+        ));
+    }
+    out
+}
+
+/// Env steps in thousands: `37.4k`.
+fn thousands(steps: usize) -> String {
+    format!("{:.1}k", steps as f64 / 1000.0)
+}
+
+/// Issue #23's criterion on one run: (a) once the exploring return first reaches 95 % of its
+/// best it never falls below 85 % of that best; (b) every evaluation after the first
+/// successful one succeeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollapseCheck {
+    /// The seed.
+    pub seed: u64,
+    /// The best exploring (batch) return.
+    pub best: f64,
+    /// The lowest exploring return from the first that reached 95 % of the best on.
+    pub lowest_after: f64,
+    /// The env steps of the first successful evaluation.
+    pub first_success: Option<usize>,
+    /// The evaluations after it that did not succeed: (env steps, return).
+    pub failures_after: Vec<(usize, f64)>,
+    /// The last evaluation: (return, succeeded).
+    pub last: Option<(f64, bool)>,
+}
+
+impl CollapseCheck {
+    /// The run's check from its points (in iteration order), `None` for no points.
+    pub fn of(run: &[&CurvePoint]) -> Option<Self> {
+        let returns: Vec<f64> = run.iter().map(|p| p.stats.average_return).collect();
+        let best = returns.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let first95 = returns.iter().position(|&r| r >= 0.95 * best)?;
+        let lowest_after = returns[first95..]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let evaluated: Vec<&&CurvePoint> = run.iter().filter(|p| p.eval.is_some()).collect();
+        let first = evaluated.iter().position(|p| p.succeeded());
+        let failures_after = first.map_or(Vec::new(), |i| {
+            evaluated[i..]
+                .iter()
+                .filter(|p| !p.succeeded())
+                .map(|p| (p.stats.total_env_steps, p.eval_return()))
+                .collect()
+        });
+        Some(Self {
+            seed: run[0].seed,
+            best,
+            lowest_after,
+            first_success: first.map(|i| evaluated[i].stats.total_env_steps),
+            failures_after,
+            last: evaluated.last().map(|p| (p.eval_return(), p.succeeded())),
+        })
+    }
+
+    /// (a): never below 85 % of the best after first reaching 95 % of it.
+    pub fn keeps_its_level(&self) -> bool {
+        self.lowest_after >= 0.85 * self.best
+    }
+
+    /// (b): succeeded once, and every evaluation since.
+    pub fn keeps_succeeding(&self) -> bool {
+        self.first_success.is_some() && self.failures_after.is_empty()
+    }
+}
+
+/// The criterion's table, a row per (algorithm, seed) and a count per algorithm.
+///
+/// ```
+/// let table = rl_runner::seed_tables::collapse_criterion(&[]);
+/// assert!(table.contains("(a)"));
+/// ```
+pub fn collapse_criterion(points: &[CurvePoint]) -> String {
+    let mut out = String::from(
+        "| algorithm | seed | best exploring return | lowest after 95 % | (a) | first success | evaluations after it that fail | (b) | final evaluation |\n\
+         |---|---:|---:|---:|---|---:|---|---|---:|\n",
+    );
+    let mut counts: Vec<(String, usize, usize)> = Vec::new();
+    for run in by_run(points) {
+        let Some(c) = CollapseCheck::of(&run) else {
+            continue;
+        };
+        let algorithm = run[0].algorithm.to_string();
+        let both = c.keeps_its_level() && c.keeps_succeeding();
+        match counts.iter_mut().find(|(a, _, _)| *a == algorithm) {
+            Some(entry) => {
+                entry.1 += usize::from(both);
+                entry.2 += 1;
+            }
+            None => counts.push((algorithm.clone(), usize::from(both), 1)),
+        }
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        let failures: Vec<String> = c
+            .failures_after
+            .iter()
+            .map(|&(s, r)| format!("{} ({r:.0})", thousands(s)))
+            .collect();
+        out.push_str(&format!(
+            "| {algorithm} | {} | {:.0} | {:.0} ({:.0} %) | {} | {} | {} | {} | {} |\n",
+            c.seed,
+            c.best,
+            c.lowest_after,
+            100.0 * c.lowest_after / c.best,
+            yes(c.keeps_its_level()),
+            c.first_success.map_or("never".into(), thousands),
+            if failures.is_empty() {
+                "none".into()
+            } else {
+                failures.join(", ")
+            },
+            yes(c.keeps_succeeding()),
+            c.last.map_or("-".into(), |(r, ok)| format!(
+                "{r:.0}{}",
+                if ok { "" } else { " (fails)" }
+            )),
+        ));
+    }
+    for (algorithm, both, n) in counts {
+        out.push_str(&format!(
+            "\n{algorithm}: (a) and (b) on {both} of {n} seeds.\n"
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Algorithm;
+    use crate::curve::Evaluation;
+
+    fn point(iteration: usize, ret: f64, eval: Option<(f64, bool)>) -> CurvePoint {
+        CurvePoint {
+            algorithm: Algorithm::Trpo,
+            env: "cassie-stand".into(),
+            seed: 2,
+            run: String::new(),
+            stats: rl_algos::IterationStats {
+                iteration,
+                average_return: ret,
+                total_env_steps: 1000 * (iteration + 1),
+                ..Default::default()
+            },
+            eval: eval.map(|(r, ok)| Evaluation {
+                mean_return: r,
+                full_length_fraction: 1.0,
+                metrics: Vec::new(),
+                success: Some(ok),
+                episodes: 10,
+                seconds: 0.0,
+            }),
+        }
+    }
+
+    #[test]
+    fn the_criterion_sees_a_drop_after_success_and_a_failed_evaluation() {
+        let steady = [
+            point(0, 100.0, None),
+            point(1, 960.0, Some((990.0, true))),
+            point(2, 900.0, None),
+            point(3, 1000.0, Some((995.0, true))),
+        ];
+        let run: Vec<&CurvePoint> = steady.iter().collect();
+        let c = CollapseCheck::of(&run).unwrap();
+        assert_eq!((c.best, c.lowest_after), (1000.0, 900.0));
+        assert!(c.keeps_its_level() && c.keeps_succeeding());
+
+        let collapsing = [
+            point(0, 960.0, Some((500.0, false))),
+            point(1, 1000.0, Some((990.0, true))),
+            point(2, 800.0, Some((600.0, false))),
+        ];
+        let run: Vec<&CurvePoint> = collapsing.iter().collect();
+        let c = CollapseCheck::of(&run).unwrap();
+        assert!(!c.keeps_its_level(), "800 < 85 % of 1000");
+        assert_eq!(c.failures_after, vec![(3000, 600.0)]);
+        assert!(!c.keeps_succeeding());
+        let table = collapse_criterion(&collapsing);
+        assert!(
+            table.contains(
+                "| trpo | 2 | 1000 | 800 (80 %) | no | 2.0k | 3.0k (600) | no | 600 (fails) |"
+            ),
+            "{table}"
+        );
+        assert!(table.contains("on 0 of 1 seeds"), "{table}");
+    }
+
+    #[test]
+    fn final_evaluations_count_the_seeds_that_reach_a_level_in_time() {
+        let mut points = vec![
+            point(0, -900.0, Some((-800.0, false))),
+            point(1, -300.0, Some((-190.0, false))),
+            point(2, -200.0, Some((-170.0, false))),
+        ];
+        let mut other = points.clone();
+        for p in &mut other {
+            p.seed = 3;
+        }
+        other[1].eval.as_mut().unwrap().mean_return = -250.0;
+        points.extend(other);
+        let table = final_evaluations(&points, Reached::Level(-200.0), &[2000]);
+        assert!(table.contains("| trpo | 2 | -170.0 | 2.0k |"), "{table}");
+        assert!(table.contains("| trpo | 3 | -170.0 | 3.0k |"), "{table}");
+        assert!(
+            table.contains("| **trpo** | mean | **-170.0** | 2 of 2; 1 of 2 by 2.0k |"),
+            "{table}"
+        );
+    }
+}

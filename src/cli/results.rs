@@ -1,0 +1,402 @@
+//! `results`: reruns the experiments behind docs/results.md from the built-in presets and
+//! writes each one's tables and figure, stamped with the machine, the build and the date,
+//! into docs/results/ (one Markdown file per experiment). Each experiment is a `compare` into
+//! its own folder of one results directory, so `--resume` keeps every finished run (a run
+//! stopped midway starts again: runs are deterministic, so the tables are the uninterrupted
+//! ones).
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use rl_runner::config::RunConfig;
+use rl_runner::run_dir::RunDirectory;
+use rl_runner::seed_tables::{Reached, collapse_criterion, final_evaluations};
+use rl_runner::{Algorithm, EnvCatalog};
+
+use super::args::{EnvArgs, command_line};
+use super::compare::{CompareArgs, compare_config};
+use super::output::say;
+use super::presets::PRESETS;
+use super::train::positive;
+
+type CliResult = Result<(), Box<dyn std::error::Error>>;
+
+/// The tables an experiment's file holds.
+#[derive(Clone, Copy, Debug)]
+enum Table {
+    /// Per seed: final evaluation and the first evaluation that reached a level or success,
+    /// with the count of seeds that did, at all and by each of these env steps.
+    FinalEvaluations(Reached, &'static [usize]),
+    /// The suite's table: success over seeds, steps and wall time to first success, final
+    /// evaluation and metrics.
+    Summary,
+    /// Issue #23's criterion: no collapse after success.
+    Collapse,
+}
+
+/// One experiment of docs/results.md.
+struct Experiment {
+    id: &'static str,
+    title: &'static str,
+    preset: &'static str,
+    algos: &'static [Algorithm],
+    seeds: &'static [u64],
+    steps: Option<u64>,
+    eval_every: Option<u64>,
+    sets: &'static [&'static str],
+    tables: &'static [Table],
+}
+
+const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
+const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
+
+/// The experiments, in docs/results.md's order.
+const EXPERIMENTS: [Experiment; 5] = [
+    Experiment {
+        id: "pendulum",
+        title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
+        preset: "pendulum.json",
+        algos: &[Algorithm::Ppo, Algorithm::Trpo],
+        seeds: &PENDULUM_SEEDS,
+        steps: None,
+        eval_every: Some(1),
+        sets: &[],
+        tables: &[Table::FinalEvaluations(
+            Reached::Level(-200.0),
+            &[40_000, 80_000],
+        )],
+    },
+    Experiment {
+        id: "main-job",
+        title: "cassie-stand, operational space, the tuned preset (the main job), TRPO, 450k env steps, seeds 0-5",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: None,
+        eval_every: Some(5),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[]),
+        ],
+    },
+    Experiment {
+        id: "collapse",
+        title: "Collapse after success: the tuned operational-space preset, TRPO, 1M env steps, seeds 0-5",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: Some(1_000_000),
+        eval_every: Some(5),
+        sets: &[],
+        tables: &[Table::Collapse],
+    },
+    Experiment {
+        id: "collapse-keep-actions",
+        title: "Collapse after success with filter updates that keep the actions, TRPO, 1M env steps, seeds 0-5",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: Some(1_000_000),
+        eval_every: Some(5),
+        sets: &["trpo.policy.keep_actions_on_filter_update=true"],
+        tables: &[Table::Collapse],
+    },
+    Experiment {
+        id: "walk",
+        title: "cassie-walk, TRPO, 8M env steps, seeds 0-2",
+        preset: "cassie-walk.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &[0, 1, 2],
+        steps: Some(8_000_000),
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[Table::Summary],
+    },
+];
+
+/// `--quick`'s settings over every experiment's: batches of two short paths and two
+/// iterations, each evaluated on one episode. A smoke test of the pipeline, not a result.
+const QUICK_SETS: [&str; 6] = [
+    "trpo.batch_size=400",
+    "trpo.max_path_length=200",
+    "ppo.batch_size=400",
+    "ppo.max_path_length=200",
+    "reinforce.batch_size=400",
+    "reinforce.max_path_length=200",
+];
+
+/// `--quick`'s budget per run.
+const QUICK_STEPS: u64 = 800;
+
+/// `results`' flags.
+#[derive(Args)]
+pub struct ResultsArgs {
+    /// The experiments, comma-separated [default: all; `--list` names them].
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    pub only: Vec<String>,
+    /// Where the runs go: one folder per experiment (a `compare` run directory).
+    #[arg(long, default_value = "runs/results")]
+    pub run_dir: PathBuf,
+    /// Where the tables go: `<id>.md` per experiment, figures in `img/`.
+    #[arg(long, default_value = "docs/results")]
+    pub out: PathBuf,
+    /// Continue stopped experiments in --run-dir: finished runs are kept.
+    #[arg(long)]
+    pub resume: bool,
+    /// A smoke test in seconds: tiny batches and budgets, two seeds (the numbers mean
+    /// nothing; the files say so).
+    #[arg(long)]
+    pub quick: bool,
+    /// Sampler threads per run [default: one per core]; any number gives the same runs.
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub threads: Option<u64>,
+    /// List the experiments and exit.
+    #[arg(long)]
+    pub list: bool,
+}
+
+/// `results`.
+pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
+    if args.list {
+        for e in &EXPERIMENTS {
+            say!("{:<24} {}", e.id, e.title);
+        }
+        return Ok(());
+    }
+    let chosen = chosen(&args.only)?;
+    // The root holds one folder per experiment; an experiment's folder that exists is
+    // continued with --resume and refused without it (nothing finished is overwritten).
+    let root = if args.run_dir.is_dir() {
+        RunDirectory::existing(&args.run_dir)
+    } else {
+        RunDirectory::create(&args.run_dir, false)?
+    };
+    root.record_command(&command_line(), true)?;
+    std::fs::create_dir_all(args.out.join("img")).map_err(|source| rl_core::RlError::Io {
+        path: args.out.display().to_string(),
+        source,
+    })?;
+    let stamp = Stamp::now();
+    for experiment in chosen {
+        say!("\n== {}: {} ==", experiment.id, experiment.title);
+        let dir = args.run_dir.join(experiment.id);
+        if dir.exists() && !args.resume {
+            return Err(rl_core::RlError::InvalidConfig(format!(
+                "results: {} exists; continue it with --resume, or give another --run-dir",
+                dir.display()
+            ))
+            .into());
+        }
+        let seeds: Vec<u64> = if args.quick {
+            experiment.seeds.iter().copied().take(2).collect()
+        } else {
+            experiment.seeds.to_vec()
+        };
+        let mut sets: Vec<String> = experiment.sets.iter().map(|s| (*s).to_string()).collect();
+        if args.quick {
+            sets.extend(QUICK_SETS.iter().map(|s| (*s).to_string()));
+        }
+        let compare = CompareArgs {
+            env: EnvArgs::default(),
+            algos: experiment.algos.to_vec(),
+            seeds: seeds.clone(),
+            steps: if args.quick {
+                Some(QUICK_STEPS)
+            } else {
+                experiment.steps
+            },
+            eval_every: if args.quick {
+                Some(1)
+            } else {
+                experiment.eval_every
+            },
+            eval_episodes: args.quick.then_some(1),
+            out: None,
+            save_dir: None,
+            run_dir: Some(dir.clone()),
+            force: false,
+            config: None,
+            threads: args.threads,
+            set: sets.clone(),
+            resume: args.resume && dir.is_dir(),
+        };
+        let config = RunConfig::from_embedded(&PRESETS, experiment.preset)?;
+        compare_config(compare, config, catalog)?;
+        if super::interrupt::requested() {
+            say!(
+                "\ninterrupted: finished runs are kept; continue with `cassie-rl results --resume` and the same flags"
+            );
+            return Ok(());
+        }
+        let path = write_experiment(experiment, &seeds, &sets, &dir, &args, &stamp)?;
+        say!("written: {}", path.display());
+    }
+    Ok(())
+}
+
+/// The experiments named (all for none), or an error naming the unknown one.
+fn chosen(names: &[String]) -> rl_core::Result<Vec<&'static Experiment>> {
+    if names.is_empty() {
+        return Ok(EXPERIMENTS.iter().collect());
+    }
+    names
+        .iter()
+        .map(|name| {
+            EXPERIMENTS.iter().find(|e| e.id == name).ok_or_else(|| {
+                rl_core::RlError::InvalidConfig(format!(
+                    "--only: no experiment {name:?} (the experiments: {})",
+                    EXPERIMENTS
+                        .iter()
+                        .map(|e| e.id)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })
+        })
+        .collect()
+}
+
+/// Writes `<out>/<id>.md` (and the figure into `<out>/img/`) from the experiment's curves.
+fn write_experiment(
+    experiment: &Experiment,
+    seeds: &[u64],
+    sets: &[String],
+    dir: &Path,
+    args: &ResultsArgs,
+    stamp: &Stamp,
+) -> Result<PathBuf, Box<dyn std::error::Error>> {
+    let points = rl_runner::progress::read_csv(&dir.join("curves.csv"), "")?;
+    let mut text = format!(
+        "# {}\n\nGenerated by `cargo xtask results --only {}{}` on {}, build {}, {}.{}\n\n",
+        experiment.title,
+        experiment.id,
+        if args.quick { " --quick" } else { "" },
+        stamp.machine,
+        stamp.build,
+        stamp.date,
+        if args.quick {
+            " **--quick: a smoke test with tiny batches; these numbers mean nothing.**"
+        } else {
+            ""
+        },
+    );
+    let algos: Vec<&str> = experiment.algos.iter().map(|a| a.name()).collect();
+    let (steps, eval_every) = if args.quick {
+        (Some(QUICK_STEPS), Some(1))
+    } else {
+        (experiment.steps, experiment.eval_every)
+    };
+    let seed_list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+    text.push_str(&format!(
+        "The same runs by hand: `cargo xtask compare --config configs/{} --algos {} --seeds {}{}{}{}` \
+         (runs in `{}`).\n\n",
+        experiment.preset,
+        algos.join(","),
+        seed_list.join(","),
+        steps.map_or(String::new(), |s| format!(" --steps {s}")),
+        eval_every.map_or(String::new(), |e| format!(" --eval-every {e}")),
+        sets.iter().map(|s| format!(" --set {s}")).collect::<String>(),
+        dir.display(),
+    ));
+    for table in experiment.tables {
+        text.push_str(&match *table {
+            Table::FinalEvaluations(reached, by) => final_evaluations(&points, reached, by),
+            Table::Summary => {
+                rl_runner::suite::markdown(&rl_runner::suite::rows(experiment.id, &points))
+            }
+            Table::Collapse => collapse_criterion(&points),
+        });
+        text.push('\n');
+    }
+    let figure = dir.join("curves.svg");
+    if figure.is_file() {
+        let copy = |from: &Path, to: PathBuf| -> rl_core::Result<()> {
+            let bytes = std::fs::read(from).map_err(|source| rl_core::RlError::Io {
+                path: from.display().to_string(),
+                source,
+            })?;
+            rl_runner::run_dir::write_file(&to, &bytes)
+        };
+        copy(
+            &figure,
+            args.out.join("img").join(format!("{}.svg", experiment.id)),
+        )?;
+        let png = figure.with_extension("png");
+        if png.is_file() {
+            copy(
+                &png,
+                args.out.join("img").join(format!("{}.png", experiment.id)),
+            )?;
+        }
+        text.push_str(&format!(
+            "![Mean-action evaluations, mean and min-max band over seeds](img/{}.svg)\n",
+            experiment.id
+        ));
+    }
+    let path = args.out.join(format!("{}.md", experiment.id));
+    rl_runner::run_dir::write_file(&path, text.as_bytes())?;
+    Ok(path)
+}
+
+/// Where and when the tables were made.
+struct Stamp {
+    machine: String,
+    build: String,
+    date: String,
+}
+
+impl Stamp {
+    fn now() -> Self {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|info| {
+                info.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .and_then(|l| l.split(':').nth(1))
+                    .map(|m| m.trim().to_string())
+            })
+            .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        let build = std::process::Command::new("git")
+            .args(["describe", "--always", "--dirty"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .and_then(|o| String::from_utf8(o.stdout).ok())
+            .map(|s| format!("{} ({})", env!("CARGO_PKG_VERSION"), s.trim()))
+            .unwrap_or_else(|| env!("CARGO_PKG_VERSION").to_string());
+        let seconds = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        Self {
+            machine: format!("{cpu}, {cores} cores"),
+            build,
+            date: utc_date(seconds),
+        }
+    }
+}
+
+/// `YYYY-MM-DD` (UTC) of a Unix time (Howard Hinnant's civil-from-days).
+fn utc_date(unix_seconds: u64) -> String {
+    let z = (unix_seconds / 86_400) as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}")
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn dates_are_utc_calendar_days() {
+        assert_eq!(super::utc_date(0), "1970-01-01");
+        assert_eq!(super::utc_date(951_782_400), "2000-02-29");
+        assert_eq!(super::utc_date(1_797_465_600), "2026-12-17");
+    }
+}
