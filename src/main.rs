@@ -86,7 +86,8 @@ enum Command {
     /// from resets with 1x, 10x and 100x the reset noise, and the largest push it survives
     /// in 9 of 10 episodes.
     Robustness {
-        /// The policy written by `train` (policy.json) or `train --save`.
+        /// The policy written by `train` (policy.json) or `train --save`, or a run's
+        /// checkpoint.json (its latest policy).
         #[arg(long)]
         checkpoint: PathBuf,
         #[command(flatten)]
@@ -110,7 +111,8 @@ enum Command {
     /// cassie-walk's speed against its command: `sweep --checkpoint policy.json --option
     /// command --values 0.3,0.5,0.7,1.0 --metric ForwardSpeed --diagonal --out speeds.svg`.
     Sweep {
-        /// The policy written by `train` (policy.json) or `train --save`.
+        /// The policy written by `train` (policy.json) or `train --save`, or a run's
+        /// checkpoint.json (its latest policy).
         #[arg(long)]
         checkpoint: PathBuf,
         #[command(flatten)]

@@ -171,7 +171,7 @@ pub fn load_policy(
     catalog: &EnvCatalog,
     path: &Path,
 ) -> Result<(rl_core::GaussianMlpPolicy, Option<TrainedOn>)> {
-    if path.file_name().is_some_and(|n| n == "checkpoint.json") {
+    if rl_runner::checkpoint::is_run_checkpoint(path) {
         let (policy, trained_on) = rl_runner::run_dir::policy_of_checkpoint(catalog, path)?;
         return Ok((policy, Some(trained_on)));
     }

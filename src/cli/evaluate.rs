@@ -124,8 +124,25 @@ pub fn sweep(
     let (policy, trained_on) = load_policy(catalog, checkpoint)?;
     let env = env.over(catalog, trained_on.as_ref())?;
     let entry = catalog.get(&env.name)?;
-    let points = rl_runner::option_sweep::measure(entry, &env.options, &policy, sweep)?;
     let metrics = entry.metrics();
+    // The figure's metric, checked before the evaluations (minutes on Cassie).
+    let drawn = figure
+        .map(|(metric, diagonal, out)| {
+            metrics
+                .iter()
+                .find(|m| m.name == metric)
+                .map(|m| (m.name, m.label, diagonal, out))
+                .ok_or_else(|| {
+                    let names: Vec<&str> = metrics.iter().map(|m| m.name).collect();
+                    format!(
+                        "{} measures no {metric} (it has: {})",
+                        env.name,
+                        names.join(", ")
+                    )
+                })
+        })
+        .transpose()?;
+    let points = rl_runner::option_sweep::measure(entry, &env.options, &policy, sweep)?;
     let head: String = metrics.iter().map(|m| format!("  {}", m.label)).collect();
     say!("{:>10}  full length      return{head}", sweep.key);
     for p in &points {
@@ -143,19 +160,7 @@ pub fn sweep(
             p.summary.mean_return()
         );
     }
-    if let Some((metric, diagonal, out)) = figure {
-        let label = metrics
-            .iter()
-            .find(|m| m.name == metric)
-            .map(|m| m.label)
-            .ok_or_else(|| {
-                let names: Vec<&str> = metrics.iter().map(|m| m.name).collect();
-                format!(
-                    "{} measures no {metric} (it has: {})",
-                    env.name,
-                    names.join(", ")
-                )
-            })?;
+    if let Some((metric, label, diagonal, out)) = drawn {
         let values: Vec<super::plot::sweep::SweepPoint> = points
             .iter()
             .filter_map(|p| p.metric_mean_std(metric).map(|(m, s)| (p.value, m, s)))

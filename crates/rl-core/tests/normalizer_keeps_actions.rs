@@ -74,3 +74,16 @@ fn the_first_filter_update_is_not_undone() {
     plain.update_normalizer(&batch);
     assert_eq!(largest_change(&kept, &plain, &probes), 0.0);
 }
+
+#[test]
+fn keeping_actions_without_a_filter_is_refused() {
+    let config = GaussianMlpConfig {
+        keep_actions_on_filter_update: true,
+        ..GaussianMlpConfig::default()
+    };
+    let err = config.validate().unwrap_err().to_string();
+    assert!(
+        err.contains("keep_actions_on_filter_update") && err.contains("normalize_observations"),
+        "{err}"
+    );
+}

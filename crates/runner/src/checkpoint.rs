@@ -33,6 +33,12 @@ pub const FORMAT: &str = "cassie-rl/run-checkpoint";
 /// evaluation schedule in config.json).
 pub const VERSION: u32 = 2;
 
+/// Whether the file at `path` is a run checkpoint (its `format` tag), not a policy file:
+/// false for anything unreadable, so that the caller's own loading reports that.
+pub fn is_run_checkpoint(path: &Path) -> bool {
+    rl_core::checkpoint::read_tagged_json(path, FORMAT, "a run checkpoint").is_ok()
+}
+
 /// Which env a policy or a run was trained on: enough to evaluate a policy or resume a run
 /// without naming the env again, and to notice a file that changed since.
 ///

@@ -160,7 +160,7 @@ impl ProgressRow {
             gradient_signal: s.gradient_signal,
             value_loss: Some(s.value_loss).filter(|v| v.is_finite()),
             advantage_std: Some(s.advantage_std).filter(|v| v.is_finite()),
-            filter_kl: s.filter_kl,
+            filter_kl: s.filter_kl.filter(|v| v.is_finite()),
             eval_return: e.map(|e| e.mean_return),
             eval_full_length: e.map(|e| e.full_length_fraction),
             eval_success: e.and_then(|e| e.success),

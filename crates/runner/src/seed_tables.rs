@@ -135,11 +135,19 @@ pub struct CollapseCheck {
 }
 
 impl CollapseCheck {
-    /// The run's check from its points (in iteration order), `None` for no points.
+    /// The run's check from its points (in iteration order), `None` for no points or
+    /// non-finite returns.
     pub fn of(run: &[&CurvePoint]) -> Option<Self> {
         let returns: Vec<f64> = run.iter().map(|p| p.stats.average_return).collect();
+        if returns.is_empty() || returns.iter().any(|r| !r.is_finite()) {
+            return None;
+        }
         let best = returns.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let first95 = returns.iter().position(|&r| r >= 0.95 * best)?;
+        // 95 % of the best, measured from zero for positive returns (and below the best for
+        // negative ones, so that the best itself always qualifies).
+        let first95 = returns
+            .iter()
+            .position(|&r| r >= best - 0.05 * best.abs())?;
         let lowest_after = returns[first95..]
             .iter()
             .copied()
@@ -165,7 +173,7 @@ impl CollapseCheck {
 
     /// (a): never below 85 % of the best after first reaching 95 % of it.
     pub fn keeps_its_level(&self) -> bool {
-        self.lowest_after >= 0.85 * self.best
+        self.lowest_after >= self.best - 0.15 * self.best.abs()
     }
 
     /// (b): succeeded once, and every evaluation since.
@@ -187,10 +195,14 @@ pub fn collapse_criterion(points: &[CurvePoint]) -> String {
     );
     let mut counts: Vec<(String, usize, usize)> = Vec::new();
     for run in by_run(points) {
+        let algorithm = run[0].algorithm.to_string();
         let Some(c) = CollapseCheck::of(&run) else {
+            out.push_str(&format!(
+                "| {algorithm} | {} | non-finite returns | | | | | | |\n",
+                run[0].seed
+            ));
             continue;
         };
-        let algorithm = run[0].algorithm.to_string();
         let both = c.keeps_its_level() && c.keeps_succeeding();
         match counts.iter_mut().find(|(a, _, _)| *a == algorithm) {
             Some(entry) => {
@@ -293,6 +305,25 @@ mod tests {
             "{table}"
         );
         assert!(table.contains("on 0 of 1 seeds"), "{table}");
+    }
+
+    #[test]
+    fn negative_returns_are_judged_from_the_best_down() {
+        let pendulum = [
+            point(0, -1200.0, Some((-900.0, false))),
+            point(1, -200.0, Some((-180.0, true))),
+            point(2, -225.0, Some((-190.0, true))),
+            point(3, -240.0, None),
+        ];
+        let run: Vec<&CurvePoint> = pendulum.iter().collect();
+        let c = CollapseCheck::of(&run).unwrap();
+        assert_eq!((c.best, c.lowest_after), (-200.0, -240.0));
+        assert!(
+            !c.keeps_its_level(),
+            "-240 is below the best less 15 % of it, -230"
+        );
+        assert!(c.keeps_succeeding());
+        assert!(collapse_criterion(&pendulum).contains("| trpo | 2 | -200 | -240"));
     }
 
     #[test]

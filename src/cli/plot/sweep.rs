@@ -26,6 +26,9 @@ pub fn plot_sweep(
     if points.is_empty() {
         return Err("no values to plot".into());
     }
+    let mut sorted = points.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let points = &sorted[..];
     let xs = points.iter().map(|p| p.0);
     let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
         (a.min(x), b.max(x))

@@ -40,10 +40,11 @@ pub const GAIT_PERIOD_STEPS: usize = 160;
 pub const COMMAND_RANGE: (f64, f64) = (0.3, 1.0);
 /// A foot touches down when its ground force rises above this (N) ...
 pub const TOUCHDOWN_FORCE: f64 = 30.0;
-/// ... after at least this many control steps (50 ms) in the air, i.e. with a ground force
-/// below [`LIFTOFF_FORCE`]: a step, not a shuffle's chatter.
+/// ... at least this many control steps (50 ms) after it lifted off (its force fell below
+/// [`LIFTOFF_FORCE`]; the steps between count however the force varies below
+/// [`TOUCHDOWN_FORCE`]): a step, not a shuffle's chatter.
 pub const MIN_AIR_STEPS: usize = 10;
-/// A foot is in the air when its ground force is below this (N).
+/// A foot lifts off when its ground force falls below this (N).
 pub const LIFTOFF_FORCE: f64 = 5.0;
 
 /// Whether a foot should be swinging at gait phase `phase` in [0, 1) (left foot: `side` 0).
@@ -189,13 +190,13 @@ impl CassieWalk {
         obs
     }
 
-    /// The reward of the step just taken with (clipped) `action` at gait phase `phase`.
-    fn reward(&self, action: &[f32], phase: f64) -> f64 {
+    /// The reward of the step just taken with (clipped) `action` at gait phase `phase`, the
+    /// feet's ground forces now being `forces`.
+    fn reward(&self, action: &[f32], phase: f64, forces: [f64; 2]) -> f64 {
         let (q, v) = (self.body.qpos(), self.body.qvel());
         let speed = (-10.0 * (v[0] - self.command).powi(2)).exp();
         let upright = (-20.0 * q[2].powi(2)).exp();
         let height = (-50.0 * (q[1] - self.body.target_height()).powi(2)).exp();
-        let forces = self.body.foot_contact_forces();
         let velocities = self.body.foot_velocities();
         let feet: f64 = (0..2)
             .map(|side| {
@@ -246,11 +247,12 @@ impl Env for CassieWalk {
         let phase = self.phase();
         let inner = self.body.step(action)?;
         let clipped = self.body.action_space().clip(action);
-        for (tracker, force) in self.feet.iter_mut().zip(self.body.foot_contact_forces()) {
+        let forces = self.body.foot_contact_forces();
+        for (tracker, &force) in self.feet.iter_mut().zip(&forces) {
             tracker.observe(force);
         }
         self.steps += 1;
-        let reward = self.reward(&clipped, phase);
+        let reward = self.reward(&clipped, phase, forces);
         Ok(Step {
             observation: self.observation(),
             reward,

@@ -103,6 +103,10 @@ impl GaussianMlpConfig {
             "init_std must lie in [min_std, max_std]",
         )?;
         ok(self.output_scale.is_finite(), "output_scale must be finite")?;
+        ok(
+            !self.keep_actions_on_filter_update || self.normalize_observations,
+            "keep_actions_on_filter_update needs normalize_observations (there is no filter to update)",
+        )?;
         if let Exploration::StateDependent { resample_every } = self.exploration {
             ok(
                 resample_every >= 1,

@@ -10,7 +10,8 @@ use crate::evaluation::{EvalSummary, Metric, Success};
 
 /// A walk succeeds when at least this fraction of the episodes run the full 10 s ...
 pub const WALKING_FRACTION: f64 = 0.9;
-/// ... at a mean speed within this of the command (m/s) ...
+/// ... at a mean speed within this of the command (m/s; the mean over episodes of each
+/// episode's distance from its command) ...
 pub const WALKING_SPEED_ERROR: f64 = 0.1;
 /// ... with at least this many touchdowns of each foot per episode, on average.
 pub const WALKING_TOUCHDOWNS: f64 = 5.0;
@@ -38,18 +39,28 @@ pub struct CassieWalkEnv;
 /// The evaluation's metrics, in the order `measure` writes them.
 const METRICS: &[Metric] = &[
     Metric::mean("ForwardSpeed", "forward speed (m/s)"),
-    Metric::mean("SpeedError", "mean speed minus command (m/s)"),
+    Metric::mean("SpeedError", "mean speed minus command, signed (m/s)"),
     Metric::at_end("Distance", "distance (m)"),
     Metric::at_end("LeftTouchdowns", "left touchdowns"),
     Metric::at_end("RightTouchdowns", "right touchdowns"),
 ];
 
-/// Walking: [`WALKING_FRACTION`] of the episodes full length, the mean speed within
-/// [`WALKING_SPEED_ERROR`] of the command, each foot at least [`WALKING_TOUCHDOWNS`] steps.
+/// Walking: [`WALKING_FRACTION`] of the episodes full length, each episode's mean speed within
+/// [`WALKING_SPEED_ERROR`] of its command on average, each foot at least
+/// [`WALKING_TOUCHDOWNS`] steps per episode on average.
 fn walks(summary: &EvalSummary) -> bool {
     let metric = |name| summary.mean_metric(name).unwrap_or(f64::NAN);
+    // Each episode's own error: episodes too fast and too slow must not cancel.
+    let speed_error = summary
+        .metrics
+        .iter()
+        .position(|m| m.name == "SpeedError")
+        .map_or(f64::NAN, |i| {
+            let errors = summary.episodes.iter().map(|e| e.metrics[i].abs());
+            errors.sum::<f64>() / summary.episodes.len().max(1) as f64
+        });
     summary.full_length_fraction() >= WALKING_FRACTION
-        && metric("SpeedError").abs() <= WALKING_SPEED_ERROR
+        && speed_error <= WALKING_SPEED_ERROR
         && metric("LeftTouchdowns").min(metric("RightTouchdowns")) >= WALKING_TOUCHDOWNS
 }
 

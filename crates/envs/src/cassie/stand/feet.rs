@@ -27,12 +27,16 @@ impl CassieStand {
     }
 
     /// The normal force (N) the ground exerts on each foot (left, then right): the sum over
-    /// the contacts of the foot body's geoms, as of the last physics step.
+    /// the contacts between the foot body's geoms and the world's (the floor), as of the
+    /// last physics step. A foot touching the other leg does not count.
     pub fn foot_contact_forces(&self) -> [f64; 2] {
         let geom_body = self.model.geom_bodyid();
         let mut forces = [0.0; 2];
         for (i, contact) in self.data.contact().iter().enumerate() {
             let bodies = contact.geom.map(|g| geom_body[g as usize] as usize);
+            if !bodies.contains(&0) {
+                continue;
+            }
             for (force, &foot) in forces.iter_mut().zip(&self.foot_bodies) {
                 if bodies.contains(&foot) {
                     // The contact frame's first axis is the normal.
