@@ -144,7 +144,9 @@ pub fn sweep(
         .transpose()?;
     let points = rl_runner::option_sweep::measure(entry, &env.options, &policy, sweep)?;
     let head: String = metrics.iter().map(|m| format!("  {}", m.label)).collect();
-    say!("{:>10}  full length      return{head}", sweep.key);
+    let success = entry.success();
+    let success_head = success.map_or(String::new(), |s| format!("  {}", s.label));
+    say!("{:>10}  full length      return{head}{success_head}", sweep.key);
     for p in &points {
         let cells: String = metrics
             .iter()
@@ -153,12 +155,19 @@ pub fn sweep(
                 format!("  {mean:>w$.3}", w = m.label.len())
             })
             .collect();
+        let verdict = success.map_or(String::new(), |s| {
+            let yes = if (s.test)(&p.summary) { "yes" } else { "no" };
+            format!("  {yes:>w$}", w = s.label.len())
+        });
         say!(
-            "{:>10}  {:>10.0}%  {:>10.2}{cells}",
+            "{:>10}  {:>10.0}%  {:>10.2}{cells}{verdict}",
             p.value,
             100.0 * p.summary.full_length_fraction(),
             p.summary.mean_return()
         );
+    }
+    if let Some(s) = success {
+        say!("{}: {}", s.label, s.criterion);
     }
     if let Some((metric, label, diagonal, out)) = drawn {
         let values: Vec<super::plot::sweep::SweepPoint> = points
