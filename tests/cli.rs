@@ -674,7 +674,7 @@ fn suite_quick_writes_its_table_and_resumes_without_rerunning() {
         table,
         "a resumed suite writes the same table"
     );
-    let (ok, out) = run(binary().args(["suite", "--tasks", "walk", "--quick"]));
-    assert!(!ok && out.contains("no suite task \"walk\""), "{out}");
+    let (ok, out) = run(binary().args(["suite", "--tasks", "jump", "--quick"]));
+    assert!(!ok && out.contains("no suite task \"jump\""), "{out}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -281,11 +281,11 @@ fn small_things_a_new_user_tripped_over() {
         "{out}"
     );
     assert_eq!(out.trim().lines().count(), 1, "{out}");
-    // A run checkpoint given to evaluate gets a hint.
+    // A run checkpoint given to evaluate is evaluated as the run's latest policy.
     let (ok, out) = run(binary()
         .args(["evaluate", "--checkpoint"])
         .arg(dir.join("checkpoint.json")));
-    assert!(!ok && out.contains("policy.json"), "{out}");
+    assert!(ok && out.contains("mean return"), "{out}");
     // A filmstrip of thousands of frames is refused with what would work.
     let (ok, out) = run(binary()
         .args(["render", "--every", "1", "--checkpoint"])

@@ -146,7 +146,10 @@ pub fn sweep(
     let head: String = metrics.iter().map(|m| format!("  {}", m.label)).collect();
     let success = entry.success();
     let success_head = success.map_or(String::new(), |s| format!("  {}", s.label));
-    say!("{:>10}  full length      return{head}{success_head}", sweep.key);
+    say!(
+        "{:>10}  full length      return{head}{success_head}",
+        sweep.key
+    );
     for p in &points {
         let cells: String = metrics
             .iter()
