@@ -1,7 +1,8 @@
 //! Cassie's step rate: the `cassie-stand` env step (observation, reward, roll/yaw servo,
 //! 10 physics steps) against the raw 10 `mj_step`s of the same model from the same standing
-//! state, and the env step in the operational-space action space (the task-space controller
-//! on top). `cargo xtask bench --bench mujoco_step`.
+//! state, the env step in the operational-space action space (the task-space controller on
+//! top), and the `cassie-walk` step (the same body plus clock, contact forces, periodic
+//! reward and gait counters). `cargo xtask bench --bench mujoco_step`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -58,6 +59,20 @@ fn cassie(c: &mut Criterion) {
             }
             k += 1;
             std::hint::black_box(os_env.step(&[0.0; 7]).unwrap())
+        })
+    });
+    // Walking adds the feet's contact forces (one pass, shared by counters and reward),
+    // foot velocities and the clock to the torque step; the standing action held, as above.
+    let mut walk = rl_envs::cassie::CassieWalk::new().unwrap();
+    walk.set_command(Some(0.5)).unwrap();
+    group.bench_function("cassie_walk_env_step", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            if k % 200 == 0 {
+                walk.reset(Some(k as u64));
+            }
+            k += 1;
+            std::hint::black_box(walk.step(&action).unwrap())
         })
     });
     group.finish();
