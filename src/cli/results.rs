@@ -104,7 +104,7 @@ const EXPERIMENTS: [Experiment; 5] = [
     },
     Experiment {
         id: "walk",
-        title: "cassie-walk, TRPO, 8M env steps, seeds 0-2",
+        title: "cassie-walk, TRPO, 8M env steps (the preset), seeds 0-2",
         preset: "cassie-walk.json",
         algos: &[Algorithm::Trpo],
         seeds: &[0, 1, 2],
