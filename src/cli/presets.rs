@@ -1,4 +1,4 @@
-//! The presets built into the binary for `suite` and `results`.
+//! The presets built into the binary for `suite` and `results`, and their `--quick` form.
 
 /// The presets `suite` and `results` train on, with those they extend, built into the
 /// binary (the files in configs/).
@@ -29,3 +29,18 @@ pub const PRESETS: [(&str, &str); 7] = [
     ),
     ("pendulum.json", include_str!("../../configs/pendulum.json")),
 ];
+
+/// `--quick`'s settings over every preset's (`suite`, `results`): batches of two short
+/// paths and (with [`QUICK_STEPS`]) two iterations. A smoke test of the whole pipeline, not
+/// a result.
+pub const QUICK_SETS: [&str; 6] = [
+    "trpo.batch_size=400",
+    "trpo.max_path_length=200",
+    "ppo.batch_size=400",
+    "ppo.max_path_length=200",
+    "reinforce.batch_size=400",
+    "reinforce.max_path_length=200",
+];
+
+/// `--quick`'s budget per run.
+pub const QUICK_STEPS: u64 = 800;

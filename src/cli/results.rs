@@ -16,7 +16,7 @@ use rl_runner::{Algorithm, EnvCatalog};
 use super::args::{EnvArgs, command_line};
 use super::compare::{CompareArgs, compare_config};
 use super::output::say;
-use super::presets::PRESETS;
+use super::presets::{PRESETS, QUICK_SETS, QUICK_STEPS};
 use super::train::positive;
 
 type CliResult = Result<(), Box<dyn std::error::Error>>;
@@ -115,20 +115,6 @@ const EXPERIMENTS: [Experiment; 5] = [
     },
 ];
 
-/// `--quick`'s settings over every experiment's: batches of two short paths and two
-/// iterations, each evaluated on one episode. A smoke test of the pipeline, not a result.
-const QUICK_SETS: [&str; 6] = [
-    "trpo.batch_size=400",
-    "trpo.max_path_length=200",
-    "ppo.batch_size=400",
-    "ppo.max_path_length=200",
-    "reinforce.batch_size=400",
-    "reinforce.max_path_length=200",
-];
-
-/// `--quick`'s budget per run.
-const QUICK_STEPS: u64 = 800;
-
 /// `results`' flags.
 #[derive(Args)]
 pub struct ResultsArgs {
@@ -188,29 +174,13 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
             ))
             .into());
         }
-        let seeds: Vec<u64> = if args.quick {
-            experiment.seeds.iter().copied().take(2).collect()
-        } else {
-            experiment.seeds.to_vec()
-        };
-        let mut sets: Vec<String> = experiment.sets.iter().map(|s| (*s).to_string()).collect();
-        if args.quick {
-            sets.extend(QUICK_SETS.iter().map(|s| (*s).to_string()));
-        }
+        let plan = Plan::of(experiment, args.quick);
         let compare = CompareArgs {
             env: EnvArgs::default(),
             algos: experiment.algos.to_vec(),
-            seeds: seeds.clone(),
-            steps: if args.quick {
-                Some(QUICK_STEPS)
-            } else {
-                experiment.steps
-            },
-            eval_every: if args.quick {
-                Some(1)
-            } else {
-                experiment.eval_every
-            },
+            seeds: plan.seeds.clone(),
+            steps: plan.steps,
+            eval_every: plan.eval_every,
             eval_episodes: args.quick.then_some(1),
             out: None,
             save_dir: None,
@@ -218,7 +188,7 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
             force: false,
             config: None,
             threads: args.threads,
-            set: sets.clone(),
+            set: plan.sets.clone(),
             resume: args.resume && dir.is_dir(),
         };
         let config = RunConfig::from_embedded(&PRESETS, experiment.preset)?;
@@ -229,10 +199,39 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
             );
             return Ok(());
         }
-        let path = write_experiment(experiment, &seeds, &sets, &dir, &args, &stamp)?;
+        let path = write_experiment(experiment, &plan, &dir, &args, &stamp)?;
         say!("written: {}", path.display());
     }
     Ok(())
+}
+
+/// What an experiment runs: its own settings, or `--quick`'s over them.
+struct Plan {
+    seeds: Vec<u64>,
+    steps: Option<u64>,
+    eval_every: Option<u64>,
+    sets: Vec<String>,
+}
+
+impl Plan {
+    fn of(experiment: &Experiment, quick: bool) -> Self {
+        let mut sets: Vec<String> = experiment.sets.iter().map(|s| (*s).to_string()).collect();
+        if !quick {
+            return Self {
+                seeds: experiment.seeds.to_vec(),
+                steps: experiment.steps,
+                eval_every: experiment.eval_every,
+                sets,
+            };
+        }
+        sets.extend(QUICK_SETS.iter().map(|s| (*s).to_string()));
+        Self {
+            seeds: experiment.seeds.iter().copied().take(2).collect(),
+            steps: Some(QUICK_STEPS),
+            eval_every: Some(1),
+            sets,
+        }
+    }
 }
 
 /// The experiments named (all for none), or an error naming the unknown one.
@@ -260,8 +259,7 @@ fn chosen(names: &[String]) -> rl_core::Result<Vec<&'static Experiment>> {
 /// Writes `<out>/<id>.md` (and the figure into `<out>/img/`) from the experiment's curves.
 fn write_experiment(
     experiment: &Experiment,
-    seeds: &[u64],
-    sets: &[String],
+    plan: &Plan,
     dir: &Path,
     args: &ResultsArgs,
     stamp: &Stamp,
@@ -282,21 +280,16 @@ fn write_experiment(
         },
     );
     let algos: Vec<&str> = experiment.algos.iter().map(|a| a.name()).collect();
-    let (steps, eval_every) = if args.quick {
-        (Some(QUICK_STEPS), Some(1))
-    } else {
-        (experiment.steps, experiment.eval_every)
-    };
-    let seed_list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+    let seed_list: Vec<String> = plan.seeds.iter().map(u64::to_string).collect();
     text.push_str(&format!(
         "The same runs by hand: `cargo xtask compare --config configs/{} --algos {} --seeds {}{}{}{}` \
          (runs in `{}`).\n\n",
         experiment.preset,
         algos.join(","),
         seed_list.join(","),
-        steps.map_or(String::new(), |s| format!(" --steps {s}")),
-        eval_every.map_or(String::new(), |e| format!(" --eval-every {e}")),
-        sets.iter().map(|s| format!(" --set {s}")).collect::<String>(),
+        plan.steps.map_or(String::new(), |s| format!(" --steps {s}")),
+        plan.eval_every.map_or(String::new(), |e| format!(" --eval-every {e}")),
+        plan.sets.iter().map(|s| format!(" --set {s}")).collect::<String>(),
         dir.display(),
     ));
     for table in experiment.tables {

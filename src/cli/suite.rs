@@ -15,7 +15,7 @@ use rl_runner::run_dir::RunDirectory;
 use super::args::{EnvArgs, command_line, default_dir};
 use super::compare::{CompareArgs, compare_config};
 use super::output::say;
-use super::presets::PRESETS;
+use super::presets::{PRESETS, QUICK_SETS, QUICK_STEPS};
 use super::train::positive;
 
 type CliResult = Result<(), Box<dyn std::error::Error>>;
@@ -50,21 +50,6 @@ const TASKS: [SuiteTask; 4] = [
         preset: "cassie-walk.json",
     },
 ];
-
-/// `--quick`'s settings over every task's: batches of two short paths and (with
-/// [`QUICK_STEPS`]) two iterations, each evaluated on one episode. A smoke test of the
-/// whole pipeline, not a result.
-const QUICK_SETS: [&str; 6] = [
-    "trpo.batch_size=400",
-    "trpo.max_path_length=200",
-    "ppo.batch_size=400",
-    "ppo.max_path_length=200",
-    "reinforce.batch_size=400",
-    "reinforce.max_path_length=200",
-];
-
-/// `--quick`'s budget per run.
-const QUICK_STEPS: u64 = 800;
 
 /// `suite`'s flags.
 #[derive(Args)]

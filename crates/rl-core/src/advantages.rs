@@ -156,9 +156,8 @@ pub fn process_samples<B: Baseline + ?Sized>(
     let advantage_std = variance(&advantages).sqrt();
     if config.normalize && advantages.len() > 1 {
         let mean = advantages.iter().sum::<f64>() / advantages.len() as f64;
-        let std = advantage_std;
         for a in &mut advantages {
-            *a = (*a - mean) / (std + 1e-8);
+            *a = (*a - mean) / (advantage_std + 1e-8);
         }
     }
     ProcessedSamples {

@@ -150,10 +150,15 @@ impl EvalSummary {
         )
     }
 
+    /// Each episode's value of the metric `name`, in episode order, if the env measures it.
+    pub fn metric_values(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.metrics.iter().position(|m| m.name == name)?;
+        Some(self.episodes.iter().map(|e| e.metrics[i]).collect())
+    }
+
     /// The mean over episodes of the metric `name`, if the env measures it.
     pub fn mean_metric(&self, name: &str) -> Option<f64> {
-        let i = self.metrics.iter().position(|m| m.name == name)?;
-        Some(mean(self.episodes.iter().map(|e| e.metrics[i])))
+        self.metric_values(name).map(|v| mean(v.into_iter()))
     }
 
     /// Every metric's mean over episodes, named.

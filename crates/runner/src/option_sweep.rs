@@ -34,10 +34,8 @@ impl OptionPoint {
     /// The mean and the standard deviation over episodes of the metric `name`, if the env
     /// measures it.
     pub fn metric_mean_std(&self, name: &str) -> Option<(f64, f64)> {
-        let i = self.summary.metrics.iter().position(|m| m.name == name)?;
-        let values: Vec<f64> = self.summary.episodes.iter().map(|e| e.metrics[i]).collect();
-        let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
-        Some((mean, rl_core::advantages::variance(&values).sqrt()))
+        let values = self.summary.metric_values(name)?;
+        Some(crate::summary::mean_std(&values))
     }
 }
 

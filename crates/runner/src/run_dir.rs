@@ -228,16 +228,7 @@ pub fn prepare_resume(
     let checkpoint = RunCheckpoint::load(&checkpoint_path)?;
     let mut settings = dir.settings()?;
     let bad = |msg: String| RlError::InvalidConfig(format!("{}: {msg}", checkpoint_path.display()));
-    if checkpoint.trained_on.env != settings.env {
-        return Err(bad(format!(
-            "the checkpoint is of a run on {} ({}), the directory's config.json is for {} ({}): \
-             they are not the same run",
-            checkpoint.trained_on.env.name,
-            crate::checkpoint::describe_options(&checkpoint.trained_on.env.options),
-            settings.env.name,
-            crate::checkpoint::describe_options(&settings.env.options),
-        )));
-    }
+    ensure_same_env(&checkpoint_path, &checkpoint, &settings)?;
     if checkpoint.trained_on.files_changed(catalog) {
         return Err(bad(format!(
             "a file of the env's options ({}) changed since the run started; a resumed run \
@@ -304,14 +295,7 @@ pub fn policy_of_checkpoint(
     let saved = RunCheckpoint::load(checkpoint)?;
     let dir = RunDirectory::existing(checkpoint.parent().unwrap_or(Path::new(".")));
     let settings = dir.settings()?;
-    if saved.trained_on.env != settings.env {
-        return Err(RlError::InvalidConfig(format!(
-            "{}: the checkpoint is of a run on {}, the directory's config.json is for {}",
-            checkpoint.display(),
-            saved.trained_on.env.name,
-            settings.env.name
-        )));
-    }
+    ensure_same_env(checkpoint, &saved, &settings)?;
     let spec = RunSpec {
         algorithm: saved.algorithm,
         seed: saved.seed,
@@ -321,4 +305,21 @@ pub fn policy_of_checkpoint(
     let mut agent = catalog.get(&spec.settings.env.name)?.agent(&spec)?;
     agent.restore(&saved.training)?;
     Ok((agent.policy().clone(), saved.trained_on))
+}
+
+/// The checkpoint at `path` and its directory's config.json are of runs on the same env, or
+/// an error naming both.
+fn ensure_same_env(path: &Path, checkpoint: &RunCheckpoint, settings: &RunSettings) -> Result<()> {
+    if checkpoint.trained_on.env == settings.env {
+        return Ok(());
+    }
+    Err(RlError::InvalidConfig(format!(
+        "{}: the checkpoint is of a run on {} ({}), the directory's config.json is for {} ({}): \
+         they are not the same run",
+        path.display(),
+        checkpoint.trained_on.env.name,
+        crate::checkpoint::describe_options(&checkpoint.trained_on.env.options),
+        settings.env.name,
+        crate::checkpoint::describe_options(&settings.env.options),
+    )))
 }

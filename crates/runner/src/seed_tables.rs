@@ -9,10 +9,7 @@ use crate::summary::mean_std;
 fn by_run(points: &[CurvePoint]) -> Vec<Vec<&CurvePoint>> {
     let mut runs: Vec<Vec<&CurvePoint>> = Vec::new();
     for p in points {
-        match runs
-            .iter_mut()
-            .find(|r| r[0].algorithm == p.algorithm && r[0].seed == p.seed && r[0].run == p.run)
-        {
+        match runs.iter_mut().find(|r| r[0].run_key() == p.run_key()) {
             Some(run) => run.push(p),
             None => runs.push(vec![p]),
         }

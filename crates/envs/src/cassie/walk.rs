@@ -182,8 +182,8 @@ impl CassieWalk {
         &self.body
     }
 
-    fn observation(&self) -> Vec<f32> {
-        let mut obs = self.body.observation();
+    /// This task's observation from the body's (`cassie-stand`'s, of the same state).
+    fn observation(&self, mut obs: Vec<f32>) -> Vec<f32> {
         obs.remove(0); // the pelvis's x position
         let angle = std::f64::consts::TAU * self.phase();
         obs.extend([angle.sin() as f32, angle.cos() as f32, self.command as f32]);
@@ -227,7 +227,7 @@ impl Env for CassieWalk {
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
-        self.body.reset(seed);
+        let body_observation = self.body.reset(seed);
         if let Some(seed) = seed {
             // Its own stream, so the body's reset noise is the same as cassie-stand's.
             self.rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7761_6c6b);
@@ -240,7 +240,7 @@ impl Env for CassieWalk {
         self.steps = 0;
         self.start_x = self.body.qpos()[0];
         self.feet = [FootTracker::default(); 2];
-        self.observation()
+        self.observation(body_observation)
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step> {
@@ -254,7 +254,7 @@ impl Env for CassieWalk {
         self.steps += 1;
         let reward = self.reward(&clipped, phase, forces);
         Ok(Step {
-            observation: self.observation(),
+            observation: self.observation(inner.observation),
             reward,
             terminated: inner.terminated,
             truncated: !inner.terminated && self.steps >= WALK_EPISODE_STEPS,

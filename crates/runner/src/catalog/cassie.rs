@@ -137,7 +137,7 @@ macro_rules! cassie_common {
 }
 
 #[cfg(feature = "mujoco")]
-mod with_mujoco {
+pub(super) mod with_mujoco {
     use rl_core::{Result, RlError};
     use rl_envs::cassie::{CassieActionSpace, CassieStand, StandingCassie};
 
@@ -229,28 +229,47 @@ mod with_mujoco {
     /// controller as the policy-free driver.
     struct CassieRenderer;
 
+    /// Seconds of one control step (200 Hz).
+    const CONTROL_STEP_SECONDS: f64 = 0.005;
+
+    /// The planar Cassie's frame at control step `step`: its stick figure from MuJoCo's
+    /// body positions, the pelvis height, and `caption` after the time (shared by the
+    /// standing and the walking task's renderers).
+    pub(in crate::catalog) fn cassie_frame(
+        body: &CassieStand,
+        step: usize,
+        caption: &str,
+    ) -> Frame {
+        let height = body.pelvis_height();
+        Frame {
+            step,
+            height,
+            segments: body.skeleton(),
+            fallen: height < rl_envs::cassie::FALL_HEIGHT,
+            label: format!("t {:.2} s, {caption}", step as f64 * CONTROL_STEP_SECONDS),
+        }
+    }
+
+    /// How the planar Cassie's films look; `after_training` names `train`'s picture.
+    pub(in crate::catalog) fn cassie_film_style(after_training: &'static str) -> FilmStyle {
+        FilmStyle {
+            step_seconds: CONTROL_STEP_SECONDS,
+            floor: true,
+            reach: None,
+            // 20 frames a second of the 200 Hz control.
+            animation_every: 10,
+            height_name: "pelvis height",
+            after_training,
+        }
+    }
+
     impl Renderer<CassieStand> for CassieRenderer {
         fn frame(&self, env: &CassieStand, step: usize) -> Frame {
-            let height = env.pelvis_height();
-            Frame {
-                step,
-                height,
-                segments: env.skeleton(),
-                fallen: height < rl_envs::cassie::FALL_HEIGHT,
-                label: format!("t {:.2} s, h {height:.3} m", step as f64 * 0.005),
-            }
+            cassie_frame(env, step, &format!("h {:.3} m", env.pelvis_height()))
         }
 
         fn style(&self) -> FilmStyle {
-            FilmStyle {
-                step_seconds: 0.005,
-                floor: true,
-                reach: None,
-                // 20 frames a second of the 200 Hz control.
-                animation_every: 10,
-                height_name: "pelvis height",
-                after_training: "stance",
-            }
+            cassie_film_style("stance")
         }
 
         fn scripted_action(&self, env: &mut CassieStand) -> Option<Result<Vec<f32>>> {

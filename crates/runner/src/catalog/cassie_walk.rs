@@ -52,12 +52,9 @@ fn walks(summary: &EvalSummary) -> bool {
     let metric = |name| summary.mean_metric(name).unwrap_or(f64::NAN);
     // Each episode's own error: episodes too fast and too slow must not cancel.
     let speed_error = summary
-        .metrics
-        .iter()
-        .position(|m| m.name == "SpeedError")
-        .map_or(f64::NAN, |i| {
-            let errors = summary.episodes.iter().map(|e| e.metrics[i].abs());
-            errors.sum::<f64>() / summary.episodes.len().max(1) as f64
+        .metric_values("SpeedError")
+        .map_or(f64::NAN, |errors| {
+            errors.iter().map(|e| e.abs()).sum::<f64>() / errors.len().max(1) as f64
         });
     summary.full_length_fraction() >= WALKING_FRACTION
         && speed_error <= WALKING_SPEED_ERROR
@@ -136,6 +133,7 @@ mod with_mujoco {
     use rl_envs::cassie::{CassieWalk, StandingCassie};
 
     use super::*;
+    use crate::catalog::cassie::with_mujoco::{cassie_film_style, cassie_frame};
     use crate::catalog::env::Factory;
     use crate::render::{FilmStyle, Frame, Renderer};
 
@@ -177,32 +175,17 @@ mod with_mujoco {
 
     impl Renderer<CassieWalk> for WalkRenderer {
         fn frame(&self, env: &CassieWalk, step: usize) -> Frame {
-            let body = env.body();
-            let height = body.pelvis_height();
-            Frame {
-                step,
-                height,
-                segments: body.skeleton(),
-                fallen: height < rl_envs::cassie::FALL_HEIGHT,
-                label: format!(
-                    "t {:.2} s, {:.2} m/s (command {:.2}), {:.1} m",
-                    step as f64 * 0.005,
-                    env.forward_speed(),
-                    env.command(),
-                    env.distance()
-                ),
-            }
+            let caption = format!(
+                "{:.2} m/s (command {:.2}), {:.1} m",
+                env.forward_speed(),
+                env.command(),
+                env.distance()
+            );
+            cassie_frame(env.body(), step, &caption)
         }
 
         fn style(&self) -> FilmStyle {
-            FilmStyle {
-                step_seconds: 0.005,
-                floor: true,
-                reach: None,
-                animation_every: 10,
-                height_name: "pelvis height",
-                after_training: "gait",
-            }
+            cassie_film_style("gait")
         }
     }
 }
