@@ -2,7 +2,7 @@
 
 /// The presets `suite` and `results` train on, with those they extend, built into the
 /// binary (the files in configs/).
-pub const PRESETS: [(&str, &str); 7] = [
+pub const PRESETS: [(&str, &str); 8] = [
     (
         "cassie-operational-space-study.json",
         include_str!("../../configs/cassie-operational-space-study.json"),
@@ -22,6 +22,10 @@ pub const PRESETS: [(&str, &str); 7] = [
     (
         "cassie-torque-tuned.json",
         include_str!("../../configs/cassie-torque-tuned.json"),
+    ),
+    (
+        "cassie-torque-height.json",
+        include_str!("../../configs/cassie-torque-height.json"),
     ),
     (
         "cassie-walk.json",

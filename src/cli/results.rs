@@ -51,7 +51,7 @@ const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 
 /// The experiments, in docs/results.md's order.
-const EXPERIMENTS: [Experiment; 5] = [
+const EXPERIMENTS: [Experiment; 6] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -101,6 +101,20 @@ const EXPERIMENTS: [Experiment; 5] = [
         eval_every: Some(5),
         sets: &["trpo.policy.keep_actions_on_filter_update=true"],
         tables: &[Table::Collapse],
+    },
+    Experiment {
+        id: "torque-height",
+        title: "cassie-stand, torque space, the height preset (height weight 50, kept actions), TRPO, 3M env steps, seeds 0-5",
+        preset: "cassie-torque-height.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: None,
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+        ],
     },
     Experiment {
         id: "walk",

@@ -327,3 +327,41 @@ fn random_pushes_are_drawn_per_episode_within_their_ranges() {
         .contains("min_impulse")
     );
 }
+
+/// The height weight changes the reward by exactly its share, `(w - 5) (h_target - h)^2`,
+/// and nothing else: the same seed and actions give the same states under either weight.
+#[test]
+fn the_height_weight_scales_only_the_height_term() {
+    let (mut study, mut heavy) = (env(), env());
+    assert_eq!(study.height_weight(), rl_envs::cassie::STUDY_HEIGHT_WEIGHT);
+    heavy.set_height_weight(50.0).unwrap();
+    study.reset(Some(3));
+    heavy.reset(Some(3));
+    let mut largest_error: f64 = 0.0;
+    for _ in 0..60 {
+        // Zero torque: the robot sinks, so the height error grows.
+        let (a, b) = (
+            study.step(&[0.0; 6]).unwrap(),
+            heavy.step(&[0.0; 6]).unwrap(),
+        );
+        assert_eq!(a.observation, b.observation);
+        let error = heavy.target_height() - heavy.pelvis_height();
+        largest_error = largest_error.max(error.abs());
+        let expected = (50.0 - 5.0) * error * error;
+        assert!(
+            ((a.reward - b.reward) - expected).abs() < 1e-12,
+            "reward gap {} against {expected}",
+            a.reward - b.reward
+        );
+    }
+    assert!(
+        largest_error > 0.05,
+        "the robot did not sink: {largest_error}"
+    );
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            heavy.set_height_weight(bad),
+            Err(RlError::InvalidConfig(_))
+        ));
+    }
+}

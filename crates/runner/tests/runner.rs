@@ -381,6 +381,37 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
     assert!(err.contains("first_step"), "{err}");
 }
 
+/// `env.height_weight` reaches the env: the same policy's evaluation loses more return
+/// under a heavier height weight, and a negative weight is an error naming it.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cassie_stand_height_weight_option_changes_the_reward() {
+    let evaluate = |weight: &str| {
+        let json =
+            format!(r#"{{"env": {{"name": "cassie-stand", "action_space": "torque"{weight}}}}}"#);
+        let config = RunConfig::from_json_str(&json, "inline").unwrap();
+        let catalog = EnvCatalog::builtin();
+        let entry = catalog.get("cassie-stand").unwrap();
+        entry
+            .evaluator(&config.env().options, &Default::default())
+            .map(|mut e| {
+                e.evaluate(&fresh_policy(18, 6), 2, 0)
+                    .unwrap()
+                    .mean_return()
+            })
+    };
+    let (study, heavy) = (
+        evaluate("").unwrap(),
+        evaluate(r#", "height_weight": 50"#).unwrap(),
+    );
+    assert!(heavy < study, "weight 50: {heavy}, the study's 5: {study}");
+    let err = evaluate(r#", "height_weight": -1"#)
+        .err()
+        .expect("negative weight")
+        .to_string();
+    assert!(err.contains("height weight"), "{err}");
+}
+
 /// A run stopped after any iteration and resumed from the checkpoint the runner handed out
 /// then gives the rows of the uninterrupted run, bit for bit (timings aside): TRPO with the
 /// tuned torque preset (normalised observations, an MLP baseline with Adam) and REINFORCE in

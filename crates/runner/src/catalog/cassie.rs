@@ -50,6 +50,11 @@ pub struct CassieStandOptions {
     /// task). Robustness sweeps push on their own terms instead.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pushes: Option<PushOptions>,
+    /// The weight of the squared height error in the reward; absent: the study's 5
+    /// (`rl_envs::cassie::STUDY_HEIGHT_WEIGHT`). The torque-space height preset raises it
+    /// (`configs/cassie-torque-height.json`; docs/cassie.md, "The height weight").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height_weight: Option<f64>,
 }
 
 /// The pushes of a push-trained `cassie-stand` (`env.pushes`): one per episode with
@@ -179,9 +184,13 @@ pub(super) mod with_mujoco {
                     min_impulse: p.min_impulse,
                     max_impulse: p.max_impulse,
                 });
+            let height_weight = options.height_weight;
             let make = move || -> Result<CassieStand> {
                 let mut env = cassie.env(kind)?;
                 env.set_random_pushes(pushes)?;
+                if let Some(w) = height_weight {
+                    env.set_height_weight(w)?;
+                }
                 Ok(env)
             };
             // One env first, so that a failure is an error here, not a panic in the factory.
@@ -212,6 +221,9 @@ pub(super) mod with_mujoco {
                 )));
             }
             env.set_reset_noise(rl_envs::cassie::RESET_NOISE * scale)?;
+            if let Some(w) = options.height_weight {
+                env.set_height_weight(w)?;
+            }
             env.set_push(
                 perturbation
                     .push

@@ -61,6 +61,9 @@ pub const FALL_HEIGHT: f64 = 0.5;
 pub const STANDING_HEIGHT: f64 = 0.965;
 /// Joint-angle noise of a reset (uniform, radians, on every actuated joint).
 pub const RESET_NOISE: f64 = 0.001;
+/// The study's weight of the squared height error in the reward (the task's default; see
+/// [`CassieStand::set_height_weight`]).
+pub const STUDY_HEIGHT_WEIGHT: f64 = 5.0;
 
 /// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
 /// in the order of [`MOTORS`] (hip roll, hip yaw, hip pitch, knee, foot): stiffness (N m/rad).
@@ -139,7 +142,9 @@ struct Motor {
 /// - **Reward**: `1 - 5 (h_target - h)^2 - 2 x_left^2 - 2 x_right^2 - 0.01 sum(a^2)`, with
 ///   `h` the pelvis height, `h_target` the standing pose's pelvis height
 ///   ([`CassieStand::target_height`]) and `x_left`, `x_right` the feet's horizontal offsets
-///   from the pelvis's centre of mass.
+///   from the pelvis's centre of mass. The height weight 5 ([`STUDY_HEIGHT_WEIGHT`]) can be
+///   raised ([`CassieStand::set_height_weight`]): at 5 a stance 5 cm too tall loses only
+///   0.0125 per step.
 /// - **Termination** when the pelvis is below 0.5 m; **truncation** after 1000 steps (5 s).
 /// - **Reset**: the standing pose, every actuated joint perturbed by uniform noise of
 ///   +-[`RESET_NOISE`] (1 mrad) from the env's seeded generator.
@@ -162,6 +167,7 @@ pub struct CassieStand {
     standing_com_height: f64,
     steps: usize,
     reset_noise: f64,
+    height_weight: f64,
     push: Option<Push>,
     random_pushes: Option<RandomPushes>,
     rng: ChaCha8Rng,
@@ -271,6 +277,7 @@ impl CassieStand {
             standing_com_height: 0.0,
             steps: 0,
             reset_noise: RESET_NOISE,
+            height_weight: STUDY_HEIGHT_WEIGHT,
             push: None,
             random_pushes: None,
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -354,6 +361,35 @@ impl CassieStand {
     /// The reset's joint-angle noise (radians).
     pub fn reset_noise(&self) -> f64 {
         self.reset_noise
+    }
+
+    /// Sets the weight of the squared height error in the reward (the study's:
+    /// [`STUDY_HEIGHT_WEIGHT`], 5). With torque actions the study's weight leaves the learned
+    /// stances about 5 cm too tall (straighter legs need less knee torque, and 5 cm cost only
+    /// 0.0125 a step); a weight of 50 makes the same error cost 0.125.
+    ///
+    /// ```no_run
+    /// let mut env = rl_envs::cassie::CassieStand::new(rl_envs::cassie::CassieActionSpace::Torque)?;
+    /// env.set_height_weight(50.0)?;
+    /// assert!(env.set_height_weight(f64::NAN).is_err());
+    /// # Ok::<(), rl_core::RlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// If `weight` is negative or not finite.
+    pub fn set_height_weight(&mut self, weight: f64) -> Result<()> {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(RlError::InvalidConfig(format!(
+                "the height weight must be a non-negative number, not {weight}"
+            )));
+        }
+        self.height_weight = weight;
+        Ok(())
+    }
+
+    /// The weight of the squared height error in the reward.
+    pub fn height_weight(&self) -> f64 {
+        self.height_weight
     }
 
     /// Shoves the pelvis once per episode (see [`Push`]); `None` for no push (the task's
@@ -489,7 +525,7 @@ impl CassieStand {
         let x_left = site_xpos[self.sites[0][0]][0] - com_x;
         let x_right = site_xpos[self.sites[1][0]][0] - com_x;
         let effort: f64 = action.iter().map(|&a| (a as f64).powi(2)).sum();
-        1.0 - 5.0 * (self.target_height - q[1]).powi(2)
+        1.0 - self.height_weight * (self.target_height - q[1]).powi(2)
             - 2.0 * x_left.powi(2)
             - 2.0 * x_right.powi(2)
             - 0.01 * effort
