@@ -21,7 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         seeds: vec![0, 1],
         settings,
     };
-    let comparison = compare(&catalog, &spec, Vec::new(), &mut ())?;
+    let comparison = compare(&catalog, &spec, Default::default(), &mut ())?;
     let last = comparison.curves.last().expect("at least one point");
     println!(
         "{} points, the last at {} env steps",

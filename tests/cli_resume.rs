@@ -149,6 +149,82 @@ fn ctrl_c_then_resume(name: &str, algo: &[&str]) {
     std::fs::remove_dir_all(&stopped).unwrap();
 }
 
+/// `compare` killed outright in the middle of a run (as at a session's end): `--resume`
+/// keeps the finished runs, goes on with the killed run from its last checkpoint (every 10
+/// iterations), and writes the uninterrupted comparison's curves, bit for bit (timings
+/// aside), and the same final policies.
+#[cfg(unix)]
+#[test]
+fn a_killed_compare_resumes_its_running_run_from_its_checkpoint() {
+    let args = |dir: &Path| {
+        let mut a: Vec<String> = [
+            "compare",
+            "--env",
+            "pendulum",
+            "--algos",
+            "trpo,ppo",
+            "--seeds",
+            "1",
+            "--steps",
+            "60000",
+            "--eval-every",
+            "5",
+            "--threads",
+            "1",
+            "--run-dir",
+        ]
+        .map(String::from)
+        .to_vec();
+        a.push(dir.display().to_string());
+        a
+    };
+    let whole = scratch("compare-whole");
+    let (ok, out) = run(binary().args(args(&whole)));
+    assert!(ok, "{out}");
+
+    let killed = scratch("compare-killed");
+    let child = binary()
+        .args(args(&killed))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the binary starts");
+    // The first checkpoint of TRPO's 60 iterations writes 10 rows.
+    wait_for_rows(&killed.join("curves.csv"), 10);
+    signal(child.id(), "KILL");
+    let mut child = child;
+    child.wait().expect("the binary exits");
+    let checkpoints: Vec<_> = std::fs::read_dir(killed.join("checkpoints"))
+        .unwrap()
+        .collect();
+    assert_eq!(checkpoints.len(), 1, "the running run's checkpoint");
+
+    let (ok, out) = run(binary().args(args(&killed)).arg("--resume"));
+    assert!(ok, "{out}");
+    assert!(
+        out.contains("going on from its checkpoint after iteration"),
+        "{out}"
+    );
+    let curves = |dir: &Path| rows_with_columns(&dir.join("curves.csv"), |c| !c.contains("Time"));
+    assert_eq!(curves(&killed), curves(&whole));
+    for policy in ["trpo-seed1.json", "ppo-seed1.json"] {
+        assert_eq!(
+            std::fs::read(killed.join("policies").join(policy)).unwrap(),
+            std::fs::read(whole.join("policies").join(policy)).unwrap(),
+            "{policy}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_dir(killed.join("checkpoints"))
+            .unwrap()
+            .count(),
+        0,
+        "no checkpoint left once every run finished"
+    );
+    std::fs::remove_dir_all(&whole).unwrap();
+    std::fs::remove_dir_all(&killed).unwrap();
+}
+
 /// SIGKILL (no chance to save anything) between two checkpoints of a cassie-stand REINFORCE
 /// run: the resumed run drops the rows written after the last checkpoint, does those
 /// iterations again, and ends with exactly the uninterrupted run's rows.

@@ -1,13 +1,16 @@
 //! `compare`: every algorithm on every seed with the same settings (the runner's
 //! [`rl_runner::compare::compare`]), into a comparison directory: curves.csv (rewritten after
-//! every finished run), the figures, the summary and each run's final policy.
+//! every finished run and at every checkpoint), the figures, the summary, each run's final
+//! policy, and checkpoints/ with the running run's training state, from which `--resume`
+//! goes on (as `train --resume` does).
 
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+use rl_algos::TrainingState;
 use rl_runner::catalog::Metric;
-use rl_runner::checkpoint::TrainedOn;
-use rl_runner::compare::{CompareObserver, CompareSpec, finished_runs};
+use rl_runner::checkpoint::{RunCheckpoint, TrainedOn};
+use rl_runner::compare::{CompareObserver, CompareSpec, Earlier, StoppedRun, finished_runs};
 use rl_runner::config::RunConfig;
 use rl_runner::run_dir::{RunDirectory, ensure_writable, write_file};
 use rl_runner::training::save_policy;
@@ -22,6 +25,10 @@ type CliResult = Result<(), Box<dyn std::error::Error>>;
 /// Compare's evaluation cadence when neither the flag nor the config gives one: twice
 /// `train`'s, for smoother curves.
 const COMPARE_EVAL_EVERY: usize = 5;
+
+/// A running run's training state is saved every this many iterations (`train`'s default
+/// `--checkpoint-every`), and when it is stopped.
+const COMPARE_CHECKPOINT_EVERY: usize = 10;
 
 /// `compare`'s flags.
 #[derive(Args)]
@@ -72,8 +79,9 @@ pub struct CompareArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Continue an interrupted compare with the same settings: keep the runs of the
-    /// existing CSV that finished and run only the others. Runs are deterministic, so the
-    /// result is the one an uninterrupted compare writes. Other settings are refused.
+    /// existing CSV that finished, go on with a stopped run from its last checkpoint, and
+    /// run the others. Runs are deterministic, so the result is the one an uninterrupted
+    /// compare writes (wall times aside). Other settings are refused.
     #[arg(long)]
     pub resume: bool,
 }
@@ -86,6 +94,9 @@ struct Outputs {
     /// `--out` (`curves.config.json` for `curves.csv`).
     settings: PathBuf,
     policies: Option<PathBuf>,
+    /// The running runs' checkpoints: RUN_DIR/checkpoints, or beside `--out`
+    /// (`curves.checkpoints/` for `curves.csv`).
+    checkpoints: PathBuf,
 }
 
 /// `compare`.
@@ -98,7 +109,8 @@ pub fn compare(args: CompareArgs, catalog: &EnvCatalog) -> CliResult {
 pub fn compare_config(args: CompareArgs, config: RunConfig, catalog: &EnvCatalog) -> CliResult {
     let settings = settings(&args, config, catalog)?;
     let outputs = outputs(&args, &settings)?;
-    let kept = kept_runs(&args, &settings, &outputs)?;
+    let trained_on = TrainedOn::of(catalog, &settings.env)?;
+    let earlier = earlier_runs(&args, &settings, &outputs, &trained_on)?;
     write_file(&outputs.settings, settings.to_json().as_bytes())?;
     if let Some(dir) = &outputs.dir {
         dir.record_command(&command_line(), args.resume)?;
@@ -114,9 +126,11 @@ pub fn compare_config(args: CompareArgs, config: RunConfig, catalog: &EnvCatalog
         policies: outputs.policies.as_deref(),
         metrics: entry.metrics(),
         success: entry.success().map_or("", |s| s.label),
-        trained_on: TrainedOn::of(catalog, &spec.settings.env)?,
+        trained_on,
+        checkpoints: &outputs.checkpoints,
+        steps: spec.settings.steps,
     };
-    let comparison = rl_runner::compare::compare(catalog, &spec, kept, &mut observer)?;
+    let comparison = rl_runner::compare::compare(catalog, &spec, earlier, &mut observer)?;
     if comparison.stopped {
         say!(
             "interrupted: the finished runs and the last one so far are in {}",
@@ -190,27 +204,34 @@ fn outputs(args: &CompareArgs, settings: &RunSettings) -> rl_core::Result<Output
     if let Some(p) = &policies {
         ensure_writable(&p.join("policy.json"))?;
     }
-    let settings = match &dir {
-        Some(d) => d.file("config.json"),
-        None => csv.with_extension("config.json"),
+    let (settings, checkpoints) = match &dir {
+        Some(d) => (d.file("config.json"), d.file("checkpoints")),
+        None => (
+            csv.with_extension("config.json"),
+            csv.with_extension("checkpoints"),
+        ),
     };
+    ensure_writable(&checkpoints.join("checkpoint.json"))?;
     Ok(Outputs {
         dir,
         csv,
         settings,
         policies,
+        checkpoints,
     })
 }
 
-/// With `--resume`: the finished runs of the existing CSV, once the settings are the same as
-/// the ones it was written with. Refuses other settings rather than drop results.
-fn kept_runs(
+/// With `--resume`: the finished runs of the existing CSV and the stopped ones with their
+/// checkpoints, once the settings are the same as the ones it was written with. Refuses
+/// other settings rather than drop results.
+fn earlier_runs(
     args: &CompareArgs,
     settings: &RunSettings,
     outputs: &Outputs,
-) -> rl_core::Result<Vec<CurvePoint>> {
+    trained_on: &TrainedOn,
+) -> rl_core::Result<Earlier> {
     if !args.resume || !outputs.csv.is_file() {
-        return Ok(Vec::new());
+        return Ok(Earlier::default());
     }
     let refuse = |what: String| {
         rl_core::RlError::InvalidConfig(format!(
@@ -244,7 +265,66 @@ fn kept_runs(
             settings.env.name
         )));
     }
-    Ok(finished_runs(points, settings.steps))
+    let finished = finished_runs(points.clone(), settings.steps);
+    let mut stopped = Vec::new();
+    for &algorithm in &args.algos {
+        for &seed in &args.seeds {
+            if finished
+                .iter()
+                .any(|p| p.algorithm == algorithm && p.seed == seed)
+            {
+                continue;
+            }
+            let path = checkpoint_path(&outputs.checkpoints, algorithm, seed);
+            if !path.is_file() {
+                continue;
+            }
+            let checkpoint = RunCheckpoint::load(&path)?;
+            if checkpoint.algorithm != algorithm
+                || checkpoint.seed != seed
+                || checkpoint.steps != settings.steps
+                || checkpoint.trained_on != *trained_on
+            {
+                return Err(refuse(format!(
+                    "{} is not of this comparison's {algorithm} seed {seed} ({} env steps)",
+                    path.display(),
+                    settings.steps
+                )));
+            }
+            let state = checkpoint.training;
+            let run: Vec<CurvePoint> = points
+                .iter()
+                .filter(|p| p.algorithm == algorithm && p.seed == seed)
+                .filter(|p| p.stats.iteration < state.iteration)
+                .cloned()
+                .collect();
+            if run.len() == state.iteration {
+                say!(
+                    "{algorithm} seed {seed}: going on from its checkpoint after iteration {}",
+                    state.iteration
+                );
+                stopped.push(StoppedRun {
+                    algorithm,
+                    seed,
+                    points: run,
+                    state,
+                });
+            } else {
+                say!(
+                    "{algorithm} seed {seed}: {} has {} of the {} iterations before its checkpoint; the run starts again",
+                    outputs.csv.display(),
+                    run.len(),
+                    state.iteration
+                );
+            }
+        }
+    }
+    Ok(Earlier { finished, stopped })
+}
+
+/// Where a comparison keeps `algorithm`'s run on `seed` while it runs.
+fn checkpoint_path(dir: &Path, algorithm: Algorithm, seed: u64) -> PathBuf {
+    dir.join(format!("{algorithm}-seed{seed}.json"))
 }
 
 /// The evaluation curves and the study's figures beside the CSV.
@@ -275,6 +355,8 @@ struct Console<'a> {
     metrics: &'static [Metric],
     success: &'static str,
     trained_on: TrainedOn,
+    checkpoints: &'a Path,
+    steps: usize,
 }
 
 impl CompareObserver for Console<'_> {
@@ -305,7 +387,12 @@ impl CompareObserver for Console<'_> {
         );
     }
 
-    fn on_run_finished(&mut self, curves: &[CurvePoint], agent: &DynAgent) -> rl_core::Result<()> {
+    fn on_run_finished(
+        &mut self,
+        curves: &[CurvePoint],
+        agent: &DynAgent,
+        stopped: bool,
+    ) -> rl_core::Result<()> {
         rl_runner::progress::write_csv(self.csv, curves, self.metrics)?;
         let last = curves.last().expect("the run's last point");
         if let Some(dir) = self.policies {
@@ -313,7 +400,45 @@ impl CompareObserver for Console<'_> {
             ensure_writable(&path)?;
             save_policy(agent, last, &self.trained_on, &path)?;
         }
+        if !stopped {
+            // Finished: its points are in the CSV for good, its checkpoint no longer needed.
+            let path = checkpoint_path(self.checkpoints, last.algorithm, last.seed);
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(rl_core::RlError::Io {
+                        path: path.display().to_string(),
+                        source: e,
+                    });
+                }
+                _ => {}
+            }
+        }
         Ok(())
+    }
+
+    fn checkpoint_every(&self) -> usize {
+        COMPARE_CHECKPOINT_EVERY
+    }
+
+    fn on_checkpoint(
+        &mut self,
+        curves: &[CurvePoint],
+        algorithm: Algorithm,
+        seed: u64,
+        state: &TrainingState,
+    ) -> rl_core::Result<()> {
+        // The points first: a checkpoint is only used with every point before it.
+        rl_runner::progress::write_csv(self.csv, curves, self.metrics)?;
+        RunCheckpoint {
+            format: rl_runner::checkpoint::FORMAT.into(),
+            version: rl_runner::checkpoint::VERSION,
+            algorithm,
+            seed,
+            steps: self.steps,
+            trained_on: self.trained_on.clone(),
+            training: state.clone(),
+        }
+        .save(&checkpoint_path(self.checkpoints, algorithm, seed))
     }
 
     fn should_stop(&mut self) -> bool {

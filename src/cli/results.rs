@@ -1,9 +1,9 @@
 //! `results`: reruns the experiments behind docs/results.md from the built-in presets and
 //! writes each one's tables and figure, stamped with the machine, the build and the date,
 //! into docs/results/ (one Markdown file per experiment). Each experiment is a `compare` into
-//! its own folder of one results directory, so `--resume` keeps every finished run (a run
-//! stopped midway starts again: runs are deterministic, so the tables are the uninterrupted
-//! ones).
+//! its own folder of one results directory, so `--resume` keeps every finished run and goes
+//! on with a run stopped midway from its last checkpoint (runs are deterministic, so the
+//! tables are the uninterrupted ones).
 
 use std::path::{Path, PathBuf};
 

@@ -1,8 +1,8 @@
 //! `suite`: the Cassie benchmark suite. Every task x algorithm x seed, each task a `compare`
 //! into its own folder of one suite directory, then the suite table (suite.md) from their
-//! curves. Resumable as `compare` is: `--resume` keeps every run that finished and runs the
-//! rest (a run stopped midway starts again: runs are deterministic, so the table is the one
-//! an uninterrupted suite writes).
+//! curves. Resumable as `compare` is: `--resume` keeps every run that finished, goes on with
+//! a run stopped midway from its last checkpoint and runs the rest (runs are deterministic,
+//! so the table is the one an uninterrupted suite writes).
 
 use std::path::PathBuf;
 

@@ -1,6 +1,7 @@
 //! Comparisons: each algorithm trained on each seed with the same settings, the curves pooled
 //! and summarised. What `cassie-rl compare` runs, for a library user or a benchmark too.
 
+use rl_algos::TrainingState;
 use rl_core::{Result, RlError};
 
 use crate::Algorithm;
@@ -45,12 +46,42 @@ pub trait CompareObserver {
         let _ = (algorithm, seed);
     }
 
-    /// After each run: every curve so far (this run's last) and the run's agent.
+    /// After each run: every curve so far (this run's last), the run's agent, and whether
+    /// the run was stopped before its budget.
     ///
     /// # Errors
     /// Stops the comparison with this error.
-    fn on_run_finished(&mut self, curves: &[CurvePoint], agent: &DynAgent) -> Result<()> {
-        let _ = (curves, agent);
+    fn on_run_finished(
+        &mut self,
+        curves: &[CurvePoint],
+        agent: &DynAgent,
+        stopped: bool,
+    ) -> Result<()> {
+        let _ = (curves, agent, stopped);
+        Ok(())
+    }
+
+    /// How many iterations apart a run's training state is handed to
+    /// [`on_checkpoint`](Self::on_checkpoint) (also after a run's last iteration and when
+    /// stopped); 0, the default: never.
+    fn checkpoint_every(&self) -> usize {
+        0
+    }
+
+    /// A run's training state after its iteration `state.iteration` (see
+    /// [`checkpoint_every`](Self::checkpoint_every)), with every curve so far: this run's
+    /// points up to that iteration last. What [`StoppedRun`] resumes from.
+    ///
+    /// # Errors
+    /// Stops the comparison with this error.
+    fn on_checkpoint(
+        &mut self,
+        curves: &[CurvePoint],
+        algorithm: Algorithm,
+        seed: u64,
+        state: &TrainingState,
+    ) -> Result<()> {
+        let _ = (curves, algorithm, seed, state);
         Ok(())
     }
 
@@ -64,8 +95,43 @@ pub trait CompareObserver {
 /// An observer that watches nothing.
 impl CompareObserver for () {}
 
-/// Runs every algorithm of `spec` on every seed, except the runs already in `kept` (whole
-/// runs of an earlier comparison with the same settings, see [`finished_runs`]).
+/// What an earlier comparison with the same settings left to go on from: its finished runs
+/// (their whole curves, see [`finished_runs`]) and the runs it stopped midway.
+#[derive(Clone, Debug, Default)]
+pub struct Earlier {
+    /// Points of whole runs: these runs are not run again.
+    pub finished: Vec<CurvePoint>,
+    /// Runs stopped midway: each goes on from its checkpoint.
+    pub stopped: Vec<StoppedRun>,
+}
+
+/// Whole runs of an earlier comparison, none stopped midway.
+impl From<Vec<CurvePoint>> for Earlier {
+    fn from(finished: Vec<CurvePoint>) -> Self {
+        Self {
+            finished,
+            stopped: Vec::new(),
+        }
+    }
+}
+
+/// A run an earlier comparison stopped midway: its points up to its checkpoint and the
+/// checkpoint's training state. Resumed, it gives the uninterrupted run's points, bit for bit
+/// (timings aside).
+#[derive(Clone, Debug)]
+pub struct StoppedRun {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// The seed.
+    pub seed: u64,
+    /// Its points, iterations `0..state.iteration`.
+    pub points: Vec<CurvePoint>,
+    /// The agent's state after those iterations.
+    pub state: TrainingState,
+}
+
+/// Runs every algorithm of `spec` on every seed, except the runs `earlier` finished; a run
+/// it stopped midway goes on from its checkpoint.
 ///
 /// ```
 /// use rl_runner::{Algorithm, EnvCatalog, Overrides, RunSettings, config::RunConfig};
@@ -77,17 +143,18 @@ impl CompareObserver for () {}
 /// let overrides = Overrides { steps: Some(400), threads: Some(1), ..Overrides::default() };
 /// let settings = RunSettings::resolve(&catalog, &config, &overrides).unwrap();
 /// let spec = CompareSpec { algorithms: vec![Algorithm::Trpo, Algorithm::Reinforce], seeds: vec![0, 1], settings };
-/// let comparison = compare(&catalog, &spec, Vec::new(), &mut ()).unwrap();
+/// let comparison = compare(&catalog, &spec, Default::default(), &mut ()).unwrap();
 /// assert_eq!(comparison.curves.len(), 8); // 2 algorithms x 2 seeds x 2 iterations
 /// assert_eq!(comparison.summary.len(), 2);
 /// ```
 ///
 /// # Errors
-/// An empty list of algorithms or seeds; a run's error; the observer's.
+/// An empty list of algorithms or seeds; a stopped run whose points do not match its
+/// checkpoint; a run's error; the observer's.
 pub fn compare(
     catalog: &EnvCatalog,
     spec: &CompareSpec,
-    kept: Vec<CurvePoint>,
+    earlier: Earlier,
     observer: &mut dyn CompareObserver,
 ) -> Result<Comparison> {
     if spec.algorithms.is_empty() || spec.seeds.is_empty() {
@@ -98,7 +165,22 @@ pub fn compare(
     for &algorithm in &spec.algorithms {
         spec.settings.check(catalog, algorithm)?;
     }
-    let mut curves = kept;
+    let Earlier {
+        finished: mut curves,
+        stopped: mut stopped_runs,
+    } = earlier;
+    for run in &stopped_runs {
+        let iterations: Vec<usize> = run.points.iter().map(|p| p.stats.iteration).collect();
+        if iterations != (0..run.state.iteration).collect::<Vec<_>>() {
+            return Err(RlError::InvalidConfig(format!(
+                "{} seed {}: its checkpoint is after iteration {} but its curve has {} points",
+                run.algorithm,
+                run.seed,
+                run.state.iteration,
+                run.points.len()
+            )));
+        }
+    }
     let mut stopped = false;
     'runs: for &algorithm in &spec.algorithms {
         for &seed in &spec.seeds {
@@ -109,16 +191,29 @@ pub fn compare(
                 observer.on_skipped(algorithm, seed);
                 continue;
             }
+            let resume = stopped_runs
+                .iter()
+                .position(|r| r.algorithm == algorithm && r.seed == seed)
+                .map(|i| stopped_runs.swap_remove(i));
             let run = RunSpec {
                 algorithm,
                 seed,
                 settings: spec.settings.clone(),
-                checkpoint_every: 0,
+                checkpoint_every: observer.checkpoint_every(),
             };
-            let mut forward = Forward { inner: observer };
-            let outcome = crate::run(catalog, &run, None, &mut forward)?;
-            curves.extend(outcome.curve);
-            observer.on_run_finished(&curves, &outcome.agent)?;
+            let state = resume.map(|r| {
+                curves.extend(r.points);
+                r.state
+            });
+            let mut forward = Forward {
+                inner: observer,
+                curves: &mut curves,
+                algorithm,
+                seed,
+            };
+            let outcome = crate::run(catalog, &run, state.as_ref(), &mut forward)?;
+            // The run's points are in `curves` already (`Forward::on_point`).
+            observer.on_run_finished(&curves, &outcome.agent, outcome.stopped)?;
             if outcome.stopped {
                 stopped = true;
                 break 'runs;
@@ -133,14 +228,24 @@ pub fn compare(
     })
 }
 
-/// A comparison's observer as one run's.
+/// A comparison's observer as one run's: it adds the run's points to the comparison's
+/// curves as they come, so that a checkpoint sees every point before it.
 struct Forward<'a> {
     inner: &'a mut dyn CompareObserver,
+    curves: &'a mut Vec<CurvePoint>,
+    algorithm: Algorithm,
+    seed: u64,
 }
 
 impl RunObserver for Forward<'_> {
     fn on_point(&mut self, point: &CurvePoint) {
         self.inner.on_point(point);
+        self.curves.push(point.clone());
+    }
+
+    fn on_checkpoint(&mut self, state: &TrainingState) -> Result<()> {
+        self.inner
+            .on_checkpoint(self.curves, self.algorithm, self.seed, state)
     }
 
     fn should_stop(&mut self) -> bool {

@@ -271,7 +271,7 @@ fn a_registered_env_trains_resumes_and_compares_like_a_built_in_one() {
             seeds: vec![0, 1],
             settings,
         },
-        Vec::new(),
+        Default::default(),
         &mut (),
     )
     .unwrap();
