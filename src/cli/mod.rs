@@ -6,6 +6,7 @@ pub mod compare;
 pub mod console;
 pub mod draw;
 pub mod evaluate;
+pub mod experiments;
 pub mod interrupt;
 pub mod output;
 pub mod plot;

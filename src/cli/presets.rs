@@ -2,7 +2,7 @@
 
 /// The presets `suite` and `results` train on, with those they extend, built into the
 /// binary (the files in configs/).
-pub const PRESETS: [(&str, &str); 8] = [
+pub const PRESETS: [(&str, &str); 14] = [
     (
         "cassie-operational-space-study.json",
         include_str!("../../configs/cassie-operational-space-study.json"),
@@ -32,6 +32,21 @@ pub const PRESETS: [(&str, &str); 8] = [
         include_str!("../../configs/cassie-walk.json"),
     ),
     ("pendulum.json", include_str!("../../configs/pendulum.json")),
+    (
+        "inverted-pendulum.json",
+        include_str!("../../configs/inverted-pendulum.json"),
+    ),
+    (
+        "inverted-double-pendulum.json",
+        include_str!("../../configs/inverted-double-pendulum.json"),
+    ),
+    ("hopper.json", include_str!("../../configs/hopper.json")),
+    ("walker2d.json", include_str!("../../configs/walker2d.json")),
+    (
+        "half-cheetah.json",
+        include_str!("../../configs/half-cheetah.json"),
+    ),
+    ("swimmer.json", include_str!("../../configs/swimmer.json")),
 ];
 
 /// `--quick`'s settings over every preset's (`suite`, `results`): batches of two short

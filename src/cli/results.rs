@@ -8,126 +8,19 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+use rl_runner::EnvCatalog;
 use rl_runner::config::RunConfig;
 use rl_runner::run_dir::RunDirectory;
-use rl_runner::seed_tables::{Reached, collapse_criterion, final_evaluations};
-use rl_runner::{Algorithm, EnvCatalog};
+use rl_runner::seed_tables::{collapse_criterion, final_evaluations};
 
 use super::args::{EnvArgs, command_line};
 use super::compare::{CompareArgs, compare_config};
+use super::experiments::{EXPERIMENTS, Experiment, Table};
 use super::output::say;
 use super::presets::{PRESETS, QUICK_SETS, QUICK_STEPS};
 use super::train::positive;
 
 type CliResult = Result<(), Box<dyn std::error::Error>>;
-
-/// The tables an experiment's file holds.
-#[derive(Clone, Copy, Debug)]
-enum Table {
-    /// Per seed: final evaluation and the first evaluation that reached a level or success,
-    /// with the count of seeds that did, at all and by each of these env steps.
-    FinalEvaluations(Reached, &'static [usize]),
-    /// The suite's table: success over seeds, steps and wall time to first success, final
-    /// evaluation and metrics.
-    Summary,
-    /// Issue #23's criterion: no collapse after success.
-    Collapse,
-}
-
-/// One experiment of docs/results.md.
-struct Experiment {
-    id: &'static str,
-    title: &'static str,
-    preset: &'static str,
-    algos: &'static [Algorithm],
-    seeds: &'static [u64],
-    steps: Option<u64>,
-    eval_every: Option<u64>,
-    sets: &'static [&'static str],
-    tables: &'static [Table],
-}
-
-const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
-const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
-
-/// The experiments, in docs/results.md's order.
-const EXPERIMENTS: [Experiment; 6] = [
-    Experiment {
-        id: "pendulum",
-        title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
-        preset: "pendulum.json",
-        algos: &[Algorithm::Ppo, Algorithm::Trpo],
-        seeds: &PENDULUM_SEEDS,
-        steps: None,
-        eval_every: Some(1),
-        sets: &[],
-        tables: &[Table::FinalEvaluations(
-            Reached::Level(-200.0),
-            &[40_000, 80_000],
-        )],
-    },
-    Experiment {
-        id: "main-job",
-        title: "cassie-stand, operational space, the tuned preset (the main job), TRPO, 450k env steps, seeds 0-5",
-        preset: "cassie-operational-space-tuned.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &SIX_SEEDS,
-        steps: None,
-        eval_every: Some(5),
-        sets: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[]),
-        ],
-    },
-    Experiment {
-        id: "collapse",
-        title: "Collapse after success: the tuned operational-space preset, TRPO, 1M env steps, seeds 0-5",
-        preset: "cassie-operational-space-tuned.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &SIX_SEEDS,
-        steps: Some(1_000_000),
-        eval_every: Some(5),
-        sets: &[],
-        tables: &[Table::Collapse],
-    },
-    Experiment {
-        id: "collapse-keep-actions",
-        title: "Collapse after success with filter updates that keep the actions, TRPO, 1M env steps, seeds 0-5",
-        preset: "cassie-operational-space-tuned.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &SIX_SEEDS,
-        steps: Some(1_000_000),
-        eval_every: Some(5),
-        sets: &["trpo.policy.keep_actions_on_filter_update=true"],
-        tables: &[Table::Collapse],
-    },
-    Experiment {
-        id: "torque-height",
-        title: "cassie-stand, torque space, the height preset (height weight 50, kept actions), TRPO, 3M env steps, seeds 0-5",
-        preset: "cassie-torque-height.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &SIX_SEEDS,
-        steps: None,
-        eval_every: Some(10),
-        sets: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
-        ],
-    },
-    Experiment {
-        id: "walk",
-        title: "cassie-walk, TRPO, 8M env steps (the preset), seeds 0-2",
-        preset: "cassie-walk.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &[0, 1, 2],
-        steps: Some(8_000_000),
-        eval_every: Some(10),
-        sets: &[],
-        tables: &[Table::Summary],
-    },
-];
 
 /// `results`' flags.
 #[derive(Args)]

@@ -1,0 +1,210 @@
+//! The experiments `results` reruns, in docs/results.md's order: each a `compare` of a
+//! built-in preset over seeds, and the tables its docs/results/<id>.md file holds.
+
+use rl_runner::Algorithm;
+use rl_runner::seed_tables::Reached;
+
+/// The tables an experiment's file holds.
+#[derive(Clone, Copy, Debug)]
+pub enum Table {
+    /// Per seed: final evaluation and the first evaluation that reached a level or success,
+    /// with the count of seeds that did, at all and by each of these env steps.
+    FinalEvaluations(Reached, &'static [usize]),
+    /// The suite's table: success over seeds, steps and wall time to first success, final
+    /// evaluation and metrics.
+    Summary,
+    /// Issue #23's criterion: no collapse after success.
+    Collapse,
+}
+
+/// One experiment of docs/results.md.
+pub struct Experiment {
+    /// Its name for `--only` and its file, docs/results/<id>.md.
+    pub id: &'static str,
+    /// The file's heading.
+    pub title: &'static str,
+    /// The built-in preset it runs ([`super::presets::PRESETS`]).
+    pub preset: &'static str,
+    /// The algorithms compared.
+    pub algos: &'static [Algorithm],
+    /// The seeds each runs.
+    pub seeds: &'static [u64],
+    /// The env-step budget [default: the preset's].
+    pub steps: Option<u64>,
+    /// Evaluate every this many iterations [default: the preset's].
+    pub eval_every: Option<u64>,
+    /// `--set KEY=VALUE`s over the preset.
+    pub sets: &'static [&'static str],
+    /// The tables its file holds.
+    pub tables: &'static [Table],
+}
+
+/// One of Gymnasium's locomotion tasks as docs/results.md runs it: TRPO and PPO on its
+/// preset (RL Zoo's TRPO settings, the PPO paper's), 1M env steps, seeds 0-2, evaluations
+/// every 25 iterations (the preset's); the per-seed final evaluations with the first to
+/// reach `$level`, 90 % of RL Zoo's published TRPO agent (#22's "within 10 %").
+macro_rules! locomotion {
+    ($id:literal, $title:literal, $preset:literal, $level:literal $(,)?) => {
+        Experiment {
+            id: $id,
+            title: $title,
+            preset: $preset,
+            algos: &[Algorithm::Trpo, Algorithm::Ppo],
+            seeds: &THREE_SEEDS,
+            steps: None,
+            eval_every: None,
+            sets: &[],
+            // No summary table: these tasks have no success criterion for its columns.
+            tables: &[Table::FinalEvaluations(Reached::Level($level), &[])],
+        }
+    };
+}
+
+const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
+const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
+const THREE_SEEDS: [u64; 3] = [0, 1, 2];
+
+/// The experiments, grouped by task.
+pub const EXPERIMENTS: [Experiment; 13] = [
+    Experiment {
+        id: "pendulum",
+        title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
+        preset: "pendulum.json",
+        algos: &[Algorithm::Ppo, Algorithm::Trpo],
+        seeds: &PENDULUM_SEEDS,
+        steps: None,
+        eval_every: Some(1),
+        sets: &[],
+        tables: &[Table::FinalEvaluations(
+            Reached::Level(-200.0),
+            &[40_000, 80_000],
+        )],
+    },
+    Experiment {
+        id: "main-job",
+        title: "cassie-stand, operational space, the tuned preset (the main job), TRPO, 450k env steps, seeds 0-5",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: None,
+        eval_every: Some(5),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[]),
+        ],
+    },
+    Experiment {
+        id: "collapse",
+        title: "Collapse after success: the tuned operational-space preset, TRPO, 1M env steps, seeds 0-5",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: Some(1_000_000),
+        eval_every: Some(5),
+        sets: &[],
+        tables: &[Table::Collapse],
+    },
+    Experiment {
+        id: "collapse-keep-actions",
+        title: "Collapse after success with filter updates that keep the actions, TRPO, 1M env steps, seeds 0-5",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: Some(1_000_000),
+        eval_every: Some(5),
+        sets: &["trpo.policy.keep_actions_on_filter_update=true"],
+        tables: &[Table::Collapse],
+    },
+    Experiment {
+        id: "torque-height",
+        title: "cassie-stand, torque space, the height preset (height weight 50, kept actions), TRPO, 3M env steps, seeds 0-5",
+        preset: "cassie-torque-height.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: None,
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+        ],
+    },
+    Experiment {
+        id: "torque-ppo-trpo",
+        title: "cassie-stand, torque space, the tuned preset, PPO and TRPO, 3M env steps, seeds 0-1",
+        preset: "cassie-torque-tuned.json",
+        algos: &[Algorithm::Ppo, Algorithm::Trpo],
+        seeds: &[0, 1],
+        steps: Some(3_000_000),
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+        ],
+    },
+    Experiment {
+        id: "inverted-pendulum",
+        title: "InvertedPendulum-v5, TRPO and PPO, 300k env steps, seeds 0-2",
+        preset: "inverted-pendulum.json",
+        algos: &[Algorithm::Trpo, Algorithm::Ppo],
+        seeds: &THREE_SEEDS,
+        steps: None,
+        eval_every: Some(4),
+        sets: &[],
+        tables: &[Table::FinalEvaluations(
+            Reached::Success,
+            &[100_000, 200_000],
+        )],
+    },
+    Experiment {
+        id: "inverted-double-pendulum",
+        title: "InvertedDoublePendulum-v5, TRPO and PPO, 1M env steps, seeds 0-2",
+        preset: "inverted-double-pendulum.json",
+        algos: &[Algorithm::Trpo, Algorithm::Ppo],
+        seeds: &THREE_SEEDS,
+        steps: None,
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[Table::FinalEvaluations(
+            Reached::Success,
+            &[250_000, 500_000],
+        )],
+    },
+    locomotion!(
+        "hopper",
+        "Hopper-v5, TRPO and PPO, 1M env steps, seeds 0-2",
+        "hopper.json",
+        3306.0,
+    ),
+    locomotion!(
+        "walker2d",
+        "Walker2d-v5, TRPO and PPO, 1M env steps, seeds 0-2",
+        "walker2d.json",
+        4440.0,
+    ),
+    locomotion!(
+        "half-cheetah",
+        "HalfCheetah-v5, TRPO and PPO, 1M env steps, seeds 0-2",
+        "half-cheetah.json",
+        1607.0,
+    ),
+    locomotion!(
+        "swimmer",
+        "Swimmer-v5, TRPO and PPO, 1M env steps, seeds 0-2",
+        "swimmer.json",
+        329.0,
+    ),
+    Experiment {
+        id: "walk",
+        title: "cassie-walk, TRPO, 8M env steps (the preset), seeds 0-2",
+        preset: "cassie-walk.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &THREE_SEEDS,
+        steps: Some(8_000_000),
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[Table::Summary],
+    },
+];
