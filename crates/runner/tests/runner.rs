@@ -406,8 +406,7 @@ fn cassie_stand_height_weight_option_changes_the_reward() {
     );
     assert!(heavy < study, "weight 50: {heavy}, the study's 5: {study}");
     let err = evaluate(r#", "height_weight": -1"#)
-        .err()
-        .expect("negative weight")
+        .expect_err("negative weight")
         .to_string();
     assert!(err.contains("height weight"), "{err}");
 }
