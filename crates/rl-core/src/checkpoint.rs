@@ -251,8 +251,16 @@ impl SavePolicy for GaussianMlpPolicy {
 /// Any I/O error; `path` is then unchanged (a stale temporary file may remain).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    // A temporary name of this process's and this write's own: two processes (two `suite`s
+    // on one directory) or threads writing the same file must not rename each other's file.
+    static WRITES: AtomicU64 = AtomicU64::new(0);
     let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".tmp");
+    name.push(format!(
+        ".{}-{}.tmp",
+        std::process::id(),
+        WRITES.fetch_add(1, Ordering::Relaxed)
+    ));
     let tmp = path.with_file_name(name);
     {
         let mut file = std::fs::File::create(&tmp)?;
@@ -266,4 +274,35 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = dir.sync_all();
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_atomically;
+
+    /// Writers of one file at the same time (two `suite`s recording their command in one
+    /// directory) each succeed, and the file ends as one of their whole contents.
+    #[test]
+    fn simultaneous_atomic_writes_of_one_file_all_succeed() {
+        let path = std::env::temp_dir().join(format!("rl-core-atomic-{}.txt", std::process::id()));
+        let writers: Vec<_> = (0..8)
+            .map(|w| {
+                let path = path.clone();
+                std::thread::spawn(move || {
+                    for _ in 0..50 {
+                        write_atomically(&path, format!("writer {w}").as_bytes()).unwrap();
+                    }
+                })
+            })
+            .collect();
+        for w in writers {
+            w.join().expect("every write succeeds");
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.starts_with("writer ") && text.len() == "writer 0".len(),
+            "{text}"
+        );
+        std::fs::remove_file(&path).unwrap();
+    }
 }
