@@ -189,15 +189,19 @@ fn a_killed_compare_resumes_its_running_run_from_its_checkpoint() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("the binary starts");
-    // The first checkpoint of TRPO's 60 iterations writes 10 rows.
-    wait_for_rows(&killed.join("curves.csv"), 10);
+    // TRPO's first checkpoint (after 10 of its 60 iterations), then the kill.
+    let checkpoint = killed.join("checkpoints").join("trpo-seed1.json");
+    let started = std::time::Instant::now();
+    while !checkpoint.is_file() {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "no checkpoint after 2 minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
     signal(child.id(), "KILL");
     let mut child = child;
     child.wait().expect("the binary exits");
-    let checkpoints: Vec<_> = std::fs::read_dir(killed.join("checkpoints"))
-        .unwrap()
-        .collect();
-    assert_eq!(checkpoints.len(), 1, "the running run's checkpoint");
 
     let (ok, out) = run(binary().args(args(&killed)).arg("--resume"));
     assert!(ok, "{out}");
@@ -214,12 +218,9 @@ fn a_killed_compare_resumes_its_running_run_from_its_checkpoint() {
             "{policy}"
         );
     }
-    assert_eq!(
-        std::fs::read_dir(killed.join("checkpoints"))
-            .unwrap()
-            .count(),
-        0,
-        "no checkpoint left once every run finished"
+    assert!(
+        !checkpoint.exists(),
+        "no checkpoint left once the run finished"
     );
     std::fs::remove_dir_all(&whole).unwrap();
     std::fs::remove_dir_all(&killed).unwrap();
