@@ -265,7 +265,7 @@ fn earlier_runs(
             settings.env.name
         )));
     }
-    let finished = finished_runs(points.clone(), settings.steps);
+    let finished = finished_runs(&points, settings.steps);
     let mut stopped = Vec::new();
     for &algorithm in &args.algos {
         for &seed in &args.seeds {
@@ -291,31 +291,18 @@ fn earlier_runs(
                     settings.steps
                 )));
             }
-            let state = checkpoint.training;
-            let run: Vec<CurvePoint> = points
-                .iter()
-                .filter(|p| p.algorithm == algorithm && p.seed == seed)
-                .filter(|p| p.stats.iteration < state.iteration)
-                .cloned()
-                .collect();
-            if run.len() == state.iteration {
-                say!(
-                    "{algorithm} seed {seed}: going on from its checkpoint after iteration {}",
-                    state.iteration
-                );
-                stopped.push(StoppedRun {
-                    algorithm,
-                    seed,
-                    points: run,
-                    state,
-                });
-            } else {
-                say!(
-                    "{algorithm} seed {seed}: {} has {} of the {} iterations before its checkpoint; the run starts again",
-                    outputs.csv.display(),
-                    run.len(),
-                    state.iteration
-                );
+            let iteration = checkpoint.training.iteration;
+            match StoppedRun::from_points(&points, algorithm, seed, checkpoint.training) {
+                Some(run) => {
+                    say!(
+                        "{algorithm} seed {seed}: going on from its checkpoint after iteration {iteration}"
+                    );
+                    stopped.push(run);
+                }
+                None => say!(
+                    "{algorithm} seed {seed}: {} lacks some of the {iteration} iterations before its checkpoint; the run starts again",
+                    outputs.csv.display()
+                ),
             }
         }
     }
@@ -429,15 +416,13 @@ impl CompareObserver for Console<'_> {
     ) -> rl_core::Result<()> {
         // The points first: a checkpoint is only used with every point before it.
         rl_runner::progress::write_csv(self.csv, curves, self.metrics)?;
-        RunCheckpoint {
-            format: rl_runner::checkpoint::FORMAT.into(),
-            version: rl_runner::checkpoint::VERSION,
+        RunCheckpoint::new(
             algorithm,
             seed,
-            steps: self.steps,
-            trained_on: self.trained_on.clone(),
-            training: state.clone(),
-        }
+            self.steps,
+            self.trained_on.clone(),
+            state.clone(),
+        )
         .save(&checkpoint_path(self.checkpoints, algorithm, seed))
     }
 

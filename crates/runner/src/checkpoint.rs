@@ -103,6 +103,26 @@ pub struct RunCheckpoint {
 }
 
 impl RunCheckpoint {
+    /// The checkpoint of `algorithm`'s run on `seed` with a budget of `steps` env steps, on
+    /// the env `trained_on`, at `training` (this version's format tag).
+    pub fn new(
+        algorithm: Algorithm,
+        seed: u64,
+        steps: usize,
+        trained_on: TrainedOn,
+        training: TrainingState,
+    ) -> Self {
+        Self {
+            format: FORMAT.into(),
+            version: VERSION,
+            algorithm,
+            seed,
+            steps,
+            trained_on,
+            training,
+        }
+    }
+
     /// Writes the file atomically.
     ///
     /// # Errors

@@ -130,6 +130,41 @@ pub struct StoppedRun {
     pub state: TrainingState,
 }
 
+impl StoppedRun {
+    /// `algorithm`'s run on `seed` from an earlier comparison's `points` (all its runs') and
+    /// the run's checkpoint `state`: its points before the checkpoint, or `None` if `points`
+    /// does not hold every one of them (a curve written before the checkpoint was).
+    pub fn from_points(
+        points: &[CurvePoint],
+        algorithm: Algorithm,
+        seed: u64,
+        state: TrainingState,
+    ) -> Option<Self> {
+        let run = Self {
+            algorithm,
+            seed,
+            points: points
+                .iter()
+                .filter(|p| p.algorithm == algorithm && p.seed == seed)
+                .filter(|p| p.stats.iteration < state.iteration)
+                .cloned()
+                .collect(),
+            state,
+        };
+        run.is_whole().then_some(run)
+    }
+
+    /// Whether its points are its iterations `0..state.iteration`, in order.
+    fn is_whole(&self) -> bool {
+        self.points.len() == self.state.iteration
+            && self
+                .points
+                .iter()
+                .enumerate()
+                .all(|(i, p)| p.stats.iteration == i)
+    }
+}
+
 /// Runs every algorithm of `spec` on every seed, except the runs `earlier` finished; a run
 /// it stopped midway goes on from its checkpoint.
 ///
@@ -170,8 +205,7 @@ pub fn compare(
         stopped: mut stopped_runs,
     } = earlier;
     for run in &stopped_runs {
-        let iterations: Vec<usize> = run.points.iter().map(|p| p.stats.iteration).collect();
-        if iterations != (0..run.state.iteration).collect::<Vec<_>>() {
+        if !run.is_whole() {
             return Err(RlError::InvalidConfig(format!(
                 "{} seed {}: its checkpoint is after iteration {} but its curve has {} points",
                 run.algorithm,
@@ -256,7 +290,7 @@ impl RunObserver for Forward<'_> {
 /// The points of the runs in `points` that finished a budget of exactly `steps` env steps
 /// (their last iteration is the first to reach it, and was evaluated); an interrupted run's
 /// points are dropped, to be run again.
-pub fn finished_runs(points: Vec<CurvePoint>, steps: usize) -> Vec<CurvePoint> {
+pub fn finished_runs(points: &[CurvePoint], steps: usize) -> Vec<CurvePoint> {
     let finished = |algorithm: Algorithm, seed: u64| {
         let run: Vec<&CurvePoint> = points
             .iter()

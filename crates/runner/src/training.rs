@@ -153,15 +153,13 @@ impl RunObserver for DirectoryObserver<'_> {
     }
 
     fn on_checkpoint(&mut self, state: &TrainingState) -> Result<()> {
-        RunCheckpoint {
-            format: crate::checkpoint::FORMAT.into(),
-            version: crate::checkpoint::VERSION,
-            algorithm: self.spec.algorithm,
-            seed: self.spec.seed,
-            steps: self.spec.settings.steps,
-            trained_on: self.trained_on.clone(),
-            training: state.clone(),
-        }
+        RunCheckpoint::new(
+            self.spec.algorithm,
+            self.spec.seed,
+            self.spec.settings.steps,
+            self.trained_on.clone(),
+            state.clone(),
+        )
         .save(&self.checkpoint)?;
         self.inner.on_checkpoint(state)
     }

@@ -349,12 +349,10 @@ impl CassieStand {
     /// # Errors
     /// If `radians` is negative or not finite.
     pub fn set_reset_noise(&mut self, radians: f64) -> Result<()> {
-        if !(radians.is_finite() && radians >= 0.0) {
-            return Err(RlError::InvalidConfig(format!(
-                "reset noise must be a non-negative number of radians, not {radians}"
-            )));
-        }
-        self.reset_noise = radians;
+        self.reset_noise = non_negative(
+            radians,
+            "reset noise must be a non-negative number of radians",
+        )?;
         Ok(())
     }
 
@@ -378,12 +376,8 @@ impl CassieStand {
     /// # Errors
     /// If `weight` is negative or not finite.
     pub fn set_height_weight(&mut self, weight: f64) -> Result<()> {
-        if !(weight.is_finite() && weight >= 0.0) {
-            return Err(RlError::InvalidConfig(format!(
-                "the height weight must be a non-negative number, not {weight}"
-            )));
-        }
-        self.height_weight = weight;
+        self.height_weight =
+            non_negative(weight, "the height weight must be a non-negative number")?;
         Ok(())
     }
 
@@ -529,6 +523,15 @@ impl CassieStand {
             - 2.0 * x_left.powi(2)
             - 2.0 * x_right.powi(2)
             - 0.01 * effort
+    }
+}
+
+/// `value` if it is a finite number >= 0, else an error: `rule`, then the value given.
+fn non_negative(value: f64, rule: &str) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(RlError::InvalidConfig(format!("{rule}, not {value}")))
     }
 }
 
