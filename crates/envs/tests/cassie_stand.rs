@@ -331,6 +331,33 @@ fn random_pushes_are_drawn_per_episode_within_their_ranges() {
 /// The height weight changes the reward by exactly its share, `(w - 5) (h_target - h)^2`,
 /// and nothing else: the same seed and actions give the same states under either weight.
 #[test]
+fn the_effort_weight_scales_only_the_effort_term() {
+    let (mut study, mut free) = (env(), env());
+    assert_eq!(study.effort_weight(), rl_envs::cassie::STUDY_EFFORT_WEIGHT);
+    free.set_effort_weight(0.0).unwrap();
+    study.reset(Some(4));
+    free.reset(Some(4));
+    let action = [0.3, -0.5, 0.2, 0.0, -0.1, 0.4];
+    let effort: f64 = action.iter().map(|&a: &f32| (a as f64).powi(2)).sum();
+    for _ in 0..40 {
+        let (a, b) = (study.step(&action).unwrap(), free.step(&action).unwrap());
+        assert_eq!(a.observation, b.observation);
+        let gap = b.reward - a.reward;
+        assert!(
+            (gap - 0.01 * effort).abs() < 1e-12,
+            "reward gap {gap} against {}",
+            0.01 * effort
+        );
+    }
+    for bad in [-0.5, f64::NAN, f64::NEG_INFINITY] {
+        assert!(matches!(
+            free.set_effort_weight(bad),
+            Err(RlError::InvalidConfig(_))
+        ));
+    }
+}
+
+#[test]
 fn the_height_weight_scales_only_the_height_term() {
     let (mut study, mut heavy) = (env(), env());
     assert_eq!(study.height_weight(), rl_envs::cassie::STUDY_HEIGHT_WEIGHT);

@@ -385,7 +385,7 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
 /// under a heavier height weight, and a negative weight is an error naming it.
 #[cfg(feature = "mujoco")]
 #[test]
-fn cassie_stand_height_weight_option_changes_the_reward() {
+fn cassie_stand_reward_weight_options_change_the_reward() {
     let evaluate = |weight: &str| {
         let json =
             format!(r#"{{"env": {{"name": "cassie-stand", "action_space": "torque"{weight}}}}}"#);
@@ -409,6 +409,15 @@ fn cassie_stand_height_weight_option_changes_the_reward() {
         .expect_err("negative weight")
         .to_string();
     assert!(err.contains("height weight"), "{err}");
+    let effortless = evaluate(r#", "effort_weight": 0"#).unwrap();
+    assert!(
+        effortless > study,
+        "effort weight 0: {effortless}, the study's 0.01: {study}"
+    );
+    let err = evaluate(r#", "effort_weight": -0.01"#)
+        .expect_err("negative weight")
+        .to_string();
+    assert!(err.contains("effort weight"), "{err}");
 }
 
 /// A run stopped after any iteration and resumed from the checkpoint the runner handed out

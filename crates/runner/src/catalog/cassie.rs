@@ -55,6 +55,10 @@ pub struct CassieStandOptions {
     /// (`configs/cassie-torque-height.json`; docs/cassie.md, "The height weight").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub height_weight: Option<f64>,
+    /// The weight of the squared action in the reward; absent: the study's 0.01
+    /// (`rl_envs::cassie::STUDY_EFFORT_WEIGHT`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effort_weight: Option<f64>,
 }
 
 /// The pushes of a push-trained `cassie-stand` (`env.pushes`): one per episode with
@@ -166,6 +170,20 @@ pub(super) mod with_mujoco {
         }
     }
 
+    /// The options' reward weights (height, effort) on `env`, each where given.
+    fn set_reward_weights(
+        env: &mut CassieStand,
+        (height, effort): (Option<f64>, Option<f64>),
+    ) -> Result<()> {
+        if let Some(w) = height {
+            env.set_height_weight(w)?;
+        }
+        if let Some(w) = effort {
+            env.set_effort_weight(w)?;
+        }
+        Ok(())
+    }
+
     impl CatalogEnv for CassieStandEnv {
         type Options = CassieStandOptions;
         type Env = CassieStand;
@@ -184,13 +202,11 @@ pub(super) mod with_mujoco {
                     min_impulse: p.min_impulse,
                     max_impulse: p.max_impulse,
                 });
-            let height_weight = options.height_weight;
+            let weights = (options.height_weight, options.effort_weight);
             let make = move || -> Result<CassieStand> {
                 let mut env = cassie.env(kind)?;
                 env.set_random_pushes(pushes)?;
-                if let Some(w) = height_weight {
-                    env.set_height_weight(w)?;
-                }
+                set_reward_weights(&mut env, weights)?;
                 Ok(env)
             };
             // One env first, so that a failure is an error here, not a panic in the factory.
@@ -221,9 +237,7 @@ pub(super) mod with_mujoco {
                 )));
             }
             env.set_reset_noise(rl_envs::cassie::RESET_NOISE * scale)?;
-            if let Some(w) = options.height_weight {
-                env.set_height_weight(w)?;
-            }
+            set_reward_weights(&mut env, (options.height_weight, options.effort_weight))?;
             env.set_push(
                 perturbation
                     .push

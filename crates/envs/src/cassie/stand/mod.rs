@@ -64,6 +64,9 @@ pub const RESET_NOISE: f64 = 0.001;
 /// The study's weight of the squared height error in the reward (the task's default; see
 /// [`CassieStand::set_height_weight`]).
 pub const STUDY_HEIGHT_WEIGHT: f64 = 5.0;
+/// The study's weight of the squared action (the effort term) in the reward (the task's
+/// default; see [`CassieStand::set_effort_weight`]).
+pub const STUDY_EFFORT_WEIGHT: f64 = 0.01;
 
 /// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
 /// in the order of [`MOTORS`] (hip roll, hip yaw, hip pitch, knee, foot): stiffness (N m/rad).
@@ -168,6 +171,7 @@ pub struct CassieStand {
     steps: usize,
     reset_noise: f64,
     height_weight: f64,
+    effort_weight: f64,
     push: Option<Push>,
     random_pushes: Option<RandomPushes>,
     rng: ChaCha8Rng,
@@ -278,6 +282,7 @@ impl CassieStand {
             steps: 0,
             reset_noise: RESET_NOISE,
             height_weight: STUDY_HEIGHT_WEIGHT,
+            effort_weight: STUDY_EFFORT_WEIGHT,
             push: None,
             random_pushes: None,
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -384,6 +389,31 @@ impl CassieStand {
     /// The weight of the squared height error in the reward.
     pub fn height_weight(&self) -> f64 {
         self.height_weight
+    }
+
+    /// Sets the weight of the squared action in the reward (the study's:
+    /// [`STUDY_EFFORT_WEIGHT`], 0.01). The effort term is the one reward term that prefers
+    /// weaker feedback: a policy that corrects less saves effort now and falls hundreds of
+    /// steps later (docs/results.md, "Collapse after success").
+    ///
+    /// ```no_run
+    /// let mut env = rl_envs::cassie::CassieStand::new(rl_envs::cassie::CassieActionSpace::Torque)?;
+    /// env.set_effort_weight(0.0)?;
+    /// assert!(env.set_effort_weight(-1.0).is_err());
+    /// # Ok::<(), rl_core::RlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// If `weight` is negative or not finite.
+    pub fn set_effort_weight(&mut self, weight: f64) -> Result<()> {
+        self.effort_weight =
+            non_negative(weight, "the effort weight must be a non-negative number")?;
+        Ok(())
+    }
+
+    /// The weight of the squared action in the reward.
+    pub fn effort_weight(&self) -> f64 {
+        self.effort_weight
     }
 
     /// Shoves the pelvis once per episode (see [`Push`]); `None` for no push (the task's
@@ -522,7 +552,7 @@ impl CassieStand {
         1.0 - self.height_weight * (self.target_height - q[1]).powi(2)
             - 2.0 * x_left.powi(2)
             - 2.0 * x_right.powi(2)
-            - 0.01 * effort
+            - self.effort_weight * effort
     }
 }
 
