@@ -65,7 +65,7 @@ const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 13] = [
+pub const EXPERIMENTS: [Experiment; 14] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -114,6 +114,20 @@ pub const EXPERIMENTS: [Experiment; 13] = [
         steps: Some(1_000_000),
         eval_every: Some(5),
         sets: &["trpo.policy.keep_actions_on_filter_update=true"],
+        tables: &[Table::Collapse],
+    },
+    Experiment {
+        id: "collapse-study-radius",
+        title: "Collapse after success with kept actions and the study's KL radius 0.005, TRPO, 1M env steps, seeds 0-5",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &SIX_SEEDS,
+        steps: Some(1_000_000),
+        eval_every: Some(5),
+        sets: &[
+            "trpo.policy.keep_actions_on_filter_update=true",
+            "trpo.step_size=0.005",
+        ],
         tables: &[Table::Collapse],
     },
     Experiment {
