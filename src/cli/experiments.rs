@@ -117,17 +117,14 @@ pub const EXPERIMENTS: [Experiment; 14] = [
         tables: &[Table::Collapse],
     },
     Experiment {
-        id: "collapse-study-radius",
-        title: "Collapse after success with kept actions and the study's KL radius 0.005, TRPO, 1M env steps, seeds 0-5",
-        preset: "cassie-operational-space-tuned.json",
+        id: "collapse-steady",
+        title: "Collapse after success: the steady operational-space preset (KL radius 0.0025, kept actions), TRPO, 1M env steps, seeds 0-5",
+        preset: "cassie-operational-space-steady.json",
         algos: &[Algorithm::Trpo],
         seeds: &SIX_SEEDS,
-        steps: Some(1_000_000),
+        steps: None,
         eval_every: Some(5),
-        sets: &[
-            "trpo.policy.keep_actions_on_filter_update=true",
-            "trpo.step_size=0.005",
-        ],
+        sets: &[],
         tables: &[Table::Collapse],
     },
     Experiment {

@@ -2,7 +2,7 @@
 
 /// The presets `suite` and `results` train on, with those they extend, built into the
 /// binary (the files in configs/).
-pub const PRESETS: [(&str, &str); 14] = [
+pub const PRESETS: [(&str, &str); 15] = [
     (
         "cassie-operational-space-study.json",
         include_str!("../../configs/cassie-operational-space-study.json"),
@@ -10,6 +10,10 @@ pub const PRESETS: [(&str, &str); 14] = [
     (
         "cassie-operational-space-tuned.json",
         include_str!("../../configs/cassie-operational-space-tuned.json"),
+    ),
+    (
+        "cassie-operational-space-steady.json",
+        include_str!("../../configs/cassie-operational-space-steady.json"),
     ),
     (
         "cassie-operational-space-pushed.json",
