@@ -4,7 +4,8 @@
 //! 1. sample paths with the current policy;
 //! 2. weigh each `grad log pi(a_t|s_t)` by its advantage (return-to-go minus an optional
 //!    baseline; with `ZeroBaseline` and `gae_lambda = 1` exactly the return-to-go);
-//! 3. take one Adam step on `-mean(log pi(a|s) * A)`.
+//! 3. take one Adam step on `-mean(log pi(a|s) * A)`; with `max_kl`, shorten it along the
+//!    same direction until its mean KL on the batch is at most `max_kl`.
 
 use std::collections::BTreeMap;
 
@@ -38,6 +39,14 @@ pub struct ReinforceConfig {
     pub common: PolicyGradientConfig,
     /// Adam's learning rate.
     pub learning_rate: f64,
+    /// The largest mean KL (on the batch) a step may take: a longer Adam step is shortened
+    /// along its own direction to this. `None` (the default): Adam's step as it comes.
+    /// Adam's step grows once the batches' gradients agree (its momentum builds while its
+    /// second moment, averaged over the whole run, stays): on the operational-space stand
+    /// from KL 0.005 while learning to 0.025 on the plateau, where it overshoots and the
+    /// stance falls (docs/results.md, "REINFORCE with a KL cap").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_kl: Option<f64>,
 }
 
 /// How a [`ReinforceConfig`] is read: its fields plus whatever no field took, which is
@@ -47,6 +56,8 @@ struct ReinforceConfigFields {
     #[serde(flatten, deserialize_with = "deserialize_flattened")]
     common: PolicyGradientConfig,
     learning_rate: f64,
+    #[serde(default)]
+    max_kl: Option<f64>,
     #[serde(flatten)]
     left_over: BTreeMap<String, serde_json::Value>,
 }
@@ -55,10 +66,11 @@ impl TryFrom<ReinforceConfigFields> for ReinforceConfig {
     type Error = String;
 
     fn try_from(fields: ReinforceConfigFields) -> std::result::Result<Self, String> {
-        reject_unknown_fields(&fields.left_over, &["learning_rate"])?;
+        reject_unknown_fields(&fields.left_over, &["learning_rate", "max_kl"])?;
         Ok(Self {
             common: fields.common,
             learning_rate: fields.learning_rate,
+            max_kl: fields.max_kl,
         })
     }
 }
@@ -68,6 +80,7 @@ impl Default for ReinforceConfig {
         Self {
             common: PolicyGradientConfig::default(),
             learning_rate: 1e-3,
+            max_kl: None,
         }
     }
 }
@@ -78,6 +91,7 @@ impl ReinforceConfig {
         Self {
             common,
             learning_rate: 1e-2,
+            max_kl: None,
         }
     }
 
@@ -90,6 +104,10 @@ impl ReinforceConfig {
         require(
             self.learning_rate > 0.0 && self.learning_rate.is_finite(),
             "learning_rate must be positive",
+        )?;
+        require(
+            self.max_kl.is_none_or(|k| k > 0.0 && k.is_finite()),
+            "max_kl must be positive (or absent)",
         )
     }
 }
@@ -118,6 +136,9 @@ pub type Reinforce<
     P = GaussianMlpPolicy,
     O = FirstOrderOptimizer,
 > = PolicyGradient<F, B, S, P, ReinforceUpdate<O>>;
+
+/// How often a step over `max_kl` is shortened before the policy is kept as it was.
+const MAX_SHORTENINGS: usize = 10;
 
 /// REINFORCE's step: one step of a first-order optimizer (Adam) on `-mean(log pi(a|s) A)`.
 pub struct ReinforceUpdate<O = FirstOrderOptimizer> {
@@ -159,13 +180,42 @@ impl<P: Policy, O: GradientOptimizer> UpdateRule<P> for ReinforceUpdate<O> {
         // A non-finite step (an overflowing gradient) is an error; the policy stays as it was.
         let new_policy = self.optimizer.step(policy.clone(), loss).project()?;
 
-        let new = new_policy
-            .valid()
-            .distribution(observations.without_autodiff());
+        let observations = observations.without_autodiff();
+        let kl_of = |p: &P| scalar(old.kl(&p.valid().distribution(observations.clone())).mean());
+        let mut kl = kl_of(&new_policy);
+        let (mut new_policy, mut shortenings, mut accepted) = (new_policy, 0, true);
+        if let Some(limit) = self.config.max_kl
+            && kl > limit
+        {
+            // KL grows with the square of the step's length: start at sqrt(limit / kl), then
+            // back off by 0.8 until within (rounding and the clamped log-std can leave it over).
+            let (from, to) = (policy.flat_params(), new_policy.flat_params());
+            let mut fraction = (limit / kl).sqrt();
+            accepted = false;
+            for _ in 0..MAX_SHORTENINGS {
+                shortenings += 1;
+                let params: Vec<f64> = from
+                    .iter()
+                    .zip(&to)
+                    .map(|(a, b)| a + fraction * (b - a))
+                    .collect();
+                let candidate = policy.clone().with_flat_params(&params)?;
+                let candidate_kl = kl_of(&candidate);
+                if candidate_kl <= limit {
+                    (new_policy, kl, accepted) = (candidate, candidate_kl, true);
+                    break;
+                }
+                fraction *= 0.8;
+            }
+            if !accepted {
+                // Never inside the limit: keep the policy as it was.
+                (new_policy, kl) = (policy.clone(), 0.0);
+            }
+        }
         let summary = UpdateSummary {
-            mean_kl: scalar(old.kl(&new).mean()),
-            line_search_steps: 0,
-            step_accepted: true,
+            mean_kl: kl,
+            line_search_steps: shortenings,
+            step_accepted: accepted,
             ..UpdateSummary::default()
         };
         Ok((new_policy, summary))

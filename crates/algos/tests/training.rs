@@ -83,6 +83,51 @@ fn reinforce_improves_on_point_mass() {
     );
 }
 
+/// With `max_kl`, every REINFORCE step's mean KL on its batch is at most the cap, along the
+/// same direction (the capped run still improves); the uncapped steps of the same run are
+/// larger than the cap, so the cap is what bounds them.
+#[test]
+fn reinforce_steps_stay_within_max_kl() {
+    let uncapped = ReinforceConfig {
+        learning_rate: 0.05,
+        ..ReinforceConfig::for_env(rl_envs::PointMass::preset())
+    };
+    let limit = 1e-3;
+    let capped = ReinforceConfig {
+        max_kl: Some(limit),
+        ..uncapped.clone()
+    };
+    let mut kls = Vec::new();
+    let mut agent = Reinforce::new(PointMass::new, uncapped).unwrap();
+    agent.learn(4_000, |s| kls.push(s.mean_kl)).unwrap();
+    assert!(
+        kls.iter().all(|&kl| kl > limit),
+        "uncapped steps {kls:?} should exceed {limit}"
+    );
+
+    let mut agent = Reinforce::new(PointMass::new, capped).unwrap();
+    let before = mean(&agent.evaluate(10, 77).unwrap());
+    let mut steps = Vec::new();
+    agent
+        .learn(10_000, |s| steps.push((s.mean_kl, s.step_accepted)))
+        .unwrap();
+    let after = mean(&agent.evaluate(10, 77).unwrap());
+    for (kl, accepted) in &steps {
+        assert!(
+            *kl <= limit && *accepted,
+            "step KL {kl} over the cap {limit}"
+        );
+    }
+    assert!(
+        steps.iter().any(|(kl, _)| *kl > 0.5 * limit),
+        "the cap should bind: {steps:?}"
+    );
+    assert!(
+        after > before,
+        "capped REINFORCE did not improve: {before} -> {after}"
+    );
+}
+
 fn strip_time(s: rl_algos::IterationStats) -> rl_algos::IterationStats {
     s.without_times()
 }
@@ -330,6 +375,19 @@ fn invalid_configs_are_clear_errors() {
         )
         .is_err()
     );
+    for max_kl in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        match Reinforce::new(
+            Pendulum::new,
+            ReinforceConfig {
+                max_kl: Some(max_kl),
+                ..ReinforceConfig::for_env(rl_envs::Pendulum::preset())
+            },
+        ) {
+            Err(RlError::InvalidConfig(msg)) => assert!(msg.contains("max_kl"), "{msg}"),
+            Err(e) => panic!("wrong error {e}"),
+            Ok(_) => panic!("max_kl {max_kl} accepted"),
+        }
+    }
 }
 
 #[test]
