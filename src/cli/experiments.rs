@@ -65,7 +65,7 @@ const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 14] = [
+pub const EXPERIMENTS: [Experiment; 15] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -126,6 +126,17 @@ pub const EXPERIMENTS: [Experiment; 14] = [
         eval_every: Some(5),
         sets: &[],
         tables: &[Table::Collapse],
+    },
+    Experiment {
+        id: "reinforce-steady",
+        title: "REINFORCE on the steady operational-space preset (Adam 3e-3 without momentum, steps capped at KL 0.0025, kept actions), 1M env steps, seeds 0-5",
+        preset: "cassie-operational-space-steady.json",
+        algos: &[Algorithm::Reinforce],
+        seeds: &SIX_SEEDS,
+        steps: None,
+        eval_every: Some(5),
+        sets: &[],
+        tables: &[Table::Summary, Table::Collapse],
     },
     Experiment {
         id: "torque-height",

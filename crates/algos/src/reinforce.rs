@@ -4,7 +4,8 @@
 //! 1. sample paths with the current policy;
 //! 2. weigh each `grad log pi(a_t|s_t)` by its advantage (return-to-go minus an optional
 //!    baseline; with `ZeroBaseline` and `gae_lambda = 1` exactly the return-to-go);
-//! 3. take one Adam step on `-mean(log pi(a|s) * A)`; with `max_kl`, shorten it along the
+//! 3. take one Adam step on `-mean(log pi(a|s) * A)` (with `adam_beta1 = 0`: no momentum,
+//!    the step follows this batch's gradient alone); with `max_kl`, shorten it along the
 //!    same direction until its mean KL on the batch is at most `max_kl`.
 
 use std::collections::BTreeMap;
@@ -47,6 +48,29 @@ pub struct ReinforceConfig {
     /// stance falls (docs/results.md, "REINFORCE with a KL cap").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_kl: Option<f64>,
+    /// Adam's first-moment decay, in [0, 1): 0.9 (Adam's own, the default) carries about ten
+    /// batches' gradients into each step; 0 steps on this batch's gradient alone. On the
+    /// operational-space stand the momentum keeps pushing the way the last rise went after
+    /// the stance is reached, and the stance falls (docs/results.md, "REINFORCE without
+    /// momentum").
+    #[serde(
+        default = "default_adam_beta1",
+        skip_serializing_if = "is_default_adam_beta1"
+    )]
+    pub adam_beta1: f64,
+}
+
+/// Adam's own first-moment decay.
+const DEFAULT_ADAM_BETA1: f64 = 0.9;
+
+fn default_adam_beta1() -> f64 {
+    DEFAULT_ADAM_BETA1
+}
+
+// serde's `skip_serializing_if` passes a reference.
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_default_adam_beta1(beta1: &f64) -> bool {
+    *beta1 == DEFAULT_ADAM_BETA1
 }
 
 /// How a [`ReinforceConfig`] is read: its fields plus whatever no field took, which is
@@ -58,6 +82,8 @@ struct ReinforceConfigFields {
     learning_rate: f64,
     #[serde(default)]
     max_kl: Option<f64>,
+    #[serde(default = "default_adam_beta1")]
+    adam_beta1: f64,
     #[serde(flatten)]
     left_over: BTreeMap<String, serde_json::Value>,
 }
@@ -66,11 +92,15 @@ impl TryFrom<ReinforceConfigFields> for ReinforceConfig {
     type Error = String;
 
     fn try_from(fields: ReinforceConfigFields) -> std::result::Result<Self, String> {
-        reject_unknown_fields(&fields.left_over, &["learning_rate", "max_kl"])?;
+        reject_unknown_fields(
+            &fields.left_over,
+            &["learning_rate", "max_kl", "adam_beta1"],
+        )?;
         Ok(Self {
             common: fields.common,
             learning_rate: fields.learning_rate,
             max_kl: fields.max_kl,
+            adam_beta1: fields.adam_beta1,
         })
     }
 }
@@ -81,6 +111,7 @@ impl Default for ReinforceConfig {
             common: PolicyGradientConfig::default(),
             learning_rate: 1e-3,
             max_kl: None,
+            adam_beta1: DEFAULT_ADAM_BETA1,
         }
     }
 }
@@ -92,6 +123,7 @@ impl ReinforceConfig {
             common,
             learning_rate: 1e-2,
             max_kl: None,
+            adam_beta1: DEFAULT_ADAM_BETA1,
         }
     }
 
@@ -108,6 +140,10 @@ impl ReinforceConfig {
         require(
             self.max_kl.is_none_or(|k| k > 0.0 && k.is_finite()),
             "max_kl must be positive (or absent)",
+        )?;
+        require(
+            (0.0..1.0).contains(&self.adam_beta1),
+            "adam_beta1 must be in [0, 1)",
         )
     }
 }
@@ -224,7 +260,8 @@ impl<P: Policy, O: GradientOptimizer> UpdateRule<P> for ReinforceUpdate<O> {
 
 impl<P: Policy> UpdateFromConfig<P> for ReinforceUpdate {
     fn from_config(config: ReinforceConfig) -> Result<Self> {
-        let optimizer = FirstOrderOptimizer::adam(config.learning_rate);
+        let optimizer =
+            FirstOrderOptimizer::adam_with_beta1(config.learning_rate, config.adam_beta1);
         Ok(<Self as UpdateRule<P>>::new(config, optimizer))
     }
 }

@@ -388,6 +388,19 @@ fn invalid_configs_are_clear_errors() {
             Ok(_) => panic!("max_kl {max_kl} accepted"),
         }
     }
+    for adam_beta1 in [1.0, -0.1, f64::NAN] {
+        match Reinforce::new(
+            Pendulum::new,
+            ReinforceConfig {
+                adam_beta1,
+                ..ReinforceConfig::for_env(rl_envs::Pendulum::preset())
+            },
+        ) {
+            Err(RlError::InvalidConfig(msg)) => assert!(msg.contains("adam_beta1"), "{msg}"),
+            Err(e) => panic!("wrong error {e}"),
+            Ok(_) => panic!("adam_beta1 {adam_beta1} accepted"),
+        }
+    }
 }
 
 #[test]

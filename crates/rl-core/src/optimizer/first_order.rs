@@ -28,8 +28,32 @@ pub struct FirstOrderOptimizer {
 impl FirstOrderOptimizer {
     /// Adam (beta 0.9 / 0.999, epsilon 1e-8) with the given learning rate.
     pub fn adam(learning_rate: f64) -> Self {
+        Self::adam_with_beta1(learning_rate, 0.9)
+    }
+
+    /// Adam with its first-moment decay `beta1` (the momentum; 0.9 in [`adam`](Self::adam)),
+    /// beta2 0.999 and epsilon 1e-8. With `beta1 = 0` each step follows the current gradient
+    /// alone, scaled per parameter by the running RMS of the earlier ones (RMSprop with
+    /// Adam's bias correction).
+    ///
+    /// ```
+    /// use burn::module::Param;
+    /// use burn::prelude::*;
+    /// use rl_core::FirstOrderOptimizer;
+    /// let device = rl_core::tensor::autodiff_device();
+    /// let x0: Param<Tensor<1>> = Param::from_tensor(Tensor::from_floats([1.0], &device));
+    /// // Down the slope of `x`, then of `-x`: without momentum the second step undoes the first.
+    /// let mut adam = FirstOrderOptimizer::adam_with_beta1(0.1, 0.0);
+    /// let x1 = adam.step(x0.clone(), x0.val().sum());
+    /// let x2 = adam.step(x1.clone(), x1.val().sum().neg());
+    /// assert!((rl_core::tensor::scalar(x2.val()) - 1.0).abs() < 1e-6);
+    /// ```
+    pub fn adam_with_beta1(learning_rate: f64, beta1: f64) -> Self {
         Self {
-            inner: AdamConfig::new().with_epsilon(1e-8).init(),
+            inner: AdamConfig::new()
+                .with_epsilon(1e-8)
+                .with_beta_1(beta1 as f32)
+                .init(),
             learning_rate,
         }
     }
