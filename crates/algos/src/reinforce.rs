@@ -60,17 +60,16 @@ pub struct ReinforceConfig {
     pub adam_beta1: f64,
 }
 
-/// Adam's own first-moment decay.
-const DEFAULT_ADAM_BETA1: f64 = 0.9;
-
 fn default_adam_beta1() -> f64 {
-    DEFAULT_ADAM_BETA1
+    FirstOrderOptimizer::ADAM_BETA1
 }
 
-// serde's `skip_serializing_if` passes a reference.
+// Left out of config.json at the default (as `max_kl` is when absent), so the resolved
+// settings of every preset that does not set it read as before. serde's
+// `skip_serializing_if` passes a reference.
 #[allow(clippy::trivially_copy_pass_by_ref)]
 fn is_default_adam_beta1(beta1: &f64) -> bool {
-    *beta1 == DEFAULT_ADAM_BETA1
+    *beta1 == FirstOrderOptimizer::ADAM_BETA1
 }
 
 /// How a [`ReinforceConfig`] is read: its fields plus whatever no field took, which is
@@ -111,7 +110,7 @@ impl Default for ReinforceConfig {
             common: PolicyGradientConfig::default(),
             learning_rate: 1e-3,
             max_kl: None,
-            adam_beta1: DEFAULT_ADAM_BETA1,
+            adam_beta1: FirstOrderOptimizer::ADAM_BETA1,
         }
     }
 }
@@ -123,7 +122,7 @@ impl ReinforceConfig {
             common,
             learning_rate: 1e-2,
             max_kl: None,
-            adam_beta1: DEFAULT_ADAM_BETA1,
+            adam_beta1: FirstOrderOptimizer::ADAM_BETA1,
         }
     }
 

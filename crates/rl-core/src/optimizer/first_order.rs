@@ -26,9 +26,13 @@ pub struct FirstOrderOptimizer {
 }
 
 impl FirstOrderOptimizer {
+    /// Adam's own first-moment decay (Kingma and Ba's default), the one [`adam`](Self::adam)
+    /// uses.
+    pub const ADAM_BETA1: f64 = 0.9;
+
     /// Adam (beta 0.9 / 0.999, epsilon 1e-8) with the given learning rate.
     pub fn adam(learning_rate: f64) -> Self {
-        Self::adam_with_beta1(learning_rate, 0.9)
+        Self::adam_with_beta1(learning_rate, Self::ADAM_BETA1)
     }
 
     /// Adam with its first-moment decay `beta1` (the momentum; 0.9 in [`adam`](Self::adam)),
