@@ -47,8 +47,10 @@ impl Reached {
 }
 
 /// A Markdown table with a row per (algorithm, seed): the final evaluation return, the env
-/// steps of the first evaluation that `reached`, and per algorithm the mean final return and
-/// how many seeds reached it at all and by each of `deadlines` (env steps).
+/// steps of the first evaluation that `reached` and the run's wall time (training and its
+/// evaluations, as the run's progress.csv records it), and per algorithm the mean final return,
+/// how many seeds reached it at all and by each of `deadlines` (env steps), and the mean wall
+/// time.
 ///
 /// ```
 /// use rl_runner::seed_tables::{Reached, final_evaluations};
@@ -57,7 +59,7 @@ impl Reached {
 /// ```
 pub fn final_evaluations(points: &[CurvePoint], reached: Reached, deadlines: &[usize]) -> String {
     let mut out = format!(
-        "| algorithm | seed | final evaluation | {} (env steps) |\n|---|---:|---:|---:|\n",
+        "| algorithm | seed | final evaluation | {} (env steps) | wall time |\n|---|---:|---:|---:|---:|\n",
         reached.name()
     );
     let runs = by_run(points);
@@ -71,6 +73,7 @@ pub fn final_evaluations(points: &[CurvePoint], reached: Reached, deadlines: &[u
     for algorithm in &algorithms {
         let mut finals = Vec::new();
         let mut firsts = Vec::new();
+        let mut walls = Vec::new();
         let mut seeds = 0;
         for run in runs
             .iter()
@@ -86,8 +89,10 @@ pub fn final_evaluations(points: &[CurvePoint], reached: Reached, deadlines: &[u
                 finals.push(e.mean_return);
             }
             firsts.extend(first);
+            let wall = run.last().map_or(0.0, |p| p.stats.wall_time);
+            walls.push(wall);
             out.push_str(&format!(
-                "| {algorithm} | {} | {} | {} |\n",
+                "| {algorithm} | {} | {} | {} | {wall:.1} s |\n",
                 run[0].seed,
                 last.map_or("-".into(), |e| format!("{:.1}", e.mean_return)),
                 first.map_or("never".into(), thousands),
@@ -99,8 +104,9 @@ pub fn final_evaluations(points: &[CurvePoint], reached: Reached, deadlines: &[u
             let n = firsts.iter().filter(|&&s| s <= d).count();
             format!("{n} of {seeds} by {}", thousands(d))
         }));
+        let (mean_wall, _) = mean_std(&walls);
         out.push_str(&format!(
-            "| **{algorithm}** | mean | **{mean:.1}** | {} |\n",
+            "| **{algorithm}** | mean | **{mean:.1}** | {} | {mean_wall:.1} s |\n",
             counts.join("; ")
         ));
     }
@@ -258,6 +264,7 @@ mod tests {
                 iteration,
                 average_return: ret,
                 total_env_steps: 1000 * (iteration + 1),
+                wall_time: 1.5 * iteration as f64,
                 ..Default::default()
             },
             eval: eval.map(|(r, ok)| Evaluation {
@@ -337,10 +344,10 @@ mod tests {
         other[1].eval.as_mut().unwrap().mean_return = -250.0;
         points.extend(other);
         let table = final_evaluations(&points, Reached::Level(-200.0), &[2000]);
-        assert!(table.contains("| trpo | 2 | -170.0 | 2.0k |"), "{table}");
-        assert!(table.contains("| trpo | 3 | -170.0 | 3.0k |"), "{table}");
+        assert!(table.contains("| trpo | 2 | -170.0 | 2.0k | 3.0 s |"), "{table}");
+        assert!(table.contains("| trpo | 3 | -170.0 | 3.0k | 3.0 s |"), "{table}");
         assert!(
-            table.contains("| **trpo** | mean | **-170.0** | 2 of 2; 1 of 2 by 2.0k |"),
+            table.contains("| **trpo** | mean | **-170.0** | 2 of 2; 1 of 2 by 2.0k | 3.0 s |"),
             "{table}"
         );
     }
