@@ -6,6 +6,12 @@
 //!
 //! `cargo run --release --example pendulum_optimum`
 //!
+//! With `-- --discount G` it solves the discounted problem a learner with discount `G`
+//! optimises instead (a stationary controller, the values of infinite-horizon discounted
+//! return) and rolls that out, still scored by the undiscounted 200-step return: what a
+//! perfect optimiser of that objective would be evaluated at. At `G` 0.95 that is about 16
+//! below the undiscounted optimum over seeds 0-4 (docs/results.md, "Pendulum-v1").
+//!
 //! The grid's value function is interpolated, so the controller is near-optimal, not optimal:
 //! its returns are lower bounds of the best achievable (one degree and 0.05 rad/s cells, 41
 //! torques; halving the resolution changes the means by under 6).
@@ -65,8 +71,43 @@ fn torque(k: usize, count: usize) -> f64 {
     -Pendulum::MAX_TORQUE + 2.0 * Pendulum::MAX_TORQUE * k as f64 / (count - 1) as f64
 }
 
-/// `values[k]`: the best return with `k` steps to go, on the grid.
-fn value_iteration() -> Vec<Vec<f32>> {
+/// What the controller maximises: the episode's return (`values[k]` for `k` steps to go), or
+/// the infinite-horizon return discounted by a factor in (0, 1) (one stationary `values`).
+#[derive(Clone, Copy)]
+enum Objective {
+    Episode,
+    Discounted(f32),
+}
+
+impl Objective {
+    /// Sweeps of value iteration: the horizon, or enough that the discounted tail left out
+    /// weighs under `1e-4` of the whole.
+    fn sweeps(self) -> usize {
+        match self {
+            Objective::Episode => HORIZON,
+            Objective::Discounted(g) => (1e-4f32.ln() / g.ln()).ceil() as usize,
+        }
+    }
+
+    fn discount(self) -> f32 {
+        match self {
+            Objective::Episode => 1.0,
+            Objective::Discounted(g) => g,
+        }
+    }
+
+    /// The values to act on with `steps_to_go` steps left.
+    fn to_go(self, values: &[Vec<f32>], steps_to_go: usize) -> &[f32] {
+        match self {
+            Objective::Episode => &values[steps_to_go - 1],
+            Objective::Discounted(_) => values.last().expect("the converged values"),
+        }
+    }
+}
+
+/// `values[k]`: the best return with `k` steps to go on the grid (only the last kept for a
+/// discounted objective).
+fn value_iteration(objective: Objective) -> Vec<Vec<f32>> {
     let cells = ANGLES * SPEEDS;
     let empty = vec![0.0f32; 0];
     let mut transitions = Vec::with_capacity(cells * TORQUES);
@@ -86,8 +127,9 @@ fn value_iteration() -> Vec<Vec<f32>> {
             }
         }
     }
+    let gamma = objective.discount();
     let mut values = vec![vec![0.0f32; cells]];
-    for _ in 0..HORIZON {
+    for _ in 0..objective.sweeps() {
         let next = values.last().expect("the terminal values");
         let current: Vec<f32> = transitions
             .chunks_exact(TORQUES)
@@ -96,15 +138,19 @@ fn value_iteration() -> Vec<Vec<f32>> {
                     .iter()
                     .map(|t| {
                         t.reward
-                            + t.cells
-                                .iter()
-                                .zip(&t.weights)
-                                .map(|(&c, &w)| w * next[c as usize])
-                                .sum::<f32>()
+                            + gamma
+                                * t.cells
+                                    .iter()
+                                    .zip(&t.weights)
+                                    .map(|(&c, &w)| w * next[c as usize])
+                                    .sum::<f32>()
                     })
                     .fold(f32::NEG_INFINITY, f32::max)
             })
             .collect();
+        if matches!(objective, Objective::Discounted(_)) {
+            values.clear();
+        }
         values.push(current);
     }
     values
@@ -112,7 +158,7 @@ fn value_iteration() -> Vec<Vec<f32>> {
 
 /// One episode from `seed`'s reset with the greedy controller of `values` (201 torques tried
 /// per step through the env's dynamics), stepped by the env itself: its return.
-fn episode(values: &[Vec<f32>], seed: u64) -> f64 {
+fn episode(objective: Objective, values: &[Vec<f32>], seed: u64) -> f64 {
     // Closed loop on the observations, as a policy is (the upright balance is unstable: a
     // state tracked beside the env would drift from it).
     let state_of = |o: &[f32]| [f64::from(o[1]).atan2(f64::from(o[0])), f64::from(o[2])];
@@ -120,12 +166,13 @@ fn episode(values: &[Vec<f32>], seed: u64) -> f64 {
     let mut state = state_of(&env.reset(Some(seed)));
     let mut total = 0.0;
     for step in 0..HORIZON {
-        let to_go = &values[HORIZON - step - 1];
+        let to_go = objective.to_go(values, HORIZON - step);
+        let gamma = f64::from(objective.discount());
         let best = (0..201)
             .map(|k| {
                 let u = torque(k, 201);
                 let ([a, s], reward) = Pendulum::dynamics(state, u);
-                (u, reward + interpolate(to_go, a, s).2)
+                (u, reward + gamma * interpolate(to_go, a, s).2)
             })
             .fold(
                 (0.0, f64::NEG_INFINITY),
@@ -138,18 +185,52 @@ fn episode(values: &[Vec<f32>], seed: u64) -> f64 {
     total
 }
 
+/// `--discount G` from the command line, checked to lie in (0, 1).
+fn objective() -> Result<Objective, String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.as_slice() {
+        [] => Ok(Objective::Episode),
+        [flag, value] if flag == "--discount" => match value.parse::<f32>() {
+            Ok(g) if g > 0.0 && g < 1.0 => Ok(Objective::Discounted(g)),
+            _ => Err(format!("--discount: {value:?} is not a number in (0, 1)")),
+        },
+        _ => Err(format!(
+            "unexpected arguments {args:?}; usage: pendulum_optimum [--discount G]"
+        )),
+    }
+}
+
 fn main() {
+    let objective = match objective() {
+        Ok(o) => o,
+        Err(message) => {
+            eprintln!("pendulum_optimum: {message}");
+            std::process::exit(2);
+        }
+    };
     let started = std::time::Instant::now();
-    let values = value_iteration();
+    let values = value_iteration(objective);
     println!(
-        "value iteration on {ANGLES} x {SPEEDS} cells, {TORQUES} torques, {HORIZON} steps: {:.1} s",
+        "value iteration on {ANGLES} x {SPEEDS} cells, {TORQUES} torques, {} sweeps{}: {:.1} s",
+        objective.sweeps(),
+        match objective {
+            Objective::Episode => String::new(),
+            Objective::Discounted(g) => format!(" at discount {g}"),
+        },
         started.elapsed().as_secs_f64()
     );
-    println!("near-optimal mean return over the ten evaluation starts of each training seed:");
+    match objective {
+        Objective::Episode => println!(
+            "near-optimal mean return over the ten evaluation starts of each training seed:"
+        ),
+        Objective::Discounted(g) => println!(
+            "undiscounted return of the discount-{g} optimal controller over the ten evaluation starts of each training seed:"
+        ),
+    }
     let mut means = Vec::new();
     for seed in 0..6u64 {
         let returns: Vec<f64> = (0..10)
-            .map(|i| episode(&values, 1_000_000 + 1000 * seed + i))
+            .map(|i| episode(objective, &values, 1_000_000 + 1000 * seed + i))
             .collect();
         let mean = returns.iter().sum::<f64>() / returns.len() as f64;
         means.push(mean);
@@ -158,7 +239,7 @@ fn main() {
     }
     println!("  seeds 0-4: {:.1}", means[..5].iter().sum::<f64>() / 5.0);
     let common: f64 = (0..100)
-        .map(|i| episode(&values, 5_000_000 + i))
+        .map(|i| episode(objective, &values, 5_000_000 + i))
         .sum::<f64>()
         / 100.0;
     println!("100 common starts (`evaluate --seed 5000000 --episodes 100`): {common:.1}");
