@@ -344,8 +344,14 @@ mod tests {
         other[1].eval.as_mut().unwrap().mean_return = -250.0;
         points.extend(other);
         let table = final_evaluations(&points, Reached::Level(-200.0), &[2000]);
-        assert!(table.contains("| trpo | 2 | -170.0 | 2.0k | 3.0 s |"), "{table}");
-        assert!(table.contains("| trpo | 3 | -170.0 | 3.0k | 3.0 s |"), "{table}");
+        assert!(
+            table.contains("| trpo | 2 | -170.0 | 2.0k | 3.0 s |"),
+            "{table}"
+        );
+        assert!(
+            table.contains("| trpo | 3 | -170.0 | 3.0k | 3.0 s |"),
+            "{table}"
+        );
         assert!(
             table.contains("| **trpo** | mean | **-170.0** | 2 of 2; 1 of 2 by 2.0k | 3.0 s |"),
             "{table}"

@@ -23,14 +23,11 @@ impl CatalogEnv for PendulumEnv {
     }
 
     /// Its preset ([`Pendulum::preset`]: gamma 0.95, GAE 0.95, batches of 1000 steps, a
-    /// 64 x 64 policy), the algorithms' small-task settings and an MLP value baseline; TRPO's
-    /// policy explores with gSDE (`pendulum_gsde_policy`), PPO is `pendulum_ppo` (below).
+    /// 64 x 64 policy), the algorithms' small-task settings and an MLP value baseline; TRPO
+    /// is `pendulum_trpo` and PPO `pendulum_ppo` (below), both exploring with gSDE.
     fn defaults(&self, _: &NoOptions) -> EnvDefaults {
         EnvDefaults {
-            trpo: rl_algos::TrpoConfig::for_env(rl_core::PolicyGradientConfig {
-                policy: pendulum_gsde_policy(),
-                ..Pendulum::preset()
-            }),
+            trpo: pendulum_trpo(),
             ppo: pendulum_ppo(),
             ..EnvDefaults::for_env(Pendulum::preset())
         }
@@ -54,6 +51,26 @@ fn pendulum_gsde_policy() -> rl_core::GaussianMlpConfig {
         exploration: rl_core::policy::Exploration::StateDependent { resample_every: 4 },
         ..Pendulum::preset().policy
     }
+}
+
+/// TRPO on Pendulum-v1: the small-task settings (KL radius 0.01) on batches of 1000 steps,
+/// with gamma 0.98 and GAE 0.9, and the gSDE policy's noise held for 8 steps. Why not the
+/// preset's gamma 0.95: the evaluation scores the undiscounted 200-step return, and even
+/// the best policy for gamma 0.95 scores -166 over seeds 0-4's evaluation starts, -202 on
+/// seed 0's (`examples/pendulum_optimum.rs --discount 0.95`); at 0.98 that bound is -156.
+/// Measured on 15 seeds against the earlier gamma 0.95 / GAE 0.95 / 4 steps (docs/results.md,
+/// "Pendulum-v1").
+fn pendulum_trpo() -> rl_algos::TrpoConfig {
+    let mut common = rl_core::PolicyGradientConfig {
+        policy: rl_core::GaussianMlpConfig {
+            exploration: rl_core::policy::Exploration::StateDependent { resample_every: 8 },
+            ..pendulum_gsde_policy()
+        },
+        ..Pendulum::preset()
+    };
+    common.advantage.discount = 0.98;
+    common.advantage.gae_lambda = 0.9;
+    rl_algos::TrpoConfig::for_env(common)
 }
 
 /// PPO on Pendulum-v1: RL Zoo's PPO update for it (GAE 0.95, Adam at 1e-3, clip 0.2) and its
