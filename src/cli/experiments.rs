@@ -61,11 +61,12 @@ macro_rules! locomotion {
 }
 
 const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
+const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 15] = [
+pub const EXPERIMENTS: [Experiment; 17] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -75,6 +76,38 @@ pub const EXPERIMENTS: [Experiment; 15] = [
         steps: None,
         eval_every: Some(1),
         sets: &[],
+        tables: &[Table::FinalEvaluations(
+            Reached::Level(-200.0),
+            &[40_000, 80_000],
+        )],
+    },
+    Experiment {
+        id: "pendulum-trpo-seeds",
+        title: "Pendulum-v1, TRPO on the preset (gamma 0.98, GAE 0.9, gSDE noise held 8 steps), 100k env steps, seeds 0-14",
+        preset: "pendulum.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &FIFTEEN_SEEDS,
+        steps: None,
+        eval_every: Some(1),
+        sets: &[],
+        tables: &[Table::FinalEvaluations(
+            Reached::Level(-200.0),
+            &[40_000, 80_000],
+        )],
+    },
+    Experiment {
+        id: "pendulum-trpo-before",
+        title: "Pendulum-v1, TRPO on the preset before 2026-12-22 (gamma 0.95, GAE 0.95, gSDE noise held 4 steps), 100k env steps, seeds 0-14",
+        preset: "pendulum.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &FIFTEEN_SEEDS,
+        steps: None,
+        eval_every: Some(1),
+        sets: &[
+            "trpo.advantage.discount=0.95",
+            "trpo.advantage.gae_lambda=0.95",
+            r#"trpo.policy.exploration={"kind":"state_dependent","resample_every":4}"#,
+        ],
         tables: &[Table::FinalEvaluations(
             Reached::Level(-200.0),
             &[40_000, 80_000],
