@@ -12,6 +12,10 @@
 //! perfect optimiser of that objective would be evaluated at. At `G` 0.95 that is about 16
 //! below the undiscounted optimum over seeds 0-4 (docs/results.md, "Pendulum-v1").
 //!
+//! With `-- --starts` it prints the evaluation starts themselves, one `reset_seed angle
+//! speed` line each (seeds 0-14's ten, then the 100 common ones), for scoring another
+//! library's policy from the same states (`scripts/peer/sb3_pendulum.py`).
+//!
 //! The grid's value function is interpolated, so the controller is near-optimal, not optimal:
 //! its returns are lower bounds of the best achievable (one degree and 0.05 rad/s cells, 41
 //! torques; halving the resolution changes the means by under 6).
@@ -185,24 +189,41 @@ fn episode(objective: Objective, values: &[Vec<f32>], seed: u64) -> f64 {
     total
 }
 
-/// `--discount G` from the command line, checked to lie in (0, 1).
-fn objective() -> Result<Objective, String> {
+/// The reset seeds of the evaluation starts: ten per training seed 0-14, then the 100 common
+/// ones.
+fn start_seeds() -> impl Iterator<Item = u64> {
+    (0..15u64)
+        .flat_map(|seed| (0..10).map(move |i| 1_000_000 + 1000 * seed + i))
+        .chain(5_000_000..5_000_100)
+}
+
+/// `--discount G` from the command line, checked to lie in (0, 1); `None` for `--starts`.
+fn objective() -> Result<Option<Objective>, String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.as_slice() {
-        [] => Ok(Objective::Episode),
+        [] => Ok(Some(Objective::Episode)),
+        [flag] if flag == "--starts" => Ok(None),
         [flag, value] if flag == "--discount" => match value.parse::<f32>() {
-            Ok(g) if g > 0.0 && g < 1.0 => Ok(Objective::Discounted(g)),
+            Ok(g) if g > 0.0 && g < 1.0 => Ok(Some(Objective::Discounted(g))),
             _ => Err(format!("--discount: {value:?} is not a number in (0, 1)")),
         },
         _ => Err(format!(
-            "unexpected arguments {args:?}; usage: pendulum_optimum [--discount G]"
+            "unexpected arguments {args:?}; usage: pendulum_optimum [--discount G | --starts]"
         )),
     }
 }
 
 fn main() {
     let objective = match objective() {
-        Ok(o) => o,
+        Ok(Some(o)) => o,
+        Ok(None) => {
+            for seed in start_seeds() {
+                let mut env = Pendulum::new();
+                env.reset(Some(seed));
+                println!("{seed} {:?} {:?}", env.state[0], env.state[1]);
+            }
+            return;
+        }
         Err(message) => {
             eprintln!("pendulum_optimum: {message}");
             std::process::exit(2);
