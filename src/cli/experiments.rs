@@ -66,7 +66,7 @@ const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 17] = [
+pub const EXPERIMENTS: [Experiment; 19] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -125,6 +125,35 @@ pub const EXPERIMENTS: [Experiment; 17] = [
         tables: &[
             Table::Summary,
             Table::FinalEvaluations(Reached::Success, &[]),
+        ],
+    },
+    Experiment {
+        id: "reinforce-tuned",
+        title: "cassie-stand, operational space, the tuned preset's reinforce section, REINFORCE, 450k env steps, seeds 0-2",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Reinforce],
+        seeds: &THREE_SEEDS,
+        steps: None,
+        eval_every: Some(5),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[]),
+        ],
+    },
+    Experiment {
+        id: "ppo-operational-space",
+        title: "cassie-stand, operational space, the tuned preset's ppo section, PPO, 1M env steps, seeds 0-2",
+        preset: "cassie-operational-space-tuned.json",
+        algos: &[Algorithm::Ppo],
+        seeds: &THREE_SEEDS,
+        steps: Some(1_000_000),
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[500_000, 1_000_000]),
+            Table::Collapse,
         ],
     },
     Experiment {
