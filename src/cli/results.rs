@@ -293,6 +293,51 @@ fn utc_date(unix_seconds: u64) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use rl_runner::{Overrides, RunSettings};
+
+    /// An experiment's preset with its `--set`s applied, resolved as `compare` resolves it.
+    fn settings_of(id: &str, catalog: &EnvCatalog) -> rl_core::Result<RunSettings> {
+        let experiment = EXPERIMENTS.iter().find(|e| e.id == id).unwrap();
+        let mut config = RunConfig::from_embedded(&PRESETS, experiment.preset)?;
+        let sets: Vec<String> = experiment.sets.iter().map(|s| (*s).to_string()).collect();
+        super::super::args::apply_sets(&mut config, &sets)?;
+        RunSettings::resolve(catalog, &config, &Overrides::default())
+    }
+
+    #[test]
+    fn every_experiment_resolves_with_its_sets() {
+        let catalog = EnvCatalog::builtin();
+        for experiment in &EXPERIMENTS {
+            let config = RunConfig::from_embedded(&PRESETS, experiment.preset).unwrap();
+            let name = config.env().name.clone().unwrap_or_default();
+            if catalog.get(&name).is_err() {
+                continue; // a MuJoCo task in a build without the `mujoco` feature
+            }
+            if let Err(e) = settings_of(experiment.id, &catalog) {
+                panic!("{}: {e}", experiment.id);
+            }
+        }
+    }
+
+    #[test]
+    fn the_pendulum_comparison_differs_from_the_preset_in_its_three_sets() {
+        let catalog = EnvCatalog::builtin();
+        let now = settings_of("pendulum-trpo-seeds", &catalog).unwrap().trpo;
+        let before = settings_of("pendulum-trpo-before", &catalog).unwrap().trpo;
+        assert_eq!(now.common.advantage.discount, 0.98);
+        assert_eq!(before.common.advantage.discount, 0.95);
+        assert_eq!(before.common.advantage.gae_lambda, 0.95);
+        assert_eq!(
+            before.common.policy.exploration,
+            rl_core::policy::Exploration::StateDependent { resample_every: 4 }
+        );
+        let mut undone = before.clone();
+        undone.common.advantage = now.common.advantage;
+        undone.common.policy.exploration = now.common.policy.exploration;
+        assert_eq!(undone, now);
+    }
+
     #[test]
     fn dates_are_utc_calendar_days() {
         assert_eq!(super::utc_date(0), "1970-01-01");
