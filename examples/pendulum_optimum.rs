@@ -168,10 +168,10 @@ fn episode(objective: Objective, values: &[Vec<f32>], seed: u64) -> f64 {
     let state_of = |o: &[f32]| [f64::from(o[1]).atan2(f64::from(o[0])), f64::from(o[2])];
     let mut env = Pendulum::new();
     let mut state = state_of(&env.reset(Some(seed)));
+    let gamma = f64::from(objective.discount());
     let mut total = 0.0;
     for step in 0..HORIZON {
         let to_go = objective.to_go(values, HORIZON - step);
-        let gamma = f64::from(objective.discount());
         let best = (0..201)
             .map(|k| {
                 let u = torque(k, 201);
@@ -189,12 +189,17 @@ fn episode(objective: Objective, values: &[Vec<f32>], seed: u64) -> f64 {
     total
 }
 
-/// The reset seeds of the evaluation starts: ten per training seed 0-14, then the 100 common
-/// ones.
+/// The reset seeds of a training seed's ten evaluation episodes (`train` and `compare`).
+fn evaluation_starts(seed: u64) -> impl Iterator<Item = u64> {
+    (0..10).map(move |i| 1_000_000 + 1000 * seed + i)
+}
+
+/// The reset seeds of the 100 common starts (`evaluate --seed 5000000 --episodes 100`).
+const COMMON_STARTS: std::ops::Range<u64> = 5_000_000..5_000_100;
+
+/// The reset seeds `--starts` prints: training seeds 0-14's, then the common ones.
 fn start_seeds() -> impl Iterator<Item = u64> {
-    (0..15u64)
-        .flat_map(|seed| (0..10).map(move |i| 1_000_000 + 1000 * seed + i))
-        .chain(5_000_000..5_000_100)
+    (0..15u64).flat_map(evaluation_starts).chain(COMMON_STARTS)
 }
 
 /// `--discount G` from the command line, checked to lie in (0, 1); `None` for `--starts`.
@@ -250,8 +255,8 @@ fn main() {
     }
     let mut means = Vec::new();
     for seed in 0..6u64 {
-        let returns: Vec<f64> = (0..10)
-            .map(|i| episode(objective, &values, 1_000_000 + 1000 * seed + i))
+        let returns: Vec<f64> = evaluation_starts(seed)
+            .map(|start| episode(objective, &values, start))
             .collect();
         let mean = returns.iter().sum::<f64>() / returns.len() as f64;
         means.push(mean);
@@ -259,9 +264,9 @@ fn main() {
         println!("  seed {seed}: {mean:8.1}   ({})", each.join(" "));
     }
     println!("  seeds 0-4: {:.1}", means[..5].iter().sum::<f64>() / 5.0);
-    let common: f64 = (0..100)
-        .map(|i| episode(objective, &values, 5_000_000 + i))
+    let common: f64 = COMMON_STARTS
+        .map(|start| episode(objective, &values, start))
         .sum::<f64>()
-        / 100.0;
+        / COMMON_STARTS.count() as f64;
     println!("100 common starts (`evaluate --seed 5000000 --episodes 100`): {common:.1}");
 }

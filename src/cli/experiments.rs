@@ -60,6 +60,39 @@ macro_rules! locomotion {
     };
 }
 
+/// Pendulum's tables: final evaluations, and which seeds reach -200 by 40k and 80k steps
+/// (issues #20 and #23).
+const PENDULUM_TABLES: &[Table] = &[Table::FinalEvaluations(
+    Reached::Level(-200.0),
+    &[40_000, 80_000],
+)];
+
+/// A 450k-step stand's tables: the suite's summary and the per-seed final evaluations.
+const STAND_TABLES: &[Table] = &[
+    Table::Summary,
+    Table::FinalEvaluations(Reached::Success, &[]),
+];
+
+/// TRPO on Pendulum-v1's preset over 15 seeds, with `sets` over it: the preset checked on
+/// seeds it was not tuned on, beside the one before it.
+const fn pendulum_trpo_seeds(
+    id: &'static str,
+    title: &'static str,
+    sets: &'static [&'static str],
+) -> Experiment {
+    Experiment {
+        id,
+        title,
+        preset: "pendulum.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &FIFTEEN_SEEDS,
+        steps: None,
+        eval_every: Some(1),
+        sets,
+        tables: PENDULUM_TABLES,
+    }
+}
+
 const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
@@ -76,43 +109,22 @@ pub const EXPERIMENTS: [Experiment; 19] = [
         steps: None,
         eval_every: Some(1),
         sets: &[],
-        tables: &[Table::FinalEvaluations(
-            Reached::Level(-200.0),
-            &[40_000, 80_000],
-        )],
+        tables: PENDULUM_TABLES,
     },
-    Experiment {
-        id: "pendulum-trpo-seeds",
-        title: "Pendulum-v1, TRPO on the preset (gamma 0.98, GAE 0.9, gSDE noise held 8 steps), 100k env steps, seeds 0-14",
-        preset: "pendulum.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &FIFTEEN_SEEDS,
-        steps: None,
-        eval_every: Some(1),
-        sets: &[],
-        tables: &[Table::FinalEvaluations(
-            Reached::Level(-200.0),
-            &[40_000, 80_000],
-        )],
-    },
-    Experiment {
-        id: "pendulum-trpo-before",
-        title: "Pendulum-v1, TRPO on the preset before 2026-12-22 (gamma 0.95, GAE 0.95, gSDE noise held 4 steps), 100k env steps, seeds 0-14",
-        preset: "pendulum.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &FIFTEEN_SEEDS,
-        steps: None,
-        eval_every: Some(1),
-        sets: &[
+    pendulum_trpo_seeds(
+        "pendulum-trpo-seeds",
+        "Pendulum-v1, TRPO on the preset (gamma 0.98, GAE 0.9, gSDE noise held 8 steps), 100k env steps, seeds 0-14",
+        &[],
+    ),
+    pendulum_trpo_seeds(
+        "pendulum-trpo-before",
+        "Pendulum-v1, TRPO on the preset before 2026-12-22 (gamma 0.95, GAE 0.95, gSDE noise held 4 steps), 100k env steps, seeds 0-14",
+        &[
             "trpo.advantage.discount=0.95",
             "trpo.advantage.gae_lambda=0.95",
             r#"trpo.policy.exploration={"kind":"state_dependent","resample_every":4}"#,
         ],
-        tables: &[Table::FinalEvaluations(
-            Reached::Level(-200.0),
-            &[40_000, 80_000],
-        )],
-    },
+    ),
     Experiment {
         id: "main-job",
         title: "cassie-stand, operational space, the tuned preset (the main job), TRPO, 450k env steps, seeds 0-5",
@@ -122,10 +134,7 @@ pub const EXPERIMENTS: [Experiment; 19] = [
         steps: None,
         eval_every: Some(5),
         sets: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[]),
-        ],
+        tables: STAND_TABLES,
     },
     Experiment {
         id: "reinforce-tuned",
@@ -136,10 +145,7 @@ pub const EXPERIMENTS: [Experiment; 19] = [
         steps: None,
         eval_every: Some(5),
         sets: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[]),
-        ],
+        tables: STAND_TABLES,
     },
     Experiment {
         id: "ppo-operational-space",
