@@ -15,6 +15,9 @@ pub enum Table {
     Summary,
     /// Issue #23's criterion: no collapse after success.
     Collapse,
+    /// Per final policy, `robustness`' sweep (reset noise 1x, 10x, 100x; pushes at step 200
+    /// in steps of 2 N s up to this many N s each way).
+    Robustness(f64),
 }
 
 /// One experiment of docs/results.md.
@@ -73,6 +76,18 @@ const STAND_TABLES: &[Table] = &[
     Table::FinalEvaluations(Reached::Success, &[]),
 ];
 
+/// The largest push (N s) the robustness tables try each way: past every stance's margin so
+/// far (at most 14 N s).
+const ROBUSTNESS_MAX_IMPULSE: f64 = 20.0;
+
+/// A 3M-step torque stand's tables: the summary, the final evaluations with who stood by 1M
+/// and 2M, and the robustness of the final policies.
+const TORQUE_TABLES: &[Table] = &[
+    Table::Summary,
+    Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+    Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+];
+
 /// TRPO on Pendulum-v1's preset over 15 seeds, with `sets` over it: the preset checked on
 /// seeds it was not tuned on, beside the one before it.
 const fn pendulum_trpo_seeds(
@@ -99,7 +114,7 @@ const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 19] = [
+pub const EXPERIMENTS: [Experiment; 20] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -134,7 +149,26 @@ pub const EXPERIMENTS: [Experiment; 19] = [
         steps: None,
         eval_every: Some(5),
         sets: &[],
-        tables: STAND_TABLES,
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[]),
+            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+        ],
+    },
+    Experiment {
+        id: "pushed",
+        title: "cassie-stand, operational space, the push-trained preset (one push of 2-14 N s either way per episode, in training and evaluation), TRPO, 2M env steps, seeds 0-2",
+        preset: "cassie-operational-space-pushed.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &THREE_SEEDS,
+        steps: Some(2_000_000),
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+        ],
     },
     Experiment {
         id: "reinforce-tuned",
@@ -215,10 +249,7 @@ pub const EXPERIMENTS: [Experiment; 19] = [
         steps: None,
         eval_every: Some(10),
         sets: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
-        ],
+        tables: TORQUE_TABLES,
     },
     Experiment {
         id: "torque-ppo-trpo",
@@ -229,10 +260,7 @@ pub const EXPERIMENTS: [Experiment; 19] = [
         steps: Some(3_000_000),
         eval_every: Some(10),
         sets: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
-        ],
+        tables: TORQUE_TABLES,
     },
     Experiment {
         id: "inverted-pendulum",

@@ -10,10 +10,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use rl_runner::EnvCatalog;
 use rl_runner::config::RunConfig;
+use rl_runner::robustness::{RobustnessReport, Sweep};
 use rl_runner::run_dir::RunDirectory;
 use rl_runner::seed_tables::{collapse_criterion, final_evaluations};
 
-use super::args::{EnvArgs, command_line};
+use super::args::{EnvArgs, command_line, load_policy};
 use super::compare::{CompareArgs, compare_config};
 use super::experiments::{EXPERIMENTS, Experiment, Table};
 use super::output::say;
@@ -106,7 +107,7 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
             );
             return Ok(());
         }
-        let path = write_experiment(experiment, &plan, &dir, &args, &stamp)?;
+        let path = write_experiment(experiment, &plan, &dir, &args, &stamp, catalog)?;
         say!("written: {}", path.display());
     }
     Ok(())
@@ -170,6 +171,7 @@ fn write_experiment(
     dir: &Path,
     args: &ResultsArgs,
     stamp: &Stamp,
+    catalog: &EnvCatalog,
 ) -> Result<PathBuf, Box<dyn std::error::Error>> {
     let points = rl_runner::progress::read_csv(&dir.join("curves.csv"), "")?;
     let mut text = format!(
@@ -206,6 +208,9 @@ fn write_experiment(
                 rl_runner::suite::markdown(&rl_runner::suite::rows(experiment.id, &points))
             }
             Table::Collapse => collapse_criterion(&points),
+            Table::Robustness(max_impulse) => {
+                robustness_table(experiment, plan, dir, catalog, max_impulse, args.quick)?
+            }
         });
         text.push('\n');
     }
@@ -237,6 +242,52 @@ fn write_experiment(
     let path = args.out.join(format!("{}.md", experiment.id));
     rl_runner::run_dir::write_file(&path, text.as_bytes())?;
     Ok(path)
+}
+
+/// `robustness`' sweep of every final policy of the experiment (in its run directory's
+/// `policies/`), on the env each was trained on, one row per policy.
+fn robustness_table(
+    experiment: &Experiment,
+    plan: &Plan,
+    dir: &Path,
+    catalog: &EnvCatalog,
+    max_impulse: f64,
+    quick: bool,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let sweep = Sweep {
+        episodes: if quick { 1 } else { 10 },
+        seed: 0,
+        noise_scales: vec![1.0, 10.0, 100.0],
+        push_step: 200,
+        max_impulse,
+        impulse_step: 2.0,
+    };
+    let mut text = format!(
+        "Robustness of the final policies (`cargo xtask robustness --checkpoint P --max-impulse \
+         {max_impulse}`: {} episodes per setting, survived when {:.0} % run full length):\n\n",
+        sweep.episodes,
+        100.0 * rl_runner::robustness::SURVIVAL_FRACTION
+    );
+    let mut first = true;
+    for algo in experiment.algos {
+        for seed in &plan.seeds {
+            let path = dir
+                .join("policies")
+                .join(format!("{}-seed{seed}.json", algo.name()));
+            let (policy, trained_on) = load_policy(catalog, &path)?;
+            let env = EnvArgs::default().over(catalog, trained_on.as_ref())?;
+            let entry = catalog.get(&env.name)?;
+            say!("robustness of {} ...", path.display());
+            let report = rl_runner::robustness::measure(entry, &env.options, &policy, &sweep)?;
+            if first {
+                let metric = entry.metrics().first().map(|m| m.name);
+                text.push_str(&RobustnessReport::markdown_head(&sweep, metric));
+                first = false;
+            }
+            text.push_str(&report.markdown_row(&format!("{} seed {seed}", algo.name()), &sweep));
+        }
+    }
+    Ok(text)
 }
 
 /// Where and when the tables were made.

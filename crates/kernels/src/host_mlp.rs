@@ -143,6 +143,11 @@ pub struct MlpPasses {
 }
 
 impl MlpPasses {
+    /// The number of rows of the last forward pass.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
     /// The input of layer `i` in the last forward pass, `[rows, fan_in]` row-major: the batch
     /// for `i = 0`, then each hidden layer's tanh output (for the last layer: the network's
     /// last hidden features).

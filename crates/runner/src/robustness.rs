@@ -176,3 +176,130 @@ impl fmt::Display for RobustnessReport {
         )
     }
 }
+
+impl RobustnessReport {
+    /// The head of a Markdown table of [`RobustnessReport::markdown_row`]s from `sweep`,
+    /// whose first column names the policy: per reset-noise multiple the fraction of
+    /// full-length episodes and the env's first metric (`metric`, if it has one), then the
+    /// largest push survived each way. The 1x column is the task as trained, its own random
+    /// pushes included where it has them.
+    ///
+    /// ```
+    /// use rl_runner::robustness::{RobustnessReport, Sweep};
+    /// let sweep = Sweep {
+    ///     episodes: 10,
+    ///     seed: 0,
+    ///     noise_scales: vec![1.0, 10.0],
+    ///     push_step: 200,
+    ///     max_impulse: 14.0,
+    ///     impulse_step: 2.0,
+    /// };
+    /// let head = RobustnessReport::markdown_head(&sweep, Some("HeightError"));
+    /// assert!(head.starts_with("| policy | as trained (noise 1x): full length, HeightError | noise 10x |"));
+    /// ```
+    pub fn markdown_head(sweep: &Sweep, metric: Option<&str>) -> String {
+        let what = metric.map_or("full length".to_string(), |m| format!("full length, {m}"));
+        let columns: Vec<String> = sweep
+            .noise_scales
+            .iter()
+            .enumerate()
+            .map(|(i, &scale)| {
+                let name = if scale == 1.0 {
+                    "as trained (noise 1x)".to_string()
+                } else {
+                    format!("noise {scale}x")
+                };
+                if i == 0 {
+                    format!("{name}: {what}")
+                } else {
+                    name
+                }
+            })
+            .collect();
+        format!(
+            "| policy | {} | largest push survived at step {}, forward | backward |\n|---|{}---:|---:|\n",
+            columns.join(" | "),
+            sweep.push_step,
+            "---|".repeat(columns.len()),
+        )
+    }
+
+    /// One row under [`RobustnessReport::markdown_head`] for the policy `label`: e.g.
+    /// `| seed 0 | 100 %, 0.003 | ... | 12 N s | < 2 N s |` (a push survived by none of the
+    /// sizes tried reads `< ` the smallest).
+    pub fn markdown_row(&self, label: &str, sweep: &Sweep) -> String {
+        let cells: Vec<String> = self
+            .reset_noise
+            .iter()
+            .map(|r| {
+                let full = format!("{:.0} %", 100.0 * r.full_length_fraction);
+                match r.metrics.first() {
+                    Some((_, value)) => format!("{full}, {value:.3}"),
+                    None => full,
+                }
+            })
+            .collect();
+        let impulse = |largest: f64| {
+            if largest > 0.0 {
+                format!("{largest} N s")
+            } else {
+                format!("< {} N s", sweep.impulse_step)
+            }
+        };
+        format!(
+            "| {label} | {} | {} | {} |\n",
+            cells.join(" | "),
+            impulse(self.largest_forward_impulse),
+            impulse(self.largest_backward_impulse)
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setting(scale: f64, push: Option<(usize, f64)>, full: f64) -> SettingResult {
+        SettingResult {
+            perturbation: Perturbation {
+                reset_noise_scale: scale,
+                push,
+            },
+            full_length_fraction: full,
+            metrics: vec![("HeightError".into(), 0.0234)],
+            mean_return: 900.0,
+        }
+    }
+
+    #[test]
+    fn a_markdown_row_has_a_cell_per_noise_scale_and_both_pushes() {
+        let sweep = Sweep {
+            episodes: 10,
+            seed: 0,
+            noise_scales: vec![1.0, 10.0, 100.0],
+            push_step: 200,
+            max_impulse: 14.0,
+            impulse_step: 2.0,
+        };
+        let report = RobustnessReport {
+            reset_noise: vec![
+                setting(1.0, None, 1.0),
+                setting(10.0, None, 0.9),
+                setting(100.0, None, 0.3),
+            ],
+            pushes: vec![setting(1.0, Some((200, 2.0)), 1.0)],
+            largest_forward_impulse: 12.0,
+            largest_backward_impulse: 0.0,
+        };
+        let head = RobustnessReport::markdown_head(&sweep, Some("HeightError"));
+        let row = report.markdown_row("seed 0", &sweep);
+        assert_eq!(
+            row,
+            "| seed 0 | 100 %, 0.023 | 90 %, 0.023 | 30 %, 0.023 | 12 N s | < 2 N s |\n"
+        );
+        let columns = |line: &str| line.matches('|').count();
+        for line in head.lines() {
+            assert_eq!(columns(line), columns(&row), "{line}");
+        }
+    }
+}

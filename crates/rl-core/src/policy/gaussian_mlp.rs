@@ -420,40 +420,59 @@ impl super::FisherVectorProduct for GaussianMlpPolicy {
         // J v comes from a forward-mode pass, J^T u from the reverse pass, both at the network's
         // activations, which are computed once for all the products of a solve.
         let input = self.network_input(observations.without_autodiff());
-        let (inv_var, std_block) = self.fisher_parts(&input);
         if rl_kernels::is_ndarray_f32(&input) {
-            host_fisher_operator(&self.mean_network, input, inv_var, std_block)
+            self.host_fisher_operator(input)
         } else {
-            tensor_fisher_operator(self.mean_network.clone(), input, inv_var, std_block)
+            self.tensor_fisher_operator(input)
         }
     }
 }
 
 impl GaussianMlpPolicy {
-    /// What the Fisher product needs beyond the network at its (filtered) `input`: the
-    /// inverse variances (`[1, action]`, or `[N, action]` with gSDE) and the log-std block.
-    fn fisher_parts(&self, input: &Tensor<2>) -> (Tensor<2>, StdBlock) {
+    /// The Fisher operator at the network's (filtered) `input` on the host ([`HostMlp`]):
+    /// the same products, to the bit, as [`Self::tensor_fisher_operator`] computes on
+    /// burn-ndarray, without a tensor per operation.
+    fn host_fisher_operator(&self, input: Tensor<2>) -> super::FisherOperator {
+        let rows = input.dims()[0];
+        let host = HostMlp::of(&self.mean_network.layers);
+        let mut passes = MlpPasses::default();
+        host.forward(&to_vec_f32(input), rows, &mut passes);
+        // The host pass's activations serve both the products and the gSDE features.
+        let (inv_var, std_block) = self.fisher_parts(passes.layer_input(host.depth() - 1), rows);
+        let (n_mean, action_dim) = (self.mean_network.num_params(), self.action_dim());
+        host_fisher_operator(host, passes, n_mean, action_dim, inv_var, std_block)
+    }
+
+    /// The Fisher operator at the network's (filtered) `input` in tensor operations, on any
+    /// backend.
+    fn tensor_fisher_operator(&self, input: Tensor<2>) -> super::FisherOperator {
+        let (rows, device) = (input.dims()[0], input.device());
+        let layer_inputs = self.mean_network.layer_inputs(input);
+        let features = to_vec_f32(layer_inputs.last().expect("the input is there").clone());
+        let (inv_var, std_block) = self.fisher_parts(&features, rows);
+        let action_dim = self.action_dim();
+        let inv_var =
+            crate::tensor::matrix(&inv_var, inv_var.len() / action_dim, action_dim, &device);
+        tensor_fisher_operator(self.mean_network.clone(), layer_inputs, inv_var, std_block)
+    }
+
+    /// What the Fisher product needs beyond the network, given its last hidden `features`
+    /// (`[rows, latent]`) at the (filtered) input: the inverse variances (one row of
+    /// `action_dim`, or with gSDE one per input row) and the log-std block.
+    fn fisher_parts(&self, features: &[f32], rows: usize) -> (Vec<f32>, StdBlock) {
         match self.config.exploration {
             Exploration::Independent => (
-                self.log_std
-                    .val()
-                    .without_autodiff()
-                    .mul_scalar(-2.0)
-                    .exp()
-                    .reshape([1, self.action_dim()]),
+                to_vec_f32(self.log_std.val().without_autodiff().mul_scalar(-2.0).exp()),
                 StdBlock::Identity,
             ),
             Exploration::StateDependent { .. } => {
-                let features = self.mean_network.layer_inputs(input.clone());
-                let features = to_vec_f32(features.last().expect("the input is there").clone());
                 let log_std = to_vec_f32(self.log_std.val());
-                let (rows, a) = (input.dims()[0], self.action_dim());
-                let variances = state_dependent_variances(&features, rows, &log_std, a);
-                let inv_var: Vec<f32> = variances.iter().map(|v| (1.0 / v) as f32).collect();
-                let inv_var = crate::tensor::matrix(&inv_var, rows, a, &input.device());
+                let a = self.action_dim();
+                let variances = state_dependent_variances(features, rows, &log_std, a);
+                let inv_var = variances.iter().map(|v| (1.0 / v) as f32).collect();
                 (
                     inv_var,
-                    StdBlock::state_dependent(&features, &log_std, &variances, a),
+                    StdBlock::state_dependent(features, &log_std, &variances, a),
                 )
             }
         }
@@ -467,6 +486,8 @@ enum StdBlock {
     StateDependent {
         /// Per row, the `[latent, action]` Jacobian of the log-stds (one column per dimension).
         jacobians: Vec<f64>,
+        /// The same entries by parameter: for each `(k, j)`, its entry in every row.
+        by_parameter: Vec<f64>,
         rows: usize,
         action_dim: usize,
     },
@@ -488,8 +509,16 @@ impl StdBlock {
             );
             jacobians.extend_from_slice(&row);
         }
+        let parameters = latent * a;
+        let mut by_parameter = vec![0.0; jacobians.len()];
+        for (i, g) in jacobians.chunks_exact(parameters.max(1)).enumerate() {
+            for (k, &gk) in g.iter().enumerate() {
+                by_parameter[k * rows + i] = gk;
+            }
+        }
         StdBlock::StateDependent {
             jacobians,
+            by_parameter,
             rows,
             action_dim: a,
         }
@@ -511,22 +540,33 @@ impl StdBlock {
             StdBlock::Identity => v.iter().map(|x| 2.0 * x).collect(),
             StdBlock::StateDependent {
                 jacobians,
+                by_parameter,
                 rows,
                 action_dim,
             } => {
-                let mut out = vec![0.0; v.len()];
-                let mut g_v = vec![0.0; *action_dim];
-                for g in jacobians.chunks_exact(v.len()) {
-                    // (G v)_j = sum_k G[(k, j)] v[(k, j)], then G^T of it.
-                    g_v.iter_mut().for_each(|x| *x = 0.0);
-                    for (k, (&gk, &vk)) in g.iter().zip(v).enumerate() {
-                        g_v[k % action_dim] += gk * vk;
-                    }
-                    for (k, (o, &gk)) in out.iter_mut().zip(g).enumerate() {
-                        *o += gk * g_v[k % action_dim];
+                let (n, a, rows) = (v.len(), *action_dim, (*rows).max(1));
+                // (G_i v)_j = sum_k G_i[(k, j)] v[(k, j)] for every row i, kept as
+                // `g_v[j * rows + i]`: each sum taken in the order of k, but k outermost, so
+                // that the rows' sums (independent) advance together, a vector at a time,
+                // instead of one chain of additions per row.
+                let mut g_v = vec![0.0; rows * a];
+                for (k, (&vk, column)) in v.iter().zip(by_parameter.chunks_exact(rows)).enumerate()
+                {
+                    let j = k % a;
+                    for (sum, &gk) in g_v[j * rows..(j + 1) * rows].iter_mut().zip(column) {
+                        *sum += gk * vk;
                     }
                 }
-                let scale = 2.0 / *rows as f64;
+                // Then G_i^T of it, summed over the rows in order.
+                let mut out = vec![0.0; n];
+                for (i, g) in jacobians.chunks_exact(n).enumerate() {
+                    for (o_row, g_row) in out.chunks_exact_mut(a).zip(g.chunks_exact(a)) {
+                        for (j, (o, &gk)) in o_row.iter_mut().zip(g_row).enumerate() {
+                            *o += gk * g_v[j * rows + i];
+                        }
+                    }
+                }
+                let scale = 2.0 / rows as f64;
                 out.iter_mut().for_each(|x| *x *= scale);
                 out
             }
@@ -534,20 +574,18 @@ impl StdBlock {
     }
 }
 
-/// [`GaussianMlpPolicy::fisher_operator`] in tensor operations, on any backend, at the
-/// network's input `input` with `inv_var = exp(-2 log_std)` as a `[1, action_dim]` row (or
-/// `[N, action_dim]` with gSDE).
+/// The tensor Fisher operator at the network's layer inputs ([`Mlp::layer_inputs`]) with
+/// `inv_var = exp(-2 log_std)` as a `[1, action_dim]` row (or `[N, action_dim]` with gSDE).
 fn tensor_fisher_operator(
     network: Mlp,
-    input: Tensor<2>,
+    layer_inputs: Vec<Tensor<2>>,
     inv_var: Tensor<2>,
     std_block: StdBlock,
 ) -> super::FisherOperator {
     let n_mean = network.num_params();
     let [_, action_dim] = inv_var.dims();
     let n_std = std_block.len(action_dim);
-    let n = input.dims()[0];
-    let layer_inputs = network.layer_inputs(input);
+    let n = layer_inputs[0].dims()[0];
     Box::new(move |v: &[f64]| {
         assert_eq!(
             v.len(),
@@ -562,22 +600,18 @@ fn tensor_fisher_operator(
     })
 }
 
-/// [`tensor_fisher_operator`] on the host ([`HostMlp`]): the same products, to the bit, as
-/// the tensor passes compute on burn-ndarray, without a tensor per operation.
+/// The host Fisher operator after `host`'s forward pass `passes`, with `inv_var` one row of
+/// `action_dim` inverse variances (or with gSDE one per input row).
 fn host_fisher_operator(
-    network: &Mlp,
-    input: Tensor<2>,
-    inv_var: Tensor<2>,
+    host: HostMlp,
+    passes: MlpPasses,
+    n_mean: usize,
+    action_dim: usize,
+    inv_var: Vec<f32>,
     std_block: StdBlock,
 ) -> super::FisherOperator {
-    let [n, _] = input.dims();
-    let n_mean = network.num_params();
-    let action_dim = inv_var.dims()[1];
+    let n = passes.rows();
     let n_std = std_block.len(action_dim);
-    let inv_var = to_vec_f32(inv_var);
-    let host = HostMlp::of(&network.layers);
-    let mut passes = MlpPasses::default();
-    host.forward(&to_vec_f32(input), n, &mut passes);
     let scratch = RefCell::new((passes, host.gradient_buffers(), Vec::new()));
     // burn divides by the batch size as an f32 scalar.
     let count = n as f32;
@@ -674,16 +708,8 @@ mod tests {
                 .map(|_| rng.random_range(-2.0..2.0))
                 .collect();
             let input = matrix(&x, rows, obs_dim, &device);
-            let (inv_var, std_block) = policy.fisher_parts(&input);
-            let host = host_fisher_operator(
-                &policy.mean_network,
-                input.clone(),
-                inv_var.clone(),
-                std_block,
-            );
-            let (inv_var, std_block) = policy.fisher_parts(&input);
-            let tensor =
-                tensor_fisher_operator(policy.mean_network.clone(), input, inv_var, std_block);
+            let host = policy.host_fisher_operator(input.clone());
+            let tensor = policy.tensor_fisher_operator(input);
             for _ in 0..3 {
                 let v: Vec<f64> = (0..policy.num_params())
                     .map(|_| rng.random_range(-1.0..1.0))
