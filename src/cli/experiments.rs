@@ -18,6 +18,9 @@ pub enum Table {
     /// Per final policy, `robustness`' sweep (reset noise 1x, 10x, 100x; pushes at step 200
     /// in steps of 2 N s up to this many N s each way).
     Robustness(f64),
+    /// Per seed, the exploring return at these iterations and the last, the last policy
+    /// std and the final evaluation.
+    TrainingCourse(&'static [usize]),
 }
 
 /// One experiment of docs/results.md.
@@ -108,13 +111,41 @@ const fn pendulum_trpo_seeds(
     }
 }
 
+/// The study's own settings (`configs/cassie-<space>-study.json`), TRPO on seed 0 for 1M
+/// env steps: 67 of its 5000 iterations of 15000 steps (one run is 75M steps, hours here).
+const fn study(space: &'static str) -> Experiment {
+    let (id, title, preset) = match space.as_bytes() {
+        b"torque" => (
+            "study-torque",
+            "cassie-stand, torque space, the study's own settings, TRPO, 1M env steps, seed 0",
+            "cassie-torque-study.json",
+        ),
+        _ => (
+            "study-operational-space",
+            "cassie-stand, operational space, the study's own settings, TRPO, 1M env steps, seed 0",
+            "cassie-operational-space-study.json",
+        ),
+    };
+    Experiment {
+        id,
+        title,
+        preset,
+        algos: &[Algorithm::Trpo],
+        seeds: &[0],
+        steps: Some(1_000_000),
+        eval_every: Some(10),
+        sets: &[],
+        tables: &[Table::TrainingCourse(&[0, 20, 40, 60])],
+    }
+}
+
 const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 20] = [
+pub const EXPERIMENTS: [Experiment; 22] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -262,6 +293,8 @@ pub const EXPERIMENTS: [Experiment; 20] = [
         sets: &[],
         tables: TORQUE_TABLES,
     },
+    study("operational-space"),
+    study("torque"),
     Experiment {
         id: "inverted-pendulum",
         title: "InvertedPendulum-v5, TRPO and PPO, 300k env steps, seeds 0-2",

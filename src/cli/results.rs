@@ -12,7 +12,7 @@ use rl_runner::EnvCatalog;
 use rl_runner::config::RunConfig;
 use rl_runner::robustness::{RobustnessReport, Sweep};
 use rl_runner::run_dir::RunDirectory;
-use rl_runner::seed_tables::{collapse_criterion, final_evaluations};
+use rl_runner::seed_tables::{collapse_criterion, final_evaluations, training_course};
 
 use super::args::{EnvArgs, command_line, load_policy};
 use super::compare::{CompareArgs, compare_config};
@@ -208,6 +208,7 @@ fn write_experiment(
                 rl_runner::suite::markdown(&rl_runner::suite::rows(experiment.id, &points))
             }
             Table::Collapse => collapse_criterion(&points),
+            Table::TrainingCourse(iterations) => training_course(&points, iterations),
             Table::Robustness(max_impulse) => {
                 robustness_table(experiment, plan, dir, catalog, max_impulse, args.quick)?
             }

@@ -113,6 +113,69 @@ pub fn final_evaluations(points: &[CurvePoint], reached: Reached, deadlines: &[u
     out
 }
 
+/// A Markdown table with a row per (algorithm, seed): the exploring (batch) return at each
+/// of `iterations` and at the last, the policy std at the last, and the final evaluation:
+/// its return, full-length fraction, metrics and verdict. How a run climbs, where the
+/// evaluation alone says only where it ends (the study's own settings, say).
+///
+/// ```
+/// use rl_runner::seed_tables::training_course;
+/// let table = training_course(&[], &[0, 20]);
+/// assert!(table.starts_with("| algorithm | seed | exploring return, iteration 0 / 20 / last |"));
+/// ```
+pub fn training_course(points: &[CurvePoint], iterations: &[usize]) -> String {
+    let at: Vec<String> = iterations.iter().map(usize::to_string).collect();
+    let mut out = format!(
+        "| algorithm | seed | exploring return, iteration {} / last | policy std, last | final evaluation | full length | final metrics | succeeds |\n\
+         |---|---:|---|---:|---:|---:|---|---|\n",
+        at.join(" / ")
+    );
+    for run in by_run(points) {
+        let Some(last) = run.last() else { continue };
+        let mut returns: Vec<String> = iterations
+            .iter()
+            .map(|&i| {
+                run.iter()
+                    .find(|p| p.stats.iteration == i)
+                    .map_or("-".into(), |p| format!("{:.1}", p.stats.average_return))
+            })
+            .collect();
+        returns.push(format!(
+            "{:.1} (iteration {})",
+            last.stats.average_return, last.stats.iteration
+        ));
+        let eval = run.iter().rev().find_map(|p| p.eval.as_ref());
+        let (ret, full, metrics, verdict): (String, String, String, String) = eval.map_or_else(
+            || ("-".into(), "-".into(), "-".into(), "-".into()),
+            |e| {
+                let metrics: Vec<String> = e
+                    .metrics
+                    .iter()
+                    .map(|(n, v)| format!("{n} {v:.4}"))
+                    .collect();
+                (
+                    format!("{:.1}", e.mean_return),
+                    format!("{:.0} %", 100.0 * e.full_length_fraction),
+                    metrics.join(", "),
+                    match e.success {
+                        Some(true) => "yes".into(),
+                        Some(false) => "no".into(),
+                        None => "-".into(),
+                    },
+                )
+            },
+        );
+        out.push_str(&format!(
+            "| {} | {} | {} | {:.2} | {ret} | {full} | {metrics} | {verdict} |\n",
+            last.algorithm,
+            last.seed,
+            returns.join(" / "),
+            last.stats.average_policy_std,
+        ));
+    }
+    out
+}
+
 /// Env steps in thousands: `37.4k`.
 fn thousands(steps: usize) -> String {
     format!("{:.1}k", steps as f64 / 1000.0)
@@ -276,6 +339,21 @@ mod tests {
                 seconds: 0.0,
             }),
         }
+    }
+
+    #[test]
+    fn the_training_course_reads_the_listed_iterations_and_the_last() {
+        let run = [
+            point(0, 100.0, None),
+            point(1, 500.0, None),
+            point(2, 900.0, Some((950.0, true))),
+        ];
+        let table = training_course(&run, &[0, 1, 5]);
+        let row = table.lines().nth(2).unwrap();
+        assert_eq!(
+            row,
+            "| trpo | 2 | 100.0 / 500.0 / - / 900.0 (iteration 2) | 0.00 | 950.0 | 100 % |  | yes |"
+        );
     }
 
     #[test]
