@@ -440,7 +440,7 @@ impl GaussianMlpPolicy {
         // The host pass's activations serve both the products and the gSDE features.
         let (inv_var, std_block) = self.fisher_parts(passes.layer_input(host.depth() - 1), rows);
         let (n_mean, action_dim) = (self.mean_network.num_params(), self.action_dim());
-        host_fisher_operator(host, passes, n_mean, action_dim, inv_var, std_block)
+        host_fisher_closure(host, passes, n_mean, action_dim, inv_var, std_block)
     }
 
     /// The Fisher operator at the network's (filtered) `input` in tensor operations, on any
@@ -453,7 +453,7 @@ impl GaussianMlpPolicy {
         let action_dim = self.action_dim();
         let inv_var =
             crate::tensor::matrix(&inv_var, inv_var.len() / action_dim, action_dim, &device);
-        tensor_fisher_operator(self.mean_network.clone(), layer_inputs, inv_var, std_block)
+        tensor_fisher_closure(self.mean_network.clone(), layer_inputs, inv_var, std_block)
     }
 
     /// What the Fisher product needs beyond the network, given its last hidden `features`
@@ -576,7 +576,7 @@ impl StdBlock {
 
 /// The tensor Fisher operator at the network's layer inputs ([`Mlp::layer_inputs`]) with
 /// `inv_var = exp(-2 log_std)` as a `[1, action_dim]` row (or `[N, action_dim]` with gSDE).
-fn tensor_fisher_operator(
+fn tensor_fisher_closure(
     network: Mlp,
     layer_inputs: Vec<Tensor<2>>,
     inv_var: Tensor<2>,
@@ -602,7 +602,7 @@ fn tensor_fisher_operator(
 
 /// The host Fisher operator after `host`'s forward pass `passes`, with `inv_var` one row of
 /// `action_dim` inverse variances (or with gSDE one per input row).
-fn host_fisher_operator(
+fn host_fisher_closure(
     host: HostMlp,
     passes: MlpPasses,
     n_mean: usize,
@@ -684,6 +684,49 @@ mod tests {
     use super::*;
     use crate::tensor::{cpu_device, matrix};
     use rand::Rng;
+
+    /// `(2/N) sum_i G_i^T (G_i v)`, a row at a time, each sum in index order: what
+    /// [`StdBlock::product`] must equal to the bit.
+    fn std_block_row_by_row(jacobians: &[f64], rows: usize, a: usize, v: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; v.len()];
+        for g in jacobians.chunks_exact(v.len()) {
+            let mut g_v = vec![0.0; a];
+            for (k, (&gk, &vk)) in g.iter().zip(v).enumerate() {
+                g_v[k % a] += gk * vk;
+            }
+            for (k, (o, &gk)) in out.iter_mut().zip(g).enumerate() {
+                *o += gk * g_v[k % a];
+            }
+        }
+        out.iter().map(|x| x * (2.0 / rows as f64)).collect()
+    }
+
+    #[test]
+    fn the_std_block_sums_rows_side_by_side_to_the_row_by_row_bits() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        for (rows, latent, a) in [(1, 4, 1), (37, 64, 1), (50, 8, 3)] {
+            let features: Vec<f32> = (0..rows * latent)
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect();
+            let log_std: Vec<f32> = (0..latent * a)
+                .map(|_| rng.random_range(-2.0..0.0))
+                .collect();
+            let variances = state_dependent_variances(&features, rows, &log_std, a);
+            let block = StdBlock::state_dependent(&features, &log_std, &variances, a);
+            let StdBlock::StateDependent { jacobians, .. } = &block else {
+                panic!("a state-dependent block")
+            };
+            let v: Vec<f64> = (0..latent * a)
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect();
+            let bits = |x: Vec<f64>| x.iter().map(|y| y.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(block.product(&v)),
+                bits(std_block_row_by_row(jacobians, rows, a, &v)),
+                "{rows} rows, latent {latent}, {a} actions"
+            );
+        }
+    }
 
     #[test]
     fn the_host_fisher_operator_equals_the_tensor_one_bit_for_bit() {
