@@ -328,8 +328,8 @@ fn random_pushes_are_drawn_per_episode_within_their_ranges() {
     );
 }
 
-/// The height weight changes the reward by exactly its share, `(w - 5) (h_target - h)^2`,
-/// and nothing else: the same seed and actions give the same states under either weight.
+/// The effort weight changes the reward by exactly its share, `(0.01 - w) sum(a^2)`, and
+/// nothing else: the same seed and actions give the same states under either weight.
 #[test]
 fn the_effort_weight_scales_only_the_effort_term() {
     let (mut study, mut free) = (env(), env());
@@ -352,6 +352,49 @@ fn the_effort_weight_scales_only_the_effort_term() {
     for bad in [-0.5, f64::NAN, f64::NEG_INFINITY] {
         assert!(matches!(
             free.set_effort_weight(bad),
+            Err(RlError::InvalidConfig(_))
+        ));
+    }
+}
+
+/// The foot term is linear in its weight: weight 0 gains what weight 4 loses against the
+/// study's 2 (`2 (x_left^2 + x_right^2)`, never nothing: the feet are not exactly under the
+/// centre of mass), and the
+/// states are the same under every weight.
+#[test]
+fn the_foot_weight_scales_only_the_foot_term() {
+    let (mut study, mut free, mut heavy) = (env(), env(), env());
+    assert_eq!(study.foot_weight(), rl_envs::cassie::STUDY_FOOT_WEIGHT);
+    free.set_foot_weight(0.0).unwrap();
+    heavy.set_foot_weight(4.0).unwrap();
+    for e in [&mut study, &mut free, &mut heavy] {
+        e.reset(Some(5));
+    }
+    let action = [0.6, -0.4, 0.5, -0.6, 0.3, 0.2];
+    let mut largest_gap: f64 = 0.0;
+    for _ in 0..60 {
+        let (a, b, c) = (
+            study.step(&action).unwrap(),
+            free.step(&action).unwrap(),
+            heavy.step(&action).unwrap(),
+        );
+        assert_eq!(a.observation, b.observation);
+        assert_eq!(a.observation, c.observation);
+        let (gained, lost) = (b.reward - a.reward, a.reward - c.reward);
+        assert!(gained >= 0.0, "weight 0 gains {gained}");
+        assert!(
+            (gained - lost).abs() < 1e-12,
+            "gained {gained}, lost {lost}"
+        );
+        largest_gap = largest_gap.max(gained);
+    }
+    assert!(
+        largest_gap > 1e-6,
+        "the feet never left the pelvis: {largest_gap}"
+    );
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            free.set_foot_weight(bad),
             Err(RlError::InvalidConfig(_))
         ));
     }

@@ -59,6 +59,10 @@ pub struct CassieStandOptions {
     /// (`rl_envs::cassie::STUDY_EFFORT_WEIGHT`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub effort_weight: Option<f64>,
+    /// The weight of each foot's squared horizontal offset from the pelvis in the reward;
+    /// absent: the study's 2 (`rl_envs::cassie::STUDY_FOOT_WEIGHT`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub foot_weight: Option<f64>,
 }
 
 /// The pushes of a push-trained `cassie-stand` (`env.pushes`): one per episode with
@@ -170,16 +174,16 @@ pub(super) mod with_mujoco {
         }
     }
 
-    /// The options' reward weights (height, effort) on `env`, each where given.
-    fn set_reward_weights(
-        env: &mut CassieStand,
-        (height, effort): (Option<f64>, Option<f64>),
-    ) -> Result<()> {
-        if let Some(w) = height {
+    /// The options' reward weights (height, effort, feet) on `env`, each where given.
+    fn set_reward_weights(env: &mut CassieStand, options: &CassieStandOptions) -> Result<()> {
+        if let Some(w) = options.height_weight {
             env.set_height_weight(w)?;
         }
-        if let Some(w) = effort {
+        if let Some(w) = options.effort_weight {
             env.set_effort_weight(w)?;
+        }
+        if let Some(w) = options.foot_weight {
+            env.set_foot_weight(w)?;
         }
         Ok(())
     }
@@ -202,11 +206,11 @@ pub(super) mod with_mujoco {
                     min_impulse: p.min_impulse,
                     max_impulse: p.max_impulse,
                 });
-            let weights = (options.height_weight, options.effort_weight);
+            let weights = options.clone();
             let make = move || -> Result<CassieStand> {
                 let mut env = cassie.env(kind)?;
                 env.set_random_pushes(pushes)?;
-                set_reward_weights(&mut env, weights)?;
+                set_reward_weights(&mut env, &weights)?;
                 Ok(env)
             };
             // One env first, so that a failure is an error here, not a panic in the factory.
@@ -237,7 +241,7 @@ pub(super) mod with_mujoco {
                 )));
             }
             env.set_reset_noise(rl_envs::cassie::RESET_NOISE * scale)?;
-            set_reward_weights(&mut env, (options.height_weight, options.effort_weight))?;
+            set_reward_weights(&mut env, options)?;
             env.set_push(
                 perturbation
                     .push

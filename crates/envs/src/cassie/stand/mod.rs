@@ -67,6 +67,9 @@ pub const STUDY_HEIGHT_WEIGHT: f64 = 5.0;
 /// The study's weight of the squared action (the effort term) in the reward (the task's
 /// default; see [`CassieStand::set_effort_weight`]).
 pub const STUDY_EFFORT_WEIGHT: f64 = 0.01;
+/// The study's weight of each foot's squared horizontal offset from the pelvis's centre of
+/// mass in the reward (the task's default; see [`CassieStand::set_foot_weight`]).
+pub const STUDY_FOOT_WEIGHT: f64 = 2.0;
 
 /// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
 /// in the order of [`MOTORS`] (hip roll, hip yaw, hip pitch, knee, foot): stiffness (N m/rad).
@@ -172,6 +175,7 @@ pub struct CassieStand {
     reset_noise: f64,
     height_weight: f64,
     effort_weight: f64,
+    foot_weight: f64,
     push: Option<Push>,
     random_pushes: Option<RandomPushes>,
     rng: ChaCha8Rng,
@@ -283,6 +287,7 @@ impl CassieStand {
             reset_noise: RESET_NOISE,
             height_weight: STUDY_HEIGHT_WEIGHT,
             effort_weight: STUDY_EFFORT_WEIGHT,
+            foot_weight: STUDY_FOOT_WEIGHT,
             push: None,
             random_pushes: None,
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -414,6 +419,30 @@ impl CassieStand {
     /// The weight of the squared action in the reward.
     pub fn effort_weight(&self) -> f64 {
         self.effort_weight
+    }
+
+    /// Sets the weight of each foot's squared horizontal offset from the pelvis's centre of
+    /// mass in the reward (the study's: [`STUDY_FOOT_WEIGHT`], 2). The term keeps both feet
+    /// under the body, so it also charges for the step a recovery from a push needs (a
+    /// foot 0.2 m out costs 0.08 a step for as long as it stays there).
+    ///
+    /// ```no_run
+    /// let mut env = rl_envs::cassie::CassieStand::new(rl_envs::cassie::CassieActionSpace::Torque)?;
+    /// env.set_foot_weight(0.5)?;
+    /// assert!(env.set_foot_weight(f64::INFINITY).is_err());
+    /// # Ok::<(), rl_core::RlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// If `weight` is negative or not finite.
+    pub fn set_foot_weight(&mut self, weight: f64) -> Result<()> {
+        self.foot_weight = non_negative(weight, "the foot weight must be a non-negative number")?;
+        Ok(())
+    }
+
+    /// The weight of each foot's squared horizontal offset in the reward.
+    pub fn foot_weight(&self) -> f64 {
+        self.foot_weight
     }
 
     /// Shoves the pelvis once per episode (see [`Push`]); `None` for no push (the task's
@@ -550,8 +579,8 @@ impl CassieStand {
         let x_right = site_xpos[self.sites[1][0]][0] - com_x;
         let effort: f64 = action.iter().map(|&a| (a as f64).powi(2)).sum();
         1.0 - self.height_weight * (self.target_height - q[1]).powi(2)
-            - 2.0 * x_left.powi(2)
-            - 2.0 * x_right.powi(2)
+            - self.foot_weight * x_left.powi(2)
+            - self.foot_weight * x_right.powi(2)
             - self.effort_weight * effort
     }
 }
