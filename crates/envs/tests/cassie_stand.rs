@@ -359,8 +359,7 @@ fn the_effort_weight_scales_only_the_effort_term() {
 
 /// The foot term is linear in its weight: weight 0 gains what weight 4 loses against the
 /// study's 2 (`2 (x_left^2 + x_right^2)`, never nothing: the feet are not exactly under the
-/// centre of mass), and the
-/// states are the same under every weight.
+/// centre of mass), and the states are the same under every weight.
 #[test]
 fn the_foot_weight_scales_only_the_foot_term() {
     let (mut study, mut free, mut heavy) = (env(), env(), env());
