@@ -624,6 +624,44 @@ fn results_quick_writes_a_stamped_table_and_resumes_without_rerunning() {
     );
 }
 
+/// The Cassie experiments' own tables: the robustness sweep of every final policy (a row
+/// per seed, both push directions) and the training course of the study's settings.
+#[cfg(feature = "mujoco")]
+#[test]
+fn results_quick_writes_robustness_and_training_course_tables() {
+    let dir = scratch("results-cassie");
+    let (ok, log) = run(binary()
+        .args([
+            "results",
+            "--quick",
+            "--only",
+            "pushed,study-torque",
+            "--threads",
+            "1",
+        ])
+        .arg("--run-dir")
+        .arg(dir.join("runs"))
+        .arg("--out")
+        .arg(dir.join("docs")));
+    assert!(ok, "{log}");
+    let pushed = std::fs::read_to_string(dir.join("docs/pushed.md")).unwrap();
+    for needed in [
+        "Robustness of the final policies",
+        "| policy | as trained (noise 1x): full length, HeightError | noise 10x | noise 100x |",
+        "| trpo seed 0 |",
+        "| trpo seed 1 |",
+    ] {
+        assert!(pushed.contains(needed), "{needed}: {pushed}");
+    }
+    let study = std::fs::read_to_string(dir.join("docs/study-torque.md")).unwrap();
+    assert!(
+        study
+            .contains("| algorithm | seed | exploring return, iteration 0 / 20 / 40 / 60 / last |")
+            && study.contains("| trpo | 0 | "),
+        "{study}"
+    );
+}
+
 #[cfg(feature = "mujoco")]
 #[test]
 fn suite_quick_writes_its_table_and_resumes_without_rerunning() {
