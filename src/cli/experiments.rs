@@ -80,7 +80,7 @@ const STAND_TABLES: &[Table] = &[
 ];
 
 /// The largest push (N s) the robustness tables try each way: past every stance's margin so
-/// far (at most 14 N s).
+/// far (the best survived 16 N s).
 const ROBUSTNESS_MAX_IMPULSE: f64 = 20.0;
 
 /// A 3M-step torque stand's tables: the summary, the final evaluations with who stood by 1M
@@ -111,20 +111,22 @@ const fn pendulum_trpo_seeds(
     }
 }
 
-/// The study's own settings (`configs/cassie-<space>-study.json`), TRPO on seed 0 for 1M
+/// The study's own settings (`configs/cassie-<space>-study.json`, torque or operational
+/// space), TRPO on seed 0 for 1M
 /// env steps: 67 of its 5000 iterations of 15000 steps (one run is 75M steps, hours here).
-const fn study(space: &'static str) -> Experiment {
-    let (id, title, preset) = match space.as_bytes() {
-        b"torque" => (
+const fn study(torque: bool) -> Experiment {
+    let (id, title, preset) = if torque {
+        (
             "study-torque",
             "cassie-stand, torque space, the study's own settings, TRPO, 1M env steps, seed 0",
             "cassie-torque-study.json",
-        ),
-        _ => (
+        )
+    } else {
+        (
             "study-operational-space",
             "cassie-stand, operational space, the study's own settings, TRPO, 1M env steps, seed 0",
             "cassie-operational-space-study.json",
-        ),
+        )
     };
     Experiment {
         id,
@@ -293,8 +295,8 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         sets: &[],
         tables: TORQUE_TABLES,
     },
-    study("operational-space"),
-    study("torque"),
+    study(false),
+    study(true),
     Experiment {
         id: "inverted-pendulum",
         title: "InvertedPendulum-v5, TRPO and PPO, 300k env steps, seeds 0-2",

@@ -265,7 +265,8 @@ fn robustness_table(
     };
     let mut text = format!(
         "Robustness of the final policies (`cargo xtask robustness --checkpoint P --max-impulse \
-         {max_impulse}`: {} episodes per setting, survived when {:.0} % run full length):\n\n",
+         {max_impulse}{}`: {} episodes per setting, survived when {:.0} % run full length):\n\n",
+        if quick { " --episodes 1" } else { "" },
         sweep.episodes,
         100.0 * rl_runner::robustness::SURVIVAL_FRACTION
     );

@@ -358,8 +358,8 @@ fn the_effort_weight_scales_only_the_effort_term() {
 }
 
 /// The foot term is linear in its weight: weight 0 gains what weight 4 loses against the
-/// study's 2 (`2 (x_left^2 + x_right^2)`, never nothing: the feet are not exactly under the
-/// centre of mass), and the states are the same under every weight.
+/// study's 2 (`2 (x_left^2 + x_right^2)`, never negative and above 1e-6 at some step), and
+/// the states are the same under every weight.
 #[test]
 fn the_foot_weight_scales_only_the_foot_term() {
     let (mut study, mut free, mut heavy) = (env(), env(), env());
@@ -399,6 +399,8 @@ fn the_foot_weight_scales_only_the_foot_term() {
     }
 }
 
+/// The height weight changes the reward by exactly its share, `(5 - w) (h_target - h)^2`,
+/// and nothing else: the same seed and actions give the same states under either weight.
 #[test]
 fn the_height_weight_scales_only_the_height_term() {
     let (mut study, mut heavy) = (env(), env());

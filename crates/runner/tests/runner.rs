@@ -381,25 +381,27 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
     assert!(err.contains("first_step"), "{err}");
 }
 
-/// `env.height_weight` reaches the env: the same policy's evaluation loses more return
-/// under a heavier height weight, and a negative weight is an error naming it.
+/// `env.height_weight`, `env.effort_weight` and `env.foot_weight` reach the env, the task as
+/// trained and a perturbed one alike: the same policy's evaluation loses more return under a
+/// heavier weight, and a negative weight is an error naming it.
 #[cfg(feature = "mujoco")]
 #[test]
 fn cassie_stand_reward_weight_options_change_the_reward() {
-    let evaluate = |weight: &str| {
+    let evaluate_with = |weight: &str, perturbation: &rl_runner::evaluation::Perturbation| {
         let json =
             format!(r#"{{"env": {{"name": "cassie-stand", "action_space": "torque"{weight}}}}}"#);
         let config = RunConfig::from_json_str(&json, "inline").unwrap();
         let catalog = EnvCatalog::builtin();
         let entry = catalog.get("cassie-stand").unwrap();
         entry
-            .evaluator(&config.env().options, &Default::default())
+            .evaluator(&config.env().options, perturbation)
             .map(|mut e| {
                 e.evaluate(&fresh_policy(18, 6), 2, 0)
                     .unwrap()
                     .mean_return()
             })
     };
+    let evaluate = |weight: &str| evaluate_with(weight, &Default::default());
     let (study, heavy) = (
         evaluate("").unwrap(),
         evaluate(r#", "height_weight": 50"#).unwrap(),
@@ -418,6 +420,24 @@ fn cassie_stand_reward_weight_options_change_the_reward() {
         .expect_err("negative weight")
         .to_string();
     assert!(err.contains("effort weight"), "{err}");
+    let noisy = rl_runner::evaluation::Perturbation {
+        reset_noise_scale: 10.0,
+        push: None,
+    };
+    for perturbation in [Default::default(), noisy] {
+        let (study, heavy) = (
+            evaluate_with("", &perturbation).unwrap(),
+            evaluate_with(r#", "foot_weight": 50"#, &perturbation).unwrap(),
+        );
+        assert!(
+            heavy < study,
+            "{perturbation:?}: foot weight 50: {heavy}, the study's 2: {study}"
+        );
+    }
+    let err = evaluate(r#", "foot_weight": -2"#)
+        .expect_err("negative weight")
+        .to_string();
+    assert!(err.contains("foot weight"), "{err}");
 }
 
 /// A run stopped after any iteration and resumed from the checkpoint the runner handed out

@@ -56,7 +56,13 @@ impl GaussianMlpPolicy {
     fn tensor_fisher_operator(&self, input: Tensor<2>) -> FisherOperator {
         let (rows, device) = (input.dims()[0], input.device());
         let layer_inputs = self.mean_network.layer_inputs(input);
-        let features = to_vec_f32(layer_inputs.last().expect("the input is there").clone());
+        // The last hidden features leave the device only where gSDE's std needs them.
+        let features = match self.config.exploration {
+            Exploration::Independent => Vec::new(),
+            Exploration::StateDependent { .. } => {
+                to_vec_f32(layer_inputs.last().expect("the input is there").clone())
+            }
+        };
         let (inv_var, std_block) = self.fisher_parts(&features, rows);
         let action_dim = self.action_dim();
         let inv_var =
@@ -153,10 +159,11 @@ impl StdBlock {
                 action_dim,
             } => {
                 let (n, a, rows) = (v.len(), *action_dim, (*rows).max(1));
-                // (G_i v)_j = sum_k G_i[(k, j)] v[(k, j)] for every row i, kept as
-                // `g_v[j * rows + i]`: each sum taken in the order of k, but k outermost, so
-                // that the rows' sums (independent) advance together, a vector at a time,
-                // instead of one chain of additions per row.
+                // (G_i v)_j = sum_l G_i[(l, j)] v[(l, j)] for every row i, kept as
+                // `g_v[j * rows + i]`. With `p = l * a + j` the flat parameter index, each sum
+                // is taken in the order of p, but p outermost, so that the rows' sums
+                // (independent) advance together, a vector at a time, instead of one chain
+                // of additions per row.
                 let mut g_v = vec![0.0; rows * a];
                 for (k, (&vk, column)) in v.iter().zip(by_parameter.chunks_exact(rows)).enumerate()
                 {
