@@ -253,7 +253,7 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
             let sweep = rl_runner::robustness::Sweep {
                 episodes: count(episodes),
                 seed,
-                noise_scales: vec![1.0, 10.0, 100.0],
+                noise_scales: rl_runner::robustness::NOISE_SCALES.to_vec(),
                 push_step,
                 max_impulse,
                 impulse_step,

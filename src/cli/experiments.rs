@@ -83,9 +83,9 @@ const STAND_TABLES: &[Table] = &[
 /// far (the best survived 16 N s).
 const ROBUSTNESS_MAX_IMPULSE: f64 = 20.0;
 
-/// A 3M-step torque stand's tables: the summary, the final evaluations with who stood by 1M
-/// and 2M, and the robustness of the final policies.
-const TORQUE_TABLES: &[Table] = &[
+/// A 2M-3M-step stand's tables (pushed, torque): the summary, the final evaluations with who
+/// stood by 1M and 2M, and the robustness of the final policies.
+const LONG_STAND_TABLES: &[Table] = &[
     Table::Summary,
     Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
     Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
@@ -197,11 +197,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(2_000_000),
         eval_every: Some(10),
         sets: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
-            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
-        ],
+        tables: LONG_STAND_TABLES,
     },
     Experiment {
         id: "reinforce-tuned",
@@ -282,7 +278,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(10),
         sets: &[],
-        tables: TORQUE_TABLES,
+        tables: LONG_STAND_TABLES,
     },
     Experiment {
         id: "torque-ppo-trpo",
@@ -293,7 +289,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(3_000_000),
         eval_every: Some(10),
         sets: &[],
-        tables: TORQUE_TABLES,
+        tables: LONG_STAND_TABLES,
     },
     study(false),
     study(true),

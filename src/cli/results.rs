@@ -258,7 +258,7 @@ fn robustness_table(
     let sweep = Sweep {
         episodes: if quick { 1 } else { 10 },
         seed: 0,
-        noise_scales: vec![1.0, 10.0, 100.0],
+        noise_scales: rl_runner::robustness::NOISE_SCALES.to_vec(),
         push_step: 200,
         max_impulse,
         impulse_step: 2.0,

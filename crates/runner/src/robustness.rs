@@ -14,6 +14,10 @@ use crate::evaluation::{EvalSummary, Perturbation};
 /// A setting is survived when at least this fraction of its episodes run the full length.
 pub const SURVIVAL_FRACTION: f64 = 0.9;
 
+/// The reset-noise multiples the sweeps try (`robustness`, the results tables): the task's
+/// own, ten and a hundred times it.
+pub const NOISE_SCALES: [f64; 3] = [1.0, 10.0, 100.0];
+
 /// What to try.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sweep {
@@ -204,7 +208,11 @@ impl RobustnessReport {
             .iter()
             .enumerate()
             .map(|(i, &scale)| {
-                let name = if scale == 1.0 {
+                let unperturbed = Perturbation {
+                    reset_noise_scale: scale,
+                    push: None,
+                };
+                let name = if unperturbed.is_none() {
                     "as trained (noise 1x)".to_string()
                 } else {
                     format!("noise {scale}x")

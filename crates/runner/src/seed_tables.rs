@@ -144,29 +144,26 @@ pub fn training_course(points: &[CurvePoint], iterations: &[usize]) -> String {
             "{:.1} (iteration {})",
             last.stats.average_return, last.stats.iteration
         ));
-        let eval = run.iter().rev().find_map(|p| p.eval.as_ref());
-        let (ret, full, metrics, verdict): (String, String, String, String) = eval.map_or_else(
-            || ("-".into(), "-".into(), "-".into(), "-".into()),
+        // The final evaluation: return, full length, metrics, verdict.
+        let evaluation = run.iter().rev().find_map(|p| p.eval.as_ref()).map_or_else(
+            || "- | - | - | -".to_string(),
             |e| {
                 let metrics: Vec<String> = e
                     .metrics
                     .iter()
                     .map(|(n, v)| format!("{n} {v:.4}"))
                     .collect();
-                (
-                    format!("{:.1}", e.mean_return),
-                    format!("{:.0} %", 100.0 * e.full_length_fraction),
-                    metrics.join(", "),
-                    match e.success {
-                        Some(true) => "yes".into(),
-                        Some(false) => "no".into(),
-                        None => "-".into(),
-                    },
+                let verdict = e.success.map_or("-", |ok| if ok { "yes" } else { "no" });
+                format!(
+                    "{:.1} | {:.0} % | {} | {verdict}",
+                    e.mean_return,
+                    100.0 * e.full_length_fraction,
+                    metrics.join(", ")
                 )
             },
         );
         out.push_str(&format!(
-            "| {} | {} | {} | {:.2} | {ret} | {full} | {metrics} | {verdict} |\n",
+            "| {} | {} | {} | {:.2} | {evaluation} |\n",
             last.algorithm,
             last.seed,
             returns.join(" / "),

@@ -46,7 +46,7 @@ impl GaussianMlpPolicy {
         let mut passes = MlpPasses::default();
         host.forward(&to_vec_f32(input), rows, &mut passes);
         // The host pass's activations serve both the products and the gSDE features.
-        let (inv_var, std_block) = self.fisher_parts(passes.layer_input(host.depth() - 1), rows);
+        let (inv_var, std_block) = self.fisher_parts(rows, || passes.layer_input(host.depth() - 1));
         let (n_mean, action_dim) = (self.mean_network.num_params(), self.action_dim());
         host_fisher_closure(host, passes, n_mean, action_dim, inv_var, std_block)
     }
@@ -56,30 +56,32 @@ impl GaussianMlpPolicy {
     fn tensor_fisher_operator(&self, input: Tensor<2>) -> FisherOperator {
         let (rows, device) = (input.dims()[0], input.device());
         let layer_inputs = self.mean_network.layer_inputs(input);
-        // The last hidden features leave the device only where gSDE's std needs them.
-        let features = match self.config.exploration {
-            Exploration::Independent => Vec::new(),
-            Exploration::StateDependent { .. } => {
-                to_vec_f32(layer_inputs.last().expect("the input is there").clone())
-            }
-        };
-        let (inv_var, std_block) = self.fisher_parts(&features, rows);
+        let (inv_var, std_block) = self.fisher_parts(rows, || {
+            to_vec_f32(layer_inputs.last().expect("the input is there").clone())
+        });
         let action_dim = self.action_dim();
         let inv_var =
             crate::tensor::matrix(&inv_var, inv_var.len() / action_dim, action_dim, &device);
         tensor_fisher_closure(self.mean_network.clone(), layer_inputs, inv_var, std_block)
     }
 
-    /// What the Fisher product needs beyond the network, given its last hidden `features`
-    /// (`[rows, latent]`) at the (filtered) input: the inverse variances (one row of
-    /// `action_dim`, or with gSDE one per input row) and the log-std block.
-    fn fisher_parts(&self, features: &[f32], rows: usize) -> (Vec<f32>, StdBlock) {
+    /// What the Fisher product needs beyond the network at the (filtered) input of `rows`
+    /// rows: the inverse variances (one row of `action_dim`, or with gSDE one per input row)
+    /// and the log-std block. `features` gives the network's last hidden features (`[rows,
+    /// latent]`), asked for only with gSDE (on a device other than the host they are a copy).
+    fn fisher_parts<F: AsRef<[f32]>>(
+        &self,
+        rows: usize,
+        features: impl FnOnce() -> F,
+    ) -> (Vec<f32>, StdBlock) {
         match self.config.exploration {
             Exploration::Independent => (
                 to_vec_f32(self.log_std.val().without_autodiff().mul_scalar(-2.0).exp()),
                 StdBlock::Identity,
             ),
             Exploration::StateDependent { .. } => {
+                let features = features();
+                let features = features.as_ref();
                 let log_std = to_vec_f32(self.log_std.val());
                 let a = self.action_dim();
                 let variances = state_dependent_variances(features, rows, &log_std, a);
