@@ -625,7 +625,8 @@ fn results_quick_writes_a_stamped_table_and_resumes_without_rerunning() {
 }
 
 /// The Cassie experiments' own tables: the robustness sweep of every final policy (a row
-/// per seed, both push directions) and the training course of the study's settings.
+/// per seed, both push directions), the training course of the study's settings, and the
+/// walk's option sweeps (a row per policy and command, the first seed's speed figure).
 #[cfg(feature = "mujoco")]
 #[test]
 fn results_quick_writes_robustness_and_training_course_tables() {
@@ -635,7 +636,7 @@ fn results_quick_writes_robustness_and_training_course_tables() {
             "results",
             "--quick",
             "--only",
-            "pushed,study-torque",
+            "pushed,study-torque,walk",
             "--threads",
             "1",
         ])
@@ -660,6 +661,17 @@ fn results_quick_writes_robustness_and_training_course_tables() {
             && study.contains("| trpo | 0 | "),
         "{study}"
     );
+    let walk = std::fs::read_to_string(dir.join("docs/walk.md")).unwrap();
+    for needed in [
+        "| policy | command | full length | return | ForwardSpeed |",
+        "| trpo seed 0 | 0.5 |",
+        "| trpo seed 1 | 1 |",
+        "| trpo seed 1 | 1.2 |",
+        "](img/walk-command.svg)",
+    ] {
+        assert!(walk.contains(needed), "{needed}: {walk}");
+    }
+    assert!(dir.join("docs/img/walk-command.svg").is_file());
 }
 
 #[cfg(feature = "mujoco")]

@@ -21,6 +21,24 @@ pub enum Table {
     /// Per seed, the exploring return at these iterations and the last, the last policy
     /// std and the final evaluation.
     TrainingCourse(&'static [usize]),
+    /// Per final policy, `sweep`'s evaluation at each value of one env option.
+    OptionSweep(SweepTable),
+}
+
+/// An [`Table::OptionSweep`]: the env option `key` set to each of `values` in turn,
+/// `episodes` deterministic episodes at each (reset seeds 0, 1, ...), a row per final policy
+/// and value with every metric's mean and the env's success criterion.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepTable {
+    /// The env option, e.g. cassie-walk's `command`.
+    pub key: &'static str,
+    /// Its values, in order.
+    pub values: &'static [f64],
+    /// Episodes per value.
+    pub episodes: usize,
+    /// The metric the first seed's figure draws against the option, with the diagonal
+    /// (`sweep --figure --diagonal`), into `img/<id>-<key>.svg`; none for no figure.
+    pub figure: Option<&'static str>,
 }
 
 /// One experiment of docs/results.md.
@@ -354,6 +372,23 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(8_000_000),
         eval_every: Some(10),
         sets: &[],
-        tables: &[Table::Summary],
+        tables: &[
+            Table::Summary,
+            Table::Collapse,
+            // #21's acceptance check: 10 episodes at each of the two commands.
+            Table::OptionSweep(SweepTable {
+                key: "command",
+                values: &[0.5, 1.0],
+                episodes: 10,
+                figure: None,
+            }),
+            // Speed against command, inside the training range (0.3-1.0 m/s) and past it.
+            Table::OptionSweep(SweepTable {
+                key: "command",
+                values: &[0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2],
+                episodes: 5,
+                figure: Some("ForwardSpeed"),
+            }),
+        ],
     },
 ];

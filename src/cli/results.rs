@@ -16,7 +16,7 @@ use rl_runner::seed_tables::{collapse_criterion, final_evaluations, training_cou
 
 use super::args::{EnvArgs, command_line, load_policy};
 use super::compare::{CompareArgs, compare_config};
-use super::experiments::{EXPERIMENTS, Experiment, Table};
+use super::experiments::{EXPERIMENTS, Experiment, SweepTable, Table};
 use super::output::say;
 use super::presets::{PRESETS, QUICK_SETS, QUICK_STEPS};
 use super::train::positive;
@@ -212,6 +212,7 @@ fn write_experiment(
             Table::Robustness(max_impulse) => {
                 robustness_table(experiment, plan, dir, catalog, max_impulse, args.quick)?
             }
+            Table::OptionSweep(sweep) => sweep_table(experiment, plan, dir, catalog, &sweep, args)?,
         });
         text.push('\n');
     }
@@ -245,8 +246,42 @@ fn write_experiment(
     Ok(path)
 }
 
-/// `robustness`' sweep of every final policy of the experiment (in its run directory's
-/// `policies/`), on the env each was trained on, one row per policy.
+/// A final policy of the experiment (in its run directory's `policies/`) with the env it was
+/// trained on.
+struct FinalPolicy {
+    /// `trpo seed 0`.
+    label: String,
+    policy: rl_core::GaussianMlpPolicy,
+    env: rl_runner::spec::EnvChoice,
+}
+
+/// The experiment's final policies, algorithm by algorithm, seed by seed.
+fn final_policies(
+    experiment: &Experiment,
+    plan: &Plan,
+    dir: &Path,
+    catalog: &EnvCatalog,
+) -> Result<Vec<FinalPolicy>, Box<dyn std::error::Error>> {
+    let mut policies = Vec::new();
+    for algo in experiment.algos {
+        for seed in &plan.seeds {
+            let path = dir
+                .join("policies")
+                .join(format!("{}-seed{seed}.json", algo.name()));
+            let (policy, trained_on) = load_policy(catalog, &path)?;
+            let env = EnvArgs::default().over(catalog, trained_on.as_ref())?;
+            policies.push(FinalPolicy {
+                label: format!("{} seed {seed}", algo.name()),
+                policy,
+                env,
+            });
+        }
+    }
+    Ok(policies)
+}
+
+/// `robustness`' sweep of every final policy of the experiment, on the env each was trained
+/// on, one row per policy.
 fn robustness_table(
     experiment: &Experiment,
     plan: &Plan,
@@ -270,25 +305,118 @@ fn robustness_table(
         sweep.episodes,
         100.0 * rl_runner::robustness::SURVIVAL_FRACTION
     );
-    let mut first = true;
-    for algo in experiment.algos {
-        for seed in &plan.seeds {
-            let path = dir
-                .join("policies")
-                .join(format!("{}-seed{seed}.json", algo.name()));
-            let (policy, trained_on) = load_policy(catalog, &path)?;
-            let env = EnvArgs::default().over(catalog, trained_on.as_ref())?;
-            let entry = catalog.get(&env.name)?;
-            say!("robustness of {} ...", path.display());
-            let report = rl_runner::robustness::measure(entry, &env.options, &policy, &sweep)?;
-            if first {
-                let metric = entry.metrics().first().map(|m| m.name);
-                text.push_str(&RobustnessReport::markdown_head(&sweep, metric));
-                first = false;
-            }
-            text.push_str(&report.markdown_row(&format!("{} seed {seed}", algo.name()), &sweep));
+    for (i, f) in final_policies(experiment, plan, dir, catalog)?
+        .iter()
+        .enumerate()
+    {
+        let entry = catalog.get(&f.env.name)?;
+        say!("robustness of {} ...", f.label);
+        let report = rl_runner::robustness::measure(entry, &f.env.options, &f.policy, &sweep)?;
+        if i == 0 {
+            let metric = entry.metrics().first().map(|m| m.name);
+            text.push_str(&RobustnessReport::markdown_head(&sweep, metric));
+        }
+        text.push_str(&report.markdown_row(&f.label, &sweep));
+    }
+    Ok(text)
+}
+
+/// `sweep`'s evaluation of every final policy at each value of one env option: a row per
+/// policy and value (full length, return, every metric's mean, the env's success criterion),
+/// and the first policy's figure when the table asks for one.
+fn sweep_table(
+    experiment: &Experiment,
+    plan: &Plan,
+    dir: &Path,
+    catalog: &EnvCatalog,
+    table: &SweepTable,
+    args: &ResultsArgs,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let episodes = if args.quick { 1 } else { table.episodes };
+    let sweep = rl_runner::option_sweep::OptionSweep {
+        key: table.key.to_string(),
+        values: table.values.to_vec(),
+        episodes,
+        seed: 0,
+    };
+    let values: Vec<String> = table.values.iter().map(f64::to_string).collect();
+    let mut text = format!(
+        "The final policies at {} = {} (`cargo xtask sweep --checkpoint P --option {} \
+         --values {} --episodes {episodes}`):\n\n",
+        table.key,
+        values.join(", "),
+        table.key,
+        values.join(","),
+    );
+    let (mut criterion, mut figure) = (None, String::new());
+    for (i, f) in final_policies(experiment, plan, dir, catalog)?
+        .iter()
+        .enumerate()
+    {
+        let entry = catalog.get(&f.env.name)?;
+        let metrics = entry.metrics();
+        let success = entry.success();
+        criterion = criterion.or(success);
+        if i == 0 {
+            let names: String = metrics.iter().map(|m| format!(" {} |", m.name)).collect();
+            let rule: String = metrics.iter().map(|_| "---:|").collect();
+            let verdict = success.map_or(String::new(), |s| format!(" {} |", s.label));
+            text.push_str(&format!(
+                "| policy | {} | full length | return |{names}{verdict}\n|---|---:|---:|---:|{rule}{}\n",
+                table.key,
+                if success.is_some() { "---|" } else { "" },
+            ));
+        }
+        say!("{} sweep of {} ...", table.key, f.label);
+        let points = rl_runner::option_sweep::measure(entry, &f.env.options, &f.policy, &sweep)?;
+        for p in &points {
+            let cells: String = metrics
+                .iter()
+                .map(|m| {
+                    p.summary
+                        .mean_metric(m.name)
+                        .map_or(" - |".into(), |v| format!(" {v:.3} |"))
+                })
+                .collect();
+            let verdict = success.map_or(String::new(), |s| {
+                format!(" {} |", if (s.test)(&p.summary) { "yes" } else { "no" })
+            });
+            text.push_str(&format!(
+                "| {} | {} | {:.0} % | {:.1} |{cells}{verdict}\n",
+                f.label,
+                p.value,
+                100.0 * p.summary.full_length_fraction(),
+                p.summary.mean_return(),
+            ));
+        }
+        if let (0, Some(metric)) = (i, table.figure) {
+            let label = metrics
+                .iter()
+                .find(|m| m.name == metric)
+                .ok_or_else(|| format!("{} measures no {metric}", f.env.name))?
+                .label;
+            let drawn: Vec<super::plot::sweep::SweepPoint> = points
+                .iter()
+                .filter_map(|p| p.metric_mean_std(metric).map(|(m, s)| (p.value, m, s)))
+                .collect();
+            let name = format!("{}-{}.svg", experiment.id, table.key);
+            super::plot::sweep::plot_sweep(
+                &drawn,
+                (table.key, label),
+                true,
+                &format!("{}, {}: {label} against {}", f.env.name, f.label, table.key),
+                &args.out.join("img").join(&name),
+            )?;
+            figure = format!(
+                "\n![{}: {label} ({episodes} episodes, +-1 std) against {}](img/{name})\n",
+                f.label, table.key
+            );
         }
     }
+    if let Some(s) = criterion {
+        text.push_str(&format!("\n{}: {}\n", s.label, s.criterion));
+    }
+    text.push_str(&figure);
     Ok(text)
 }
 
