@@ -23,6 +23,9 @@ pub enum Table {
     TrainingCourse(&'static [usize]),
     /// Per final policy, `sweep`'s evaluation at each value of one env option.
     OptionSweep(SweepTable),
+    /// The experiment beside each of its [`Variant`]s: per algorithm, every seed's final
+    /// evaluation, their mean, and how many seeds reached (at all and by these env steps).
+    Variants(Reached, &'static [usize]),
 }
 
 /// An [`Table::OptionSweep`]: the env option `key` set to each of `values` in turn,
@@ -59,8 +62,20 @@ pub struct Experiment {
     pub eval_every: Option<u64>,
     /// `--set KEY=VALUE`s over the preset.
     pub sets: &'static [&'static str],
+    /// Variants: the same runs again with more `--set`s each, for a [`Table::Variants`].
+    pub variants: &'static [Variant],
     /// The tables its file holds.
     pub tables: &'static [Table],
+}
+
+/// One variant of an experiment: its runs with `sets` over the experiment's own, into the
+/// folder `<experiment>/<id>` of the results directory.
+#[derive(Clone, Copy, Debug)]
+pub struct Variant {
+    /// Its folder's name.
+    pub id: &'static str,
+    /// The `--set KEY=VALUE`s it adds.
+    pub sets: &'static [&'static str],
 }
 
 /// One of Gymnasium's locomotion tasks as docs/results.md runs it: TRPO and PPO on its
@@ -79,6 +94,7 @@ macro_rules! locomotion {
             eval_every: None,
             sets: &[],
             // No summary table: these tasks have no success criterion for its columns.
+            variants: &[],
             tables: &[Table::FinalEvaluations(Reached::Level($level), &[])],
         }
     };
@@ -125,6 +141,7 @@ const fn pendulum_trpo_seeds(
         steps: None,
         eval_every: Some(1),
         sets,
+        variants: &[],
         tables: PENDULUM_TABLES,
     }
 }
@@ -155,9 +172,99 @@ const fn study(torque: bool) -> Experiment {
         steps: Some(1_000_000),
         eval_every: Some(10),
         sets: &[],
+        variants: &[],
         tables: &[Table::TrainingCourse(&[0, 20, 40, 60])],
     }
 }
+
+// The `--set`s PPO's Pendulum variants combine (#20: the search for every seed at -200 by 40k).
+const PPO_GAMMA_97: &str = "ppo.advantage.discount=0.97";
+const PPO_GAMMA_98: &str = "ppo.advantage.discount=0.98";
+const PPO_GAMMA_99: &str = "ppo.advantage.discount=0.99";
+const PPO_GAE_95: &str = "ppo.advantage.gae_lambda=0.95";
+const PPO_GAE_9: &str = "ppo.advantage.gae_lambda=0.9";
+const PPO_GAE_8: &str = "ppo.advantage.gae_lambda=0.8";
+const PPO_HOLD_8: &str = r#"ppo.policy.exploration={"kind":"state_dependent","resample_every":8}"#;
+const PPO_LR_5E4: &str = "ppo.learning_rate=0.0005";
+
+/// PPO's Pendulum preset beside its variants: longer discounts with shorter GAE (which
+/// met TRPO's line), the gSDE noise held longer, slower or more cautious updates.
+const PENDULUM_PPO_VARIANTS: &[Variant] = &[
+    Variant {
+        id: "gamma-0.98-gae-0.9",
+        sets: &[PPO_GAMMA_98, PPO_GAE_9],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.8",
+        sets: &[PPO_GAMMA_98, PPO_GAE_8],
+    },
+    Variant {
+        id: "gamma-0.99-gae-0.8",
+        sets: &[PPO_GAMMA_99, PPO_GAE_8],
+    },
+    Variant {
+        id: "hold-8",
+        sets: &[PPO_HOLD_8],
+    },
+    Variant {
+        id: "gamma-0.97-gae-0.9-hold-8",
+        sets: &[PPO_GAMMA_97, PPO_GAE_9, PPO_HOLD_8],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8",
+        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8-epochs-10",
+        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, "ppo.epochs=10"],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8-batch-1024",
+        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, "ppo.batch_size=1024"],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4",
+        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, PPO_LR_5E4],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.95-hold-8-lr-5e-4",
+        sets: &[PPO_GAMMA_98, PPO_GAE_95, PPO_HOLD_8, PPO_LR_5E4],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4-clip-0.1",
+        sets: &[
+            PPO_GAMMA_98,
+            PPO_GAE_9,
+            PPO_HOLD_8,
+            PPO_LR_5E4,
+            "ppo.clip_range=0.1",
+        ],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4-epochs-10",
+        sets: &[
+            PPO_GAMMA_98,
+            PPO_GAE_9,
+            PPO_HOLD_8,
+            PPO_LR_5E4,
+            "ppo.epochs=10",
+        ],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4-no-entropy",
+        sets: &[
+            PPO_GAMMA_98,
+            PPO_GAE_9,
+            PPO_HOLD_8,
+            PPO_LR_5E4,
+            "ppo.entropy_coefficient=0",
+        ],
+    },
+    Variant {
+        id: "gamma-0.98-gae-0.9-hold-8-target-kl-0.02",
+        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, "ppo.target_kl=0.02"],
+    },
+];
 
 const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
@@ -165,7 +272,7 @@ const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 22] = [
+pub const EXPERIMENTS: [Experiment; 23] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -175,6 +282,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(1),
         sets: &[],
+        variants: &[],
         tables: PENDULUM_TABLES,
     },
     pendulum_trpo_seeds(
@@ -192,6 +300,18 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         ],
     ),
     Experiment {
+        id: "pendulum-ppo-variants",
+        title: "Pendulum-v1, PPO on the preset and on variants of it, 100k env steps, seeds 0-4",
+        preset: "pendulum.json",
+        algos: &[Algorithm::Ppo],
+        seeds: &PENDULUM_SEEDS,
+        steps: None,
+        eval_every: Some(1),
+        sets: &[],
+        variants: PENDULUM_PPO_VARIANTS,
+        tables: &[Table::Variants(Reached::Level(-200.0), &[40_000, 80_000])],
+    },
+    Experiment {
         id: "main-job",
         title: "cassie-stand, operational space, the tuned preset (the main job), TRPO, 450k env steps, seeds 0-5",
         preset: "cassie-operational-space-tuned.json",
@@ -200,6 +320,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(5),
         sets: &[],
+        variants: &[],
         tables: &[
             Table::Summary,
             Table::FinalEvaluations(Reached::Success, &[]),
@@ -215,6 +336,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(2_000_000),
         eval_every: Some(10),
         sets: &[],
+        variants: &[],
         tables: LONG_STAND_TABLES,
     },
     Experiment {
@@ -226,6 +348,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(5),
         sets: &[],
+        variants: &[],
         tables: STAND_TABLES,
     },
     Experiment {
@@ -237,6 +360,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(1_000_000),
         eval_every: Some(10),
         sets: &[],
+        variants: &[],
         tables: &[
             Table::Summary,
             Table::FinalEvaluations(Reached::Success, &[500_000, 1_000_000]),
@@ -252,6 +376,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(1_000_000),
         eval_every: Some(5),
         sets: &[],
+        variants: &[],
         tables: &[Table::Collapse],
     },
     Experiment {
@@ -263,6 +388,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(1_000_000),
         eval_every: Some(5),
         sets: &["trpo.policy.keep_actions_on_filter_update=true"],
+        variants: &[],
         tables: &[Table::Collapse],
     },
     Experiment {
@@ -274,6 +400,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(5),
         sets: &[],
+        variants: &[],
         tables: &[Table::Collapse],
     },
     Experiment {
@@ -285,6 +412,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(5),
         sets: &[],
+        variants: &[],
         tables: &[Table::Summary, Table::Collapse],
     },
     Experiment {
@@ -296,6 +424,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(10),
         sets: &[],
+        variants: &[],
         tables: LONG_STAND_TABLES,
     },
     Experiment {
@@ -307,6 +436,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(3_000_000),
         eval_every: Some(10),
         sets: &[],
+        variants: &[],
         tables: LONG_STAND_TABLES,
     },
     study(false),
@@ -320,6 +450,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(4),
         sets: &[],
+        variants: &[],
         tables: &[Table::FinalEvaluations(
             Reached::Success,
             &[100_000, 200_000],
@@ -334,6 +465,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: None,
         eval_every: Some(10),
         sets: &[],
+        variants: &[],
         tables: &[Table::FinalEvaluations(
             Reached::Success,
             &[250_000, 500_000],
@@ -372,6 +504,7 @@ pub const EXPERIMENTS: [Experiment; 22] = [
         steps: Some(8_000_000),
         eval_every: Some(10),
         sets: &[],
+        variants: &[],
         tables: &[
             Table::Summary,
             Table::Collapse,

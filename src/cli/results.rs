@@ -12,7 +12,9 @@ use rl_runner::EnvCatalog;
 use rl_runner::config::RunConfig;
 use rl_runner::robustness::{RobustnessReport, Sweep};
 use rl_runner::run_dir::RunDirectory;
-use rl_runner::seed_tables::{collapse_criterion, final_evaluations, training_course};
+use rl_runner::seed_tables::{
+    collapse_criterion, final_evaluations, training_course, variants_table,
+};
 
 use super::args::{EnvArgs, command_line, load_policy};
 use super::compare::{CompareArgs, compare_config};
@@ -83,24 +85,21 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
             .into());
         }
         let plan = Plan::of(experiment, args.quick);
-        let compare = CompareArgs {
-            env: EnvArgs::default(),
-            algos: experiment.algos.to_vec(),
-            seeds: plan.seeds.clone(),
-            steps: plan.steps,
-            eval_every: plan.eval_every,
-            eval_episodes: args.quick.then_some(1),
-            out: None,
-            save_dir: None,
-            run_dir: Some(dir.clone()),
-            force: false,
-            config: None,
-            threads: args.threads,
-            set: plan.sets.clone(),
-            resume: args.resume && dir.is_dir(),
-        };
-        let config = RunConfig::from_embedded(&PRESETS, experiment.preset)?;
-        compare_config(compare, config, catalog)?;
+        run_compare(experiment, &plan, &plan.sets, &dir, &args, catalog)?;
+        for variant in experiment.variants {
+            if super::interrupt::requested() {
+                break;
+            }
+            let sets = plan.sets_with(variant.sets);
+            run_compare(
+                experiment,
+                &plan,
+                &sets,
+                &dir.join(variant.id),
+                &args,
+                catalog,
+            )?;
+        }
         if super::interrupt::requested() {
             say!(
                 "\ninterrupted: finished runs are kept; continue with `cassie-rl results --resume` and the same flags"
@@ -113,15 +112,58 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
     Ok(())
 }
 
+/// `compare` of the experiment's algorithms and seeds on its preset with `sets`, into `dir`
+/// (continued from its checkpoints with --resume).
+fn run_compare(
+    experiment: &Experiment,
+    plan: &Plan,
+    sets: &[String],
+    dir: &Path,
+    args: &ResultsArgs,
+    catalog: &EnvCatalog,
+) -> CliResult {
+    let compare = CompareArgs {
+        env: EnvArgs::default(),
+        algos: experiment.algos.to_vec(),
+        seeds: plan.seeds.clone(),
+        steps: plan.steps,
+        eval_every: plan.eval_every,
+        eval_episodes: args.quick.then_some(1),
+        out: None,
+        save_dir: None,
+        run_dir: Some(dir.to_path_buf()),
+        force: false,
+        config: None,
+        threads: args.threads,
+        set: sets.to_vec(),
+        resume: args.resume && dir.is_dir(),
+    };
+    let config = RunConfig::from_embedded(&PRESETS, experiment.preset)?;
+    compare_config(compare, config, catalog)
+}
+
 /// What an experiment runs: its own settings, or `--quick`'s over them.
 struct Plan {
     seeds: Vec<u64>,
     steps: Option<u64>,
     eval_every: Option<u64>,
     sets: Vec<String>,
+    /// `--quick`'s own `--set`s (at the end of `sets`).
+    quick_sets: usize,
 }
 
 impl Plan {
+    /// `sets` with a variant's `more` before --quick's (whose small batches must win).
+    fn sets_with(&self, more: &[&str]) -> Vec<String> {
+        let (own, quick) = self.sets.split_at(self.sets.len() - self.quick_sets);
+        let more = more.iter().map(|s| (*s).to_string());
+        own.iter()
+            .cloned()
+            .chain(more)
+            .chain(quick.iter().cloned())
+            .collect()
+    }
+
     fn of(experiment: &Experiment, quick: bool) -> Self {
         let mut sets: Vec<String> = experiment.sets.iter().map(|s| (*s).to_string()).collect();
         if !quick {
@@ -130,6 +172,7 @@ impl Plan {
                 steps: experiment.steps,
                 eval_every: experiment.eval_every,
                 sets,
+                quick_sets: 0,
             };
         }
         sets.extend(QUICK_SETS.iter().map(|s| (*s).to_string()));
@@ -138,6 +181,7 @@ impl Plan {
             steps: Some(QUICK_STEPS),
             eval_every: Some(1),
             sets,
+            quick_sets: QUICK_SETS.len(),
         }
     }
 }
@@ -213,6 +257,27 @@ fn write_experiment(
                 robustness_table(experiment, plan, dir, catalog, max_impulse, args.quick)?
             }
             Table::OptionSweep(sweep) => sweep_table(experiment, plan, dir, catalog, &sweep, args)?,
+            Table::Variants(reached, by) => {
+                let mut rows = vec![("the experiment's runs".to_string(), points.clone())];
+                let mut legend = String::from(
+                    "\nEach variant is the same command with more `--set`s, its runs in the \
+                     folder of its name:\n\n",
+                );
+                for v in experiment.variants {
+                    let curves = dir.join(v.id).join("curves.csv");
+                    rows.push((
+                        v.id.to_string(),
+                        rl_runner::progress::read_csv(&curves, "")?,
+                    ));
+                    let sets: String = v
+                        .sets
+                        .iter()
+                        .map(|s| format!(" --set {}", shell_word(s)))
+                        .collect();
+                    legend.push_str(&format!("- {}: `{}`\n", v.id, sets.trim_start()));
+                }
+                variants_table(&rows, reached, by) + &legend
+            }
         });
         text.push('\n');
     }
@@ -420,6 +485,17 @@ fn sweep_table(
     Ok(text)
 }
 
+/// `word` as a shell reads it back: in single quotes when it holds anything but plain
+/// characters (a JSON value, say).
+fn shell_word(word: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "._-=/,:+".contains(c);
+    if word.chars().all(plain) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', r"'\''"))
+    }
+}
+
 /// Where and when the tables were made.
 struct Stamp {
     machine: String,
@@ -477,17 +553,31 @@ mod tests {
     use super::*;
     use rl_runner::{Overrides, RunSettings};
 
-    /// An experiment's preset with its `--set`s applied, resolved as `compare` resolves it.
-    fn settings_of(id: &str, catalog: &EnvCatalog) -> rl_core::Result<RunSettings> {
+    /// An experiment's preset with its `--set`s and then `more` applied, resolved as
+    /// `compare` resolves it.
+    fn settings_with(
+        id: &str,
+        more: &[&str],
+        catalog: &EnvCatalog,
+    ) -> rl_core::Result<RunSettings> {
         let experiment = EXPERIMENTS.iter().find(|e| e.id == id).unwrap();
         let mut config = RunConfig::from_embedded(&PRESETS, experiment.preset)?;
-        let sets: Vec<String> = experiment.sets.iter().map(|s| (*s).to_string()).collect();
+        let sets: Vec<String> = experiment
+            .sets
+            .iter()
+            .chain(more)
+            .map(|s| (*s).to_string())
+            .collect();
         super::super::args::apply_sets(&mut config, &sets)?;
         RunSettings::resolve(catalog, &config, &Overrides::default())
     }
 
+    fn settings_of(id: &str, catalog: &EnvCatalog) -> rl_core::Result<RunSettings> {
+        settings_with(id, &[], catalog)
+    }
+
     #[test]
-    fn every_experiment_resolves_with_its_sets() {
+    fn every_experiment_and_variant_resolves_with_its_sets() {
         let catalog = EnvCatalog::builtin();
         for experiment in &EXPERIMENTS {
             let config = RunConfig::from_embedded(&PRESETS, experiment.preset).unwrap();
@@ -497,6 +587,15 @@ mod tests {
             }
             if let Err(e) = settings_of(experiment.id, &catalog) {
                 panic!("{}: {e}", experiment.id);
+            }
+            let base = settings_of(experiment.id, &catalog).unwrap();
+            let mut ids = std::collections::HashSet::new();
+            for v in experiment.variants {
+                assert!(ids.insert(v.id), "{}: two variants {}", experiment.id, v.id);
+                match settings_with(experiment.id, v.sets, &catalog) {
+                    Ok(settings) => assert_ne!(settings, base, "{}/{}", experiment.id, v.id),
+                    Err(e) => panic!("{}/{}: {e}", experiment.id, v.id),
+                }
             }
         }
     }
@@ -517,6 +616,16 @@ mod tests {
         undone.common.advantage = now.common.advantage;
         undone.common.policy.exploration = now.common.policy.exploration;
         assert_eq!(undone, now);
+    }
+
+    #[test]
+    fn settings_are_quoted_for_the_shell_only_when_they_need_it() {
+        assert_eq!(shell_word("ppo.epochs=10"), "ppo.epochs=10");
+        assert_eq!(
+            shell_word(r#"ppo.policy.exploration={"kind":"independent"}"#),
+            r#"'ppo.policy.exploration={"kind":"independent"}'"#
+        );
+        assert_eq!(shell_word("a='b'"), r#"'a='\''b'\'''"#);
     }
 
     #[test]

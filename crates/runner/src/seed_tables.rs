@@ -62,55 +62,116 @@ pub fn final_evaluations(points: &[CurvePoint], reached: Reached, deadlines: &[u
         "| algorithm | seed | final evaluation | {} (env steps) | wall time |\n|---|---:|---:|---:|---:|\n",
         reached.name()
     );
-    let runs = by_run(points);
-    let mut algorithms: Vec<String> = Vec::new();
-    for run in &runs {
-        let name = run[0].algorithm.to_string();
-        if !algorithms.contains(&name) {
-            algorithms.push(name);
-        }
-    }
-    for algorithm in &algorithms {
-        let mut finals = Vec::new();
-        let mut firsts = Vec::new();
-        let mut walls = Vec::new();
-        let mut seeds = 0;
-        for run in runs
-            .iter()
-            .filter(|r| &r[0].algorithm.to_string() == algorithm)
-        {
-            seeds += 1;
-            let last = run.iter().rev().find_map(|p| p.eval.as_ref());
-            let first = run
-                .iter()
-                .find(|p| reached.test(p))
-                .map(|p| p.stats.total_env_steps);
-            if let Some(e) = last {
-                finals.push(e.mean_return);
-            }
-            firsts.extend(first);
-            let wall = run.last().map_or(0.0, |p| p.stats.wall_time);
-            walls.push(wall);
+    for (algorithm, seeds) in outcomes(points, reached) {
+        for o in &seeds {
             out.push_str(&format!(
-                "| {algorithm} | {} | {} | {} | {wall:.1} s |\n",
-                run[0].seed,
-                last.map_or("-".into(), |e| format!("{:.1}", e.mean_return)),
-                first.map_or("never".into(), thousands),
+                "| {algorithm} | {} | {} | {} | {:.1} s |\n",
+                o.seed,
+                o.last.map_or("-".into(), |r| format!("{r:.1}")),
+                o.first.map_or("never".into(), thousands),
+                o.wall,
             ));
         }
-        let (mean, _) = mean_std(&finals);
-        let mut counts = vec![format!("{} of {seeds}", firsts.len())];
-        counts.extend(deadlines.iter().map(|&d| {
-            let n = firsts.iter().filter(|&&s| s <= d).count();
-            format!("{n} of {seeds} by {}", thousands(d))
-        }));
+        let walls: Vec<f64> = seeds.iter().map(|o| o.wall).collect();
         let (mean_wall, _) = mean_std(&walls);
         out.push_str(&format!(
-            "| **{algorithm}** | mean | **{mean:.1}** | {} | {mean_wall:.1} s |\n",
-            counts.join("; ")
+            "| **{algorithm}** | mean | **{:.1}** | {} | {mean_wall:.1} s |\n",
+            mean_final(&seeds),
+            reached_counts(&seeds, deadlines)
         ));
     }
     out
+}
+
+/// A Markdown table comparing runs of the same seeds under several settings: a row per
+/// (variant, algorithm) with each seed's final evaluation return, their mean, and how many
+/// seeds `reached` at all and by each of `deadlines` (env steps). `variants` are
+/// (label, curves) pairs, in the order of the rows.
+///
+/// ```
+/// use rl_runner::seed_tables::{Reached, variants_table};
+/// let table = variants_table(&[("the preset".into(), Vec::new())], Reached::Level(-200.0), &[40_000]);
+/// assert!(table.starts_with("| variant | algorithm |"));
+/// ```
+pub fn variants_table(
+    variants: &[(String, Vec<CurvePoint>)],
+    reached: Reached,
+    deadlines: &[usize],
+) -> String {
+    let mut out = format!(
+        "| variant | algorithm | final evaluation per seed | mean | {}: seeds |\n|---|---|---|---:|---|\n",
+        reached.name()
+    );
+    for (label, points) in variants {
+        for (algorithm, seeds) in outcomes(points, reached) {
+            let finals: Vec<String> = seeds
+                .iter()
+                .map(|o| o.last.map_or("-".into(), |r| format!("{r:.1}")))
+                .collect();
+            out.push_str(&format!(
+                "| {label} | {algorithm} | {} | {:.1} | {} |\n",
+                finals.join(" / "),
+                mean_final(&seeds),
+                reached_counts(&seeds, deadlines),
+            ));
+        }
+    }
+    out
+}
+
+/// What one seed's run came to.
+struct SeedOutcome {
+    seed: u64,
+    /// The last evaluation's return.
+    last: Option<f64>,
+    /// The env steps of the first evaluation that reached.
+    first: Option<usize>,
+    /// The run's wall time.
+    wall: f64,
+}
+
+/// Per algorithm (in the order they first appear), each seed's outcome.
+fn outcomes(points: &[CurvePoint], reached: Reached) -> Vec<(String, Vec<SeedOutcome>)> {
+    let mut by_algorithm: Vec<(String, Vec<SeedOutcome>)> = Vec::new();
+    for run in by_run(points) {
+        let name = run[0].algorithm.to_string();
+        let outcome = SeedOutcome {
+            seed: run[0].seed,
+            last: run
+                .iter()
+                .rev()
+                .find_map(|p| p.eval.as_ref())
+                .map(|e| e.mean_return),
+            first: run
+                .iter()
+                .find(|p| reached.test(p))
+                .map(|p| p.stats.total_env_steps),
+            wall: run.last().map_or(0.0, |p| p.stats.wall_time),
+        };
+        match by_algorithm.iter_mut().find(|(a, _)| *a == name) {
+            Some((_, seeds)) => seeds.push(outcome),
+            None => by_algorithm.push((name, vec![outcome])),
+        }
+    }
+    by_algorithm
+}
+
+/// The mean of the seeds' final evaluations (those that have one).
+fn mean_final(seeds: &[SeedOutcome]) -> f64 {
+    let finals: Vec<f64> = seeds.iter().filter_map(|o| o.last).collect();
+    mean_std(&finals).0
+}
+
+/// `3 of 5; 2 of 5 by 40.0k`: the seeds that reached at all and by each deadline.
+fn reached_counts(seeds: &[SeedOutcome], deadlines: &[usize]) -> String {
+    let n = seeds.len();
+    let firsts: Vec<usize> = seeds.iter().filter_map(|o| o.first).collect();
+    let mut counts = vec![format!("{} of {n}", firsts.len())];
+    counts.extend(deadlines.iter().map(|&d| {
+        let k = firsts.iter().filter(|&&s| s <= d).count();
+        format!("{k} of {n} by {}", thousands(d))
+    }));
+    counts.join("; ")
 }
 
 /// A Markdown table with a row per (algorithm, seed): the exploring (batch) return at each
@@ -430,6 +491,35 @@ mod tests {
         assert!(
             table.contains("| **trpo** | mean | **-170.0** | 2 of 2; 1 of 2 by 2.0k | 3.0 s |"),
             "{table}"
+        );
+    }
+
+    #[test]
+    fn the_variants_table_has_a_row_per_variant_with_each_seeds_final() {
+        let base = vec![
+            point(0, -900.0, Some((-800.0, false))),
+            point(1, -300.0, Some((-190.0, false))),
+        ];
+        let mut variant = base.clone();
+        variant[1].eval.as_mut().unwrap().mean_return = -250.0;
+        let mut other_seed = variant.clone();
+        for p in &mut other_seed {
+            p.seed = 3;
+        }
+        other_seed[1].eval.as_mut().unwrap().mean_return = -150.0;
+        variant.extend(other_seed);
+        let table = variants_table(
+            &[("the preset".into(), base), ("gamma 0.98".into(), variant)],
+            Reached::Level(-200.0),
+            &[1000],
+        );
+        let rows: Vec<&str> = table.lines().skip(2).collect();
+        assert_eq!(
+            rows,
+            [
+                "| the preset | trpo | -190.0 | -190.0 | 1 of 1; 0 of 1 by 1.0k |",
+                "| gamma 0.98 | trpo | -250.0 / -150.0 | -200.0 | 1 of 2; 0 of 2 by 1.0k |",
+            ]
         );
     }
 }
