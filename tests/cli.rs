@@ -626,7 +626,8 @@ fn results_quick_writes_a_stamped_table_and_resumes_without_rerunning() {
 
 /// The Cassie experiments' own tables: the robustness sweep of every final policy (a row
 /// per seed, both push directions), the training course of the study's settings, and the
-/// walk's option sweeps (a row per policy and command, the first seed's speed figure).
+/// walk's option sweeps (a row per policy and command, the first seed's speed figure) and
+/// its filmstrip.
 #[cfg(feature = "mujoco")]
 #[test]
 fn results_quick_writes_robustness_and_training_course_tables() {
@@ -668,10 +669,13 @@ fn results_quick_writes_robustness_and_training_course_tables() {
         "| trpo seed 1 | 1 |",
         "| trpo seed 1 | 1.2 |",
         "](img/walk-command.svg)",
+        "](img/walk-episode.svg)",
     ] {
         assert!(walk.contains(needed), "{needed}: {walk}");
     }
-    assert!(dir.join("docs/img/walk-command.svg").is_file());
+    for figure in ["walk-command.svg", "walk-episode.svg", "walk-episode.anim.svg"] {
+        assert!(dir.join("docs/img").join(figure).is_file(), "{figure}");
+    }
 }
 
 #[cfg(feature = "mujoco")]

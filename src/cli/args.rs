@@ -108,6 +108,15 @@ pub struct PerturbationArgs {
 }
 
 impl PerturbationArgs {
+    /// No perturbation: the task's own reset noise, no push.
+    pub fn none() -> Self {
+        Self {
+            reset_noise_scale: 1.0,
+            push_impulse: None,
+            push_step: 200,
+        }
+    }
+
     /// The perturbation.
     pub fn get(&self) -> Perturbation {
         Perturbation {

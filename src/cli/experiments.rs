@@ -23,6 +23,15 @@ pub enum Table {
     TrainingCourse(&'static [usize]),
     /// Per final policy, `sweep`'s evaluation at each value of one env option.
     OptionSweep(SweepTable),
+    /// The first seed's final policy in one episode (reset seed 0): `render`'s filmstrip,
+    /// a frame every `every` steps, and its animation, into `img/<id>-episode.svg`; with
+    /// `command`, cassie-walk's commanded speed for the episode.
+    Filmstrip {
+        /// `--command`.
+        command: Option<f64>,
+        /// `--every`.
+        every: u64,
+    },
     /// The experiment beside each of its [`Variant`]s: per algorithm, every seed's final
     /// evaluation, their mean, and how many seeds reached (at all and by these env steps).
     Variants(Reached, &'static [usize]),
@@ -522,6 +531,11 @@ pub const EXPERIMENTS: [Experiment; 23] = [
                 episodes: 5,
                 figure: Some("ForwardSpeed"),
             }),
+            // A frame every 0.5 s of 10 s at the top command.
+            Table::Filmstrip {
+                command: Some(1.0),
+                every: 100,
+            },
         ],
     },
 ];

@@ -257,6 +257,9 @@ fn write_experiment(
                 robustness_table(experiment, plan, dir, catalog, max_impulse, args.quick)?
             }
             Table::OptionSweep(sweep) => sweep_table(experiment, plan, dir, catalog, &sweep, args)?,
+            Table::Filmstrip { command, every } => {
+                filmstrip(experiment, plan, dir, catalog, command, every, args)?
+            }
             Table::Variants(reached, by) => {
                 let mut rows = vec![("the experiment's runs".to_string(), points.clone())];
                 let mut legend = String::from(
@@ -483,6 +486,49 @@ fn sweep_table(
     }
     text.push_str(&figure);
     Ok(text)
+}
+
+/// `render` of the first seed's final policy (reset seed 0, `command` for cassie-walk)
+/// into `img/<id>-episode.svg` (and its animation beside it), and the Markdown that shows it.
+fn filmstrip(
+    experiment: &Experiment,
+    plan: &Plan,
+    dir: &Path,
+    catalog: &EnvCatalog,
+    command: Option<f64>,
+    every: u64,
+    args: &ResultsArgs,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let (Some(algo), Some(seed)) = (experiment.algos.first(), plan.seeds.first()) else {
+        return Ok(String::new());
+    };
+    let policy = dir
+        .join("policies")
+        .join(format!("{}-seed{seed}.json", algo.name()));
+    let name = format!("{}-episode.svg", experiment.id);
+    let env = EnvArgs {
+        command,
+        ..EnvArgs::default()
+    };
+    super::render::render(
+        catalog,
+        &super::render::RenderRequest {
+            checkpoint: Some(&policy),
+            env: &env,
+            seed: 0,
+            every: usize::try_from(every)?,
+            out: &args.out.join("img").join(&name),
+            perturbation: &super::args::PerturbationArgs::none(),
+        },
+    )?;
+    let at = command.map_or(String::new(), |c| format!(" --command {c}"));
+    Ok(format!(
+        "{} seed {seed}'s final policy, one episode (`cargo xtask render --checkpoint P{at} \
+         --every {every}`; animation: [img/{anim}](img/{anim})):\n\n![{} seed {seed}, a frame every {every} steps](img/{name})\n",
+        algo.name(),
+        algo.name(),
+        anim = name.replace(".svg", ".anim.svg"),
+    ))
 }
 
 /// `word` as a shell reads it back: in single quotes when it holds anything but plain
