@@ -673,7 +673,11 @@ fn results_quick_writes_robustness_and_training_course_tables() {
     ] {
         assert!(walk.contains(needed), "{needed}: {walk}");
     }
-    for figure in ["walk-command.svg", "walk-episode.svg", "walk-episode.anim.svg"] {
+    for figure in [
+        "walk-command.svg",
+        "walk-episode.svg",
+        "walk-episode.anim.svg",
+    ] {
         assert!(dir.join("docs/img").join(figure).is_file(), "{figure}");
     }
 }

@@ -275,13 +275,75 @@ const PENDULUM_PPO_VARIANTS: &[Variant] = &[
     },
 ];
 
+// The `--set`s TRPO's Pendulum variants combine (#23 item 3: what the discount costs).
+const TRPO_HOLD_4: &str =
+    r#"trpo.policy.exploration={"kind":"state_dependent","resample_every":4}"#;
+
+/// TRPO's Pendulum variant with the discount `$gamma` and GAE `$lambda`, the gSDE noise held
+/// 4 steps (as the grid was run, before the 8-step hold joined the preset).
+macro_rules! trpo_discount {
+    ($id:literal, $gamma:literal, $lambda:literal) => {
+        Variant {
+            id: $id,
+            sets: &[
+                concat!("trpo.advantage.discount=", $gamma),
+                concat!("trpo.advantage.gae_lambda=", $lambda),
+                TRPO_HOLD_4,
+            ],
+        }
+    };
+}
+
+/// TRPO's Pendulum preset beside the discount / GAE grid that chose it and the settings
+/// around it.
+const PENDULUM_TRPO_VARIANTS: &[Variant] = &[
+    trpo_discount!("gamma-0.97-gae-0.95", "0.97", "0.95"),
+    trpo_discount!("gamma-0.98-gae-0.95", "0.98", "0.95"),
+    trpo_discount!("gamma-0.99-gae-0.95", "0.99", "0.95"),
+    trpo_discount!("gamma-0.97-gae-0.9", "0.97", "0.9"),
+    trpo_discount!("gamma-0.97-gae-0.8", "0.97", "0.8"),
+    trpo_discount!("gamma-0.98-gae-0.9", "0.98", "0.9"),
+    trpo_discount!("gamma-0.98-gae-0.85", "0.98", "0.85"),
+    trpo_discount!("gamma-0.98-gae-0.8", "0.98", "0.8"),
+    trpo_discount!("gamma-0.99-gae-0.9", "0.99", "0.9"),
+    trpo_discount!("gamma-0.99-gae-0.8", "0.99", "0.8"),
+    Variant {
+        id: "sigma-0.3",
+        sets: &["trpo.policy.init_std=0.3"],
+    },
+    Variant {
+        id: "sigma-0.7",
+        sets: &["trpo.policy.init_std=0.7"],
+    },
+    Variant {
+        id: "kl-0.007",
+        sets: &["trpo.step_size=0.007"],
+    },
+    Variant {
+        id: "kl-0.015",
+        sets: &["trpo.step_size=0.015"],
+    },
+    Variant {
+        id: "critic-epochs-40",
+        sets: &["baseline.epochs=40"],
+    },
+    Variant {
+        id: "batch-2000-kl-0.02",
+        sets: &["trpo.batch_size=2000", "trpo.step_size=0.02"],
+    },
+    Variant {
+        id: "normalised-observations",
+        sets: &["trpo.policy.normalize_observations=true"],
+    },
+];
+
 const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 23] = [
+pub const EXPERIMENTS: [Experiment; 24] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -318,6 +380,18 @@ pub const EXPERIMENTS: [Experiment; 23] = [
         eval_every: Some(1),
         sets: &[],
         variants: PENDULUM_PPO_VARIANTS,
+        tables: &[Table::Variants(Reached::Level(-200.0), &[40_000, 80_000])],
+    },
+    Experiment {
+        id: "pendulum-trpo-variants",
+        title: "Pendulum-v1, TRPO on the preset and on variants of it, 100k env steps, seeds 0-4",
+        preset: "pendulum.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &PENDULUM_SEEDS,
+        steps: None,
+        eval_every: Some(1),
+        sets: &[],
+        variants: PENDULUM_TRPO_VARIANTS,
         tables: &[Table::Variants(Reached::Level(-200.0), &[40_000, 80_000])],
     },
     Experiment {
