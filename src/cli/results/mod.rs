@@ -10,18 +10,22 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use rl_runner::EnvCatalog;
 use rl_runner::config::RunConfig;
-use rl_runner::robustness::{RobustnessReport, Sweep};
 use rl_runner::run_dir::RunDirectory;
 use rl_runner::seed_tables::{
     collapse_criterion, final_evaluations, training_course, variants_table,
 };
 
-use super::args::{EnvArgs, command_line, load_policy};
+use super::args::{EnvArgs, command_line};
 use super::compare::{CompareArgs, compare_config};
-use super::experiments::{EXPERIMENTS, Experiment, SweepTable, Table};
+use super::experiments::{EXPERIMENTS, Experiment, Table};
 use super::output::say;
 use super::presets::{PRESETS, QUICK_SETS, QUICK_STEPS};
 use super::train::positive;
+
+mod policy_tables;
+mod stamp;
+
+use stamp::Stamp;
 
 type CliResult = Result<(), Box<dyn std::error::Error>>;
 
@@ -253,13 +257,26 @@ fn write_experiment(
             }
             Table::Collapse => collapse_criterion(&points),
             Table::TrainingCourse(iterations) => training_course(&points, iterations),
-            Table::Robustness(max_impulse) => {
-                robustness_table(experiment, plan, dir, catalog, max_impulse, args.quick)?
+            Table::Robustness(max_impulse) => policy_tables::robustness_table(
+                experiment,
+                &plan.seeds,
+                dir,
+                catalog,
+                max_impulse,
+                args.quick,
+            )?,
+            Table::OptionSweep(sweep) => {
+                policy_tables::sweep_table(experiment, &plan.seeds, dir, catalog, &sweep, args)?
             }
-            Table::OptionSweep(sweep) => sweep_table(experiment, plan, dir, catalog, &sweep, args)?,
-            Table::Filmstrip { command, every } => {
-                filmstrip(experiment, plan, dir, catalog, command, every, args)?
-            }
+            Table::Filmstrip { command, every } => policy_tables::filmstrip(
+                experiment,
+                &plan.seeds,
+                dir,
+                catalog,
+                command,
+                every,
+                args,
+            )?,
             Table::Variants(reached, by) => {
                 let mut rows = vec![("the experiment's runs".to_string(), points.clone())];
                 let mut legend = String::from(
@@ -314,223 +331,6 @@ fn write_experiment(
     Ok(path)
 }
 
-/// A final policy of the experiment (in its run directory's `policies/`) with the env it was
-/// trained on.
-struct FinalPolicy {
-    /// `trpo seed 0`.
-    label: String,
-    policy: rl_core::GaussianMlpPolicy,
-    env: rl_runner::spec::EnvChoice,
-}
-
-/// The experiment's final policies, algorithm by algorithm, seed by seed.
-fn final_policies(
-    experiment: &Experiment,
-    plan: &Plan,
-    dir: &Path,
-    catalog: &EnvCatalog,
-) -> Result<Vec<FinalPolicy>, Box<dyn std::error::Error>> {
-    let mut policies = Vec::new();
-    for algo in experiment.algos {
-        for seed in &plan.seeds {
-            let path = dir
-                .join("policies")
-                .join(format!("{}-seed{seed}.json", algo.name()));
-            let (policy, trained_on) = load_policy(catalog, &path)?;
-            let env = EnvArgs::default().over(catalog, trained_on.as_ref())?;
-            policies.push(FinalPolicy {
-                label: format!("{} seed {seed}", algo.name()),
-                policy,
-                env,
-            });
-        }
-    }
-    Ok(policies)
-}
-
-/// `robustness`' sweep of every final policy of the experiment, on the env each was trained
-/// on, one row per policy.
-fn robustness_table(
-    experiment: &Experiment,
-    plan: &Plan,
-    dir: &Path,
-    catalog: &EnvCatalog,
-    max_impulse: f64,
-    quick: bool,
-) -> Result<String, Box<dyn std::error::Error>> {
-    let sweep = Sweep {
-        episodes: if quick { 1 } else { 10 },
-        seed: 0,
-        noise_scales: rl_runner::robustness::NOISE_SCALES.to_vec(),
-        push_step: 200,
-        max_impulse,
-        impulse_step: 2.0,
-    };
-    let mut text = format!(
-        "Robustness of the final policies (`cargo xtask robustness --checkpoint P --max-impulse \
-         {max_impulse}{}`: {} episodes per setting, survived when {:.0} % run full length):\n\n",
-        if quick { " --episodes 1" } else { "" },
-        sweep.episodes,
-        100.0 * rl_runner::robustness::SURVIVAL_FRACTION
-    );
-    for (i, f) in final_policies(experiment, plan, dir, catalog)?
-        .iter()
-        .enumerate()
-    {
-        let entry = catalog.get(&f.env.name)?;
-        say!("robustness of {} ...", f.label);
-        let report = rl_runner::robustness::measure(entry, &f.env.options, &f.policy, &sweep)?;
-        if i == 0 {
-            let metric = entry.metrics().first().map(|m| m.name);
-            text.push_str(&RobustnessReport::markdown_head(&sweep, metric));
-        }
-        text.push_str(&report.markdown_row(&f.label, &sweep));
-    }
-    Ok(text)
-}
-
-/// `sweep`'s evaluation of every final policy at each value of one env option: a row per
-/// policy and value (full length, return, every metric's mean, the env's success criterion),
-/// and the first policy's figure when the table asks for one.
-fn sweep_table(
-    experiment: &Experiment,
-    plan: &Plan,
-    dir: &Path,
-    catalog: &EnvCatalog,
-    table: &SweepTable,
-    args: &ResultsArgs,
-) -> Result<String, Box<dyn std::error::Error>> {
-    let episodes = if args.quick { 1 } else { table.episodes };
-    let sweep = rl_runner::option_sweep::OptionSweep {
-        key: table.key.to_string(),
-        values: table.values.to_vec(),
-        episodes,
-        seed: 0,
-    };
-    let values: Vec<String> = table.values.iter().map(f64::to_string).collect();
-    let mut text = format!(
-        "The final policies at {} = {} (`cargo xtask sweep --checkpoint P --option {} \
-         --values {} --episodes {episodes}`):\n\n",
-        table.key,
-        values.join(", "),
-        table.key,
-        values.join(","),
-    );
-    let (mut criterion, mut figure) = (None, String::new());
-    for (i, f) in final_policies(experiment, plan, dir, catalog)?
-        .iter()
-        .enumerate()
-    {
-        let entry = catalog.get(&f.env.name)?;
-        let metrics = entry.metrics();
-        let success = entry.success();
-        criterion = criterion.or(success);
-        if i == 0 {
-            let names: String = metrics.iter().map(|m| format!(" {} |", m.name)).collect();
-            let rule: String = metrics.iter().map(|_| "---:|").collect();
-            let verdict = success.map_or(String::new(), |s| format!(" {} |", s.label));
-            text.push_str(&format!(
-                "| policy | {} | full length | return |{names}{verdict}\n|---|---:|---:|---:|{rule}{}\n",
-                table.key,
-                if success.is_some() { "---|" } else { "" },
-            ));
-        }
-        say!("{} sweep of {} ...", table.key, f.label);
-        let points = rl_runner::option_sweep::measure(entry, &f.env.options, &f.policy, &sweep)?;
-        for p in &points {
-            let cells: String = metrics
-                .iter()
-                .map(|m| {
-                    p.summary
-                        .mean_metric(m.name)
-                        .map_or(" - |".into(), |v| format!(" {v:.3} |"))
-                })
-                .collect();
-            let verdict = success.map_or(String::new(), |s| {
-                format!(" {} |", if (s.test)(&p.summary) { "yes" } else { "no" })
-            });
-            text.push_str(&format!(
-                "| {} | {} | {:.0} % | {:.1} |{cells}{verdict}\n",
-                f.label,
-                p.value,
-                100.0 * p.summary.full_length_fraction(),
-                p.summary.mean_return(),
-            ));
-        }
-        if let (0, Some(metric)) = (i, table.figure) {
-            let label = metrics
-                .iter()
-                .find(|m| m.name == metric)
-                .ok_or_else(|| format!("{} measures no {metric}", f.env.name))?
-                .label;
-            let drawn: Vec<super::plot::sweep::SweepPoint> = points
-                .iter()
-                .filter_map(|p| p.metric_mean_std(metric).map(|(m, s)| (p.value, m, s)))
-                .collect();
-            let name = format!("{}-{}.svg", experiment.id, table.key);
-            super::plot::sweep::plot_sweep(
-                &drawn,
-                (table.key, label),
-                true,
-                &format!("{}, {}: {label} against {}", f.env.name, f.label, table.key),
-                &args.out.join("img").join(&name),
-            )?;
-            figure = format!(
-                "\n![{}: {label} ({episodes} episodes, +-1 std) against {}](img/{name})\n",
-                f.label, table.key
-            );
-        }
-    }
-    if let Some(s) = criterion {
-        text.push_str(&format!("\n{}: {}\n", s.label, s.criterion));
-    }
-    text.push_str(&figure);
-    Ok(text)
-}
-
-/// `render` of the first seed's final policy (reset seed 0, `command` for cassie-walk)
-/// into `img/<id>-episode.svg` (and its animation beside it), and the Markdown that shows it.
-fn filmstrip(
-    experiment: &Experiment,
-    plan: &Plan,
-    dir: &Path,
-    catalog: &EnvCatalog,
-    command: Option<f64>,
-    every: u64,
-    args: &ResultsArgs,
-) -> Result<String, Box<dyn std::error::Error>> {
-    let (Some(algo), Some(seed)) = (experiment.algos.first(), plan.seeds.first()) else {
-        return Ok(String::new());
-    };
-    let policy = dir
-        .join("policies")
-        .join(format!("{}-seed{seed}.json", algo.name()));
-    let name = format!("{}-episode.svg", experiment.id);
-    let env = EnvArgs {
-        command,
-        ..EnvArgs::default()
-    };
-    super::render::render(
-        catalog,
-        &super::render::RenderRequest {
-            checkpoint: Some(&policy),
-            env: &env,
-            seed: 0,
-            every: usize::try_from(every)?,
-            out: &args.out.join("img").join(&name),
-            perturbation: &super::args::PerturbationArgs::none(),
-        },
-    )?;
-    let at = command.map_or(String::new(), |c| format!(" --command {c}"));
-    Ok(format!(
-        "{} seed {seed}'s final policy, one episode (`cargo xtask render --checkpoint P{at} \
-         --every {every}`; animation: [img/{anim}](img/{anim})):\n\n![{} seed {seed}, a frame every {every} steps](img/{name})\n",
-        algo.name(),
-        algo.name(),
-        anim = name.replace(".svg", ".anim.svg"),
-    ))
-}
-
 /// `word` as a shell reads it back: in single quotes when it holds anything but plain
 /// characters (a JSON value, say).
 fn shell_word(word: &str) -> String {
@@ -540,58 +340,6 @@ fn shell_word(word: &str) -> String {
     } else {
         format!("'{}'", word.replace('\'', r"'\''"))
     }
-}
-
-/// Where and when the tables were made.
-struct Stamp {
-    machine: String,
-    build: String,
-    date: String,
-}
-
-impl Stamp {
-    fn now() -> Self {
-        let cpu = std::fs::read_to_string("/proc/cpuinfo")
-            .ok()
-            .and_then(|info| {
-                info.lines()
-                    .find(|l| l.starts_with("model name"))
-                    .and_then(|l| l.split(':').nth(1))
-                    .map(|m| m.trim().to_string())
-            })
-            .unwrap_or_else(|| std::env::consts::ARCH.to_string());
-        let cores = std::thread::available_parallelism().map_or(1, usize::from);
-        let build = std::process::Command::new("git")
-            .args(["describe", "--always", "--dirty"])
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .and_then(|o| String::from_utf8(o.stdout).ok())
-            .map(|s| format!("{} ({})", env!("CARGO_PKG_VERSION"), s.trim()))
-            .unwrap_or_else(|| env!("CARGO_PKG_VERSION").to_string());
-        let seconds = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs());
-        Self {
-            machine: format!("{cpu}, {cores} cores"),
-            build,
-            date: utc_date(seconds),
-        }
-    }
-}
-
-/// `YYYY-MM-DD` (UTC) of a Unix time (Howard Hinnant's civil-from-days).
-fn utc_date(unix_seconds: u64) -> String {
-    let z = (unix_seconds / 86_400) as i64 + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!("{year:04}-{month:02}-{day:02}")
 }
 
 #[cfg(test)]
@@ -672,12 +420,5 @@ mod tests {
             r#"'ppo.policy.exploration={"kind":"independent"}'"#
         );
         assert_eq!(shell_word("a='b'"), r#"'a='\''b'\'''"#);
-    }
-
-    #[test]
-    fn dates_are_utc_calendar_days() {
-        assert_eq!(super::utc_date(0), "1970-01-01");
-        assert_eq!(super::utc_date(951_782_400), "2000-02-29");
-        assert_eq!(super::utc_date(1_797_465_600), "2026-12-17");
     }
 }
