@@ -624,6 +624,51 @@ fn results_quick_writes_a_stamped_table_and_resumes_without_rerunning() {
     );
 }
 
+/// An experiment with variants runs each variant into its own folder and writes a row per
+/// variant (the experiment's own runs first) with the `--set`s that make each one.
+#[test]
+fn results_quick_writes_a_row_per_variant() {
+    let dir = scratch("results-variants");
+    let (ok, log) = run(binary()
+        .args([
+            "results",
+            "--quick",
+            "--only",
+            "pendulum-ppo-variants",
+            "--threads",
+            "1",
+        ])
+        .arg("--run-dir")
+        .arg(dir.join("runs"))
+        .arg("--out")
+        .arg(dir.join("docs")));
+    assert!(ok, "{log}");
+    let table = std::fs::read_to_string(dir.join("docs/pendulum-ppo-variants.md")).unwrap();
+    for needed in [
+        "| variant | algorithm | final evaluation per seed | mean |",
+        "| the experiment's runs | ppo | ",
+        "| gamma-0.98-gae-0.9 | ppo | ",
+        "| gamma-0.98-gae-0.9-hold-8-target-kl-0.02 | ppo | ",
+        "- gamma-0.98-gae-0.9: `--set ppo.advantage.discount=0.98 --set ppo.advantage.gae_lambda=0.9`",
+        r#"--set 'ppo.policy.exploration={"kind":"state_dependent","resample_every":8}'"#,
+    ] {
+        assert!(table.contains(needed), "{needed}: {table}");
+    }
+    let variant = dir.join("runs/pendulum-ppo-variants/gamma-0.98-gae-0.9");
+    let config: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(variant.join("config.json")).unwrap())
+            .unwrap();
+    let advantage = &config["ppo"]["advantage"];
+    assert_eq!(
+        (
+            advantage["discount"].as_f64(),
+            advantage["gae_lambda"].as_f64()
+        ),
+        (Some(0.98), Some(0.9))
+    );
+    assert!(variant.join("curves.csv").is_file());
+}
+
 /// The Cassie experiments' own tables: the robustness sweep of every final policy (a row
 /// per seed, both push directions), the training course of the study's settings, and the
 /// walk's option sweeps (a row per policy and command, the first seed's speed figure) and
