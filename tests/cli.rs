@@ -670,7 +670,7 @@ fn results_quick_writes_a_row_per_variant() {
 }
 
 /// The Cassie experiments' own tables: the robustness sweep of every final policy (a row
-/// per seed, both push directions), the training course of the study's settings, and the
+/// per seed, both push directions) and its pushes at other times, the training course of the study's settings, and the
 /// walk's option sweeps (a row per policy and command, the first seed's speed figure) and
 /// its filmstrip.
 #[cfg(feature = "mujoco")]
@@ -697,6 +697,8 @@ fn results_quick_writes_robustness_and_training_course_tables() {
         "| policy | as trained (noise 1x): full length, HeightError | noise 10x | noise 100x |",
         "| trpo seed 0 |",
         "| trpo seed 1 |",
+        "for I = +8 / +4 / -2 / -4 N s",
+        "| policy | step 100 | step 400 | step 700 |",
     ] {
         assert!(pushed.contains(needed), "{needed}: {pushed}");
     }

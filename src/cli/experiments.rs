@@ -32,6 +32,16 @@ pub enum Table {
         /// `--every`.
         every: u64,
     },
+    /// Per final policy, one push of each of `impulses` (N s, negative backwards) at each of
+    /// the control `steps` (`evaluate --push-impulse I --push-step T`, 10 episodes from
+    /// reset seed 0): the fraction of the episodes that run full length. Where
+    /// `robustness` pushes at step 200 only.
+    PushTimes {
+        /// The control steps of the push.
+        steps: &'static [usize],
+        /// The impulses at each step.
+        impulses: &'static [f64],
+    },
     /// The experiment beside each of its [`Variant`]s: per algorithm, every seed's final
     /// evaluation, their mean, and how many seeds reached (at all and by these env steps).
     Variants(Reached, &'static [usize]),
@@ -133,6 +143,13 @@ const LONG_STAND_TABLES: &[Table] = &[
     Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
     Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
 ];
+
+/// The pushes at other times than `robustness`' step 200 (#21 asks random times too): two
+/// forwards, two backwards, early, midway and late in the 1000-step episode.
+const PUSH_TIMES: Table = Table::PushTimes {
+    steps: &[100, 400, 700],
+    impulses: &[8.0, 4.0, -2.0, -4.0],
+};
 
 /// TRPO on Pendulum-v1's preset over 15 seeds, with `sets` over it: the preset checked on
 /// seeds it was not tuned on, beside the one before it.
@@ -408,6 +425,7 @@ pub const EXPERIMENTS: [Experiment; 24] = [
             Table::Summary,
             Table::FinalEvaluations(Reached::Success, &[]),
             Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+            PUSH_TIMES,
         ],
     },
     Experiment {
@@ -420,7 +438,12 @@ pub const EXPERIMENTS: [Experiment; 24] = [
         eval_every: Some(10),
         sets: &[],
         variants: &[],
-        tables: LONG_STAND_TABLES,
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+            PUSH_TIMES,
+        ],
     },
     Experiment {
         id: "reinforce-tuned",

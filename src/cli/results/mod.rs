@@ -277,6 +277,14 @@ fn write_experiment(
                 every,
                 args,
             )?,
+            Table::PushTimes { steps, impulses } => policy_tables::push_times(
+                experiment,
+                &plan.seeds,
+                dir,
+                catalog,
+                (steps, impulses),
+                args.quick,
+            )?,
             Table::Variants(reached, by) => {
                 let mut rows = vec![("the experiment's runs".to_string(), points.clone())];
                 let mut legend = String::from(

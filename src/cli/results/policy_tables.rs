@@ -227,3 +227,48 @@ pub fn filmstrip(
         anim = name.replace(".svg", ".anim.svg"),
     ))
 }
+
+/// Per final policy, the fraction of the episodes that run full length under one push of
+/// each impulse at each control step: a row per policy, a column per step.
+pub fn push_times(
+    experiment: &Experiment,
+    seeds: &[u64],
+    dir: &Path,
+    catalog: &EnvCatalog,
+    (steps, impulses): (&[usize], &[f64]),
+    quick: bool,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let episodes = if quick { 1 } else { 10 };
+    let list = |xs: Vec<String>| xs.join(" / ");
+    let impulse_list = list(impulses.iter().map(|i| format!("{i:+}")).collect());
+    let mut text = format!(
+        "Pushes at other times (`cargo xtask evaluate --checkpoint P --push-impulse=I \
+         --push-step T --episodes {episodes}`): the fraction of the episodes that run full \
+         length, for I = {impulse_list} N s:\n\n| policy |{}\n|---|{}\n",
+        steps
+            .iter()
+            .map(|t| format!(" step {t} |"))
+            .collect::<String>(),
+        steps.iter().map(|_| "---|").collect::<String>(),
+    );
+    for f in final_policies(experiment, seeds, dir, catalog)? {
+        let entry = catalog.get(&f.env.name)?;
+        say!("pushes at other times of {} ...", f.label);
+        let mut cells = String::new();
+        for &step in steps {
+            let mut fractions = Vec::new();
+            for &impulse in impulses {
+                let perturbation = rl_runner::evaluation::Perturbation {
+                    reset_noise_scale: 1.0,
+                    push: Some((step, impulse)),
+                };
+                let mut evaluator = entry.evaluator(&f.env.options, &perturbation)?;
+                let summary = evaluator.evaluate(&f.policy, episodes, 0)?;
+                fractions.push(format!("{:.0}", 100.0 * summary.full_length_fraction()));
+            }
+            cells.push_str(&format!(" {} % |", list(fractions)));
+        }
+        text.push_str(&format!("| {} |{cells}\n", f.label));
+    }
+    Ok(text)
+}
