@@ -667,6 +667,12 @@ fn results_quick_writes_a_row_per_variant() {
         (Some(0.98), Some(0.9))
     );
     assert!(variant.join("curves.csv").is_file());
+    // --quick's small batches win over a variant's own batch size.
+    let larger = dir.join("runs/pendulum-ppo-variants/gamma-0.98-gae-0.9-hold-8-batch-1024");
+    let config: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(larger.join("config.json")).unwrap())
+            .unwrap();
+    assert_eq!(config["ppo"]["batch_size"].as_u64(), Some(400));
 }
 
 /// The Cassie experiments' own tables: the robustness sweep of every final policy (a row

@@ -93,6 +93,9 @@ impl EnvArgs {
     }
 }
 
+/// `--push-step`'s default: `robustness`' push time, a second into the episode.
+const DEFAULT_PUSH_STEP: usize = 200;
+
 /// Harder starts for `evaluate` and `render` (envs with perturbations, e.g. cassie-stand).
 #[derive(Args, Clone, Debug)]
 pub struct PerturbationArgs {
@@ -103,7 +106,7 @@ pub struct PerturbationArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub push_impulse: Option<f64>,
     /// The control step of the push.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = DEFAULT_PUSH_STEP)]
     pub push_step: usize,
 }
 
@@ -113,7 +116,7 @@ impl PerturbationArgs {
         Self {
             reset_noise_scale: 1.0,
             push_impulse: None,
-            push_step: 200,
+            push_step: DEFAULT_PUSH_STEP,
         }
     }
 

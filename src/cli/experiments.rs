@@ -47,7 +47,7 @@ pub enum Table {
     Variants(Reached, &'static [usize]),
 }
 
-/// An [`Table::OptionSweep`]: the env option `key` set to each of `values` in turn,
+/// A [`Table::OptionSweep`]: the env option `key` set to each of `values` in turn,
 /// `episodes` deterministic episodes at each (reset seeds 0, 1, ...), a row per final policy
 /// and value with every metric's mean and the env's success criterion.
 #[derive(Clone, Copy, Debug)]
@@ -59,7 +59,8 @@ pub struct SweepTable {
     /// Episodes per value.
     pub episodes: usize,
     /// The metric the first seed's figure draws against the option, with the diagonal
-    /// (`sweep --figure --diagonal`), into `img/<id>-<key>.svg`; none for no figure.
+    /// (`sweep --figure --diagonal`), into `img/<id>-<key>.svg` (so at most one sweep of a
+    /// key per experiment draws one); none for no figure.
     pub figure: Option<&'static str>,
 }
 
@@ -91,7 +92,8 @@ pub struct Experiment {
 /// folder `<experiment>/<id>` of the results directory.
 #[derive(Clone, Copy, Debug)]
 pub struct Variant {
-    /// Its folder's name.
+    /// Its folder's name: one plain path component, not a folder of the experiment's own
+    /// run directory (`policies`, `checkpoints`).
     pub id: &'static str,
     /// The `--set KEY=VALUE`s it adds.
     pub sets: &'static [&'static str],
@@ -531,7 +533,13 @@ pub const EXPERIMENTS: [Experiment; 24] = [
         eval_every: Some(10),
         sets: &[],
         variants: &[],
-        tables: LONG_STAND_TABLES,
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+            // Whether the stances keep standing once they stand (#23 item 2).
+            Table::Collapse,
+            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+        ],
     },
     Experiment {
         id: "torque-ppo-trpo",

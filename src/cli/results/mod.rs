@@ -1,9 +1,10 @@
 //! `results`: reruns the experiments behind docs/results.md from the built-in presets and
 //! writes each one's tables and figure, stamped with the machine, the build and the date,
 //! into docs/results/ (one Markdown file per experiment). Each experiment is a `compare` into
-//! its own folder of one results directory, so `--resume` keeps every finished run and goes
-//! on with a run stopped midway from its last checkpoint (runs are deterministic, so the
-//! tables are the uninterrupted ones).
+//! its own folder of one results directory (and each of its variants a `compare` into a
+//! folder of that one), so `--resume` keeps every finished run and goes on with a run
+//! stopped midway from its last checkpoint (runs are deterministic, so the tables are the
+//! uninterrupted ones).
 
 use std::path::{Path, PathBuf};
 
@@ -77,17 +78,23 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
         path: args.out.display().to_string(),
         source,
     })?;
+    // Refused before anything runs: a whole `results` takes hours.
+    if !args.resume
+        && let Some(dir) = chosen
+            .iter()
+            .map(|e| args.run_dir.join(e.id))
+            .find(|d| d.exists())
+    {
+        return Err(rl_core::RlError::InvalidConfig(format!(
+            "results: {} exists; continue it with --resume, or give another --run-dir",
+            dir.display()
+        ))
+        .into());
+    }
     let stamp = Stamp::now();
     for experiment in chosen {
         say!("\n== {}: {} ==", experiment.id, experiment.title);
         let dir = args.run_dir.join(experiment.id);
-        if dir.exists() && !args.resume {
-            return Err(rl_core::RlError::InvalidConfig(format!(
-                "results: {} exists; continue it with --resume, or give another --run-dir",
-                dir.display()
-            ))
-            .into());
-        }
         let plan = Plan::of(experiment, args.quick);
         run_compare(experiment, &plan, &plan.sets, &dir, &args, catalog)?;
         for variant in experiment.variants {
@@ -246,7 +253,10 @@ fn write_experiment(
         seed_list.join(","),
         plan.steps.map_or(String::new(), |s| format!(" --steps {s}")),
         plan.eval_every.map_or(String::new(), |e| format!(" --eval-every {e}")),
-        plan.sets.iter().map(|s| format!(" --set {s}")).collect::<String>(),
+        plan.sets
+            .iter()
+            .map(|s| format!(" --set {}", shell_word(s)))
+            .collect::<String>(),
         dir.display(),
     ));
     for table in experiment.tables {
@@ -288,8 +298,8 @@ fn write_experiment(
             Table::Variants(reached, by) => {
                 let mut rows = vec![("the experiment's runs".to_string(), points.clone())];
                 let mut legend = String::from(
-                    "\nEach variant is the same command with more `--set`s, its runs in the \
-                     folder of its name:\n\n",
+                    "\nEach variant is the same command with more `--set`s (under --quick, \
+                     before its small batches), its runs in the folder of its name:\n\n",
                 );
                 for v in experiment.variants {
                     let curves = dir.join(v.id).join("curves.csv");
@@ -330,7 +340,12 @@ fn write_experiment(
             )?;
         }
         text.push_str(&format!(
-            "![Mean-action evaluations, mean and min-max band over seeds](img/{}.svg)\n",
+            "![Mean-action evaluations, mean and min-max band over seeds{}](img/{}.svg)\n",
+            if experiment.variants.is_empty() {
+                ""
+            } else {
+                " (the experiment's own runs, not its variants)"
+            },
             experiment.id
         ));
     }
@@ -343,7 +358,7 @@ fn write_experiment(
 /// characters (a JSON value, say).
 fn shell_word(word: &str) -> String {
     let plain = |c: char| c.is_ascii_alphanumeric() || "._-=/,:+".contains(c);
-    if word.chars().all(plain) {
+    if !word.is_empty() && word.chars().all(plain) {
         word.to_string()
     } else {
         format!("'{}'", word.replace('\'', r"'\''"))
@@ -387,13 +402,32 @@ mod tests {
             if catalog.get(&name).is_err() {
                 continue; // a MuJoCo task in a build without the `mujoco` feature
             }
-            if let Err(e) = settings_of(experiment.id, &catalog) {
-                panic!("{}: {e}", experiment.id);
-            }
-            let base = settings_of(experiment.id, &catalog).unwrap();
+            let base = match settings_of(experiment.id, &catalog) {
+                Ok(settings) => settings,
+                Err(e) => panic!("{}: {e}", experiment.id),
+            };
             let mut ids = std::collections::HashSet::new();
+            let has_table = experiment
+                .tables
+                .iter()
+                .any(|t| matches!(t, Table::Variants(..)));
+            assert_eq!(
+                has_table,
+                !experiment.variants.is_empty(),
+                "{}",
+                experiment.id
+            );
             for v in experiment.variants {
                 assert!(ids.insert(v.id), "{}: two variants {}", experiment.id, v.id);
+                let plain =
+                    v.id.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || ".-_".contains(c));
+                assert!(
+                    plain && !v.id.starts_with('.') && !["policies", "checkpoints"].contains(&v.id),
+                    "{}: variant id {:?}",
+                    experiment.id,
+                    v.id
+                );
                 match settings_with(experiment.id, v.sets, &catalog) {
                     Ok(settings) => assert_ne!(settings, base, "{}/{}", experiment.id, v.id),
                     Err(e) => panic!("{}/{}: {e}", experiment.id, v.id),
@@ -427,6 +461,7 @@ mod tests {
             shell_word(r#"ppo.policy.exploration={"kind":"independent"}"#),
             r#"'ppo.policy.exploration={"kind":"independent"}'"#
         );
+        assert_eq!(shell_word(""), "''");
         assert_eq!(shell_word("a='b'"), r#"'a='\''b'\'''"#);
     }
 }
