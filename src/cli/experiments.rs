@@ -356,13 +356,27 @@ const PENDULUM_TRPO_VARIANTS: &[Variant] = &[
     },
 ];
 
+/// Torque space under the pushed preset's pushes: the study's foot term dropped (it charges
+/// the step a recovery needs), and dropped with the steady preset's eighth of the KL radius
+/// (which held the operational-space stances, #23) - #21's lead for a stance that recovers.
+const TORQUE_PUSHED_VARIANTS: &[Variant] = &[
+    Variant {
+        id: "foot-weight-0",
+        sets: &["env.foot_weight=0"],
+    },
+    Variant {
+        id: "foot-weight-0-kl-0.0025",
+        sets: &["env.foot_weight=0", "trpo.step_size=0.0025"],
+    },
+];
+
 const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 24] = [
+pub const EXPERIMENTS: [Experiment; 25] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -552,6 +566,25 @@ pub const EXPERIMENTS: [Experiment; 24] = [
         sets: &[],
         variants: &[],
         tables: LONG_STAND_TABLES,
+    },
+    Experiment {
+        id: "torque-pushed",
+        title: "cassie-stand, torque space, the tuned preset under the pushed preset's pushes (kept actions), with and without the foot term, TRPO, 3M env steps, seeds 0-1",
+        preset: "cassie-torque-tuned.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &[0, 1],
+        steps: Some(3_000_000),
+        eval_every: None,
+        sets: &[
+            r#"env.pushes={"probability":1.0,"first_step":100,"last_step":800,"min_impulse":2.0,"max_impulse":14.0}"#,
+            "trpo.policy.keep_actions_on_filter_update=true",
+        ],
+        variants: TORQUE_PUSHED_VARIANTS,
+        tables: &[
+            Table::Variants(Reached::Success, &[1_000_000, 2_000_000]),
+            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+            PUSH_TIMES,
+        ],
     },
     study(false),
     study(true),

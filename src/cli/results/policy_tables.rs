@@ -1,5 +1,5 @@
 //! The tables `results` makes by evaluating an experiment's final policies (in its run
-//! directory's `policies/`): `robustness`' sweep, an option sweep, a filmstrip.
+//! directory's `policies/`, and its variants'): `robustness`' sweep, an option sweep, a filmstrip.
 
 use std::path::Path;
 
@@ -20,26 +20,34 @@ struct FinalPolicy {
     env: rl_runner::spec::EnvChoice,
 }
 
-/// The experiment's final policies, algorithm by algorithm, seed by seed.
+/// The experiment's final policies, algorithm by algorithm, seed by seed, then its
+/// variants' the same way (labelled `trpo seed 0, <variant>`).
 fn final_policies(
     experiment: &Experiment,
     seeds: &[u64],
     dir: &Path,
     catalog: &EnvCatalog,
 ) -> Result<Vec<FinalPolicy>, Box<dyn std::error::Error>> {
+    let own = std::iter::once((String::new(), dir.to_path_buf()));
+    let variants = experiment
+        .variants
+        .iter()
+        .map(|v| (format!(", {}", v.id), dir.join(v.id)));
     let mut policies = Vec::new();
-    for algo in experiment.algos {
-        for seed in seeds {
-            let path = dir
-                .join("policies")
-                .join(format!("{}-seed{seed}.json", algo.name()));
-            let (policy, trained_on) = load_policy(catalog, &path)?;
-            let env = EnvArgs::default().over(catalog, trained_on.as_ref())?;
-            policies.push(FinalPolicy {
-                label: format!("{} seed {seed}", algo.name()),
-                policy,
-                env,
-            });
+    for (suffix, folder) in own.chain(variants) {
+        for algo in experiment.algos {
+            for seed in seeds {
+                let path = folder
+                    .join("policies")
+                    .join(format!("{}-seed{seed}.json", algo.name()));
+                let (policy, trained_on) = load_policy(catalog, &path)?;
+                let env = EnvArgs::default().over(catalog, trained_on.as_ref())?;
+                policies.push(FinalPolicy {
+                    label: format!("{} seed {seed}{suffix}", algo.name()),
+                    policy,
+                    env,
+                });
+            }
         }
     }
     Ok(policies)
