@@ -1,11 +1,44 @@
 //! With the `mujoco` feature, records MuJoCo's directory in the run path of the `cassie-rl`
 //! binary and the examples, so they find `libmujoco.so.3.17.0` without `LD_LIBRARY_PATH`.
+//! And records the build (`git describe` of the tree it was built from) as
+//! `CASSIE_RL_BUILD`, which `results` stamps on its tables: a run can outlive many commits,
+//! and the tables come from the binary, not from whatever is checked out when they are written.
 fn main() {
     println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
+    record_build();
     if std::env::var_os("CARGO_FEATURE_MUJOCO").is_some()
         && let Ok(dir) = std::env::var("MUJOCO_DYNAMIC_LINK_DIR")
     {
         println!("cargo::rustc-link-arg-bins=-Wl,-rpath,{dir}");
         println!("cargo::rustc-link-arg-examples=-Wl,-rpath,{dir}");
     }
+}
+
+/// `CASSIE_RL_BUILD`: `git describe --always --dirty` now, or empty outside a git checkout
+/// (a packaged crate). Reruns on a commit or a checkout and on any change to the sources, so
+/// the describe is the one the binary's code came from.
+fn record_build() {
+    for watched in [
+        ".git/HEAD",
+        ".git/refs/heads",
+        "src",
+        "crates",
+        "configs",
+        "Cargo.toml",
+        "Cargo.lock",
+    ] {
+        // A path that is not there would make cargo rerun this on every build.
+        if std::path::Path::new(watched).exists() {
+            println!("cargo::rerun-if-changed={watched}");
+        }
+    }
+    let describe = std::process::Command::new("git")
+        .args(["describe", "--always", "--dirty"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .map(|s| s.trim().to_string())
+        .unwrap_or_default();
+    println!("cargo::rustc-env=CASSIE_RL_BUILD={describe}");
 }

@@ -234,9 +234,15 @@ pub fn training_course(points: &[CurvePoint], iterations: &[usize]) -> String {
     out
 }
 
-/// Env steps in thousands: `37.4k`.
+/// Env steps in thousands, `37.4k`, or from a million on in millions, `2.1632M` (exact to
+/// the step for the batch sizes in use; `1M`, not `1000.0k`).
 fn thousands(steps: usize) -> String {
-    format!("{:.1}k", steps as f64 / 1000.0)
+    if steps >= 1_000_000 {
+        let millions = format!("{:.6}", steps as f64 / 1e6);
+        format!("{}M", millions.trim_end_matches('0').trim_end_matches('.'))
+    } else {
+        format!("{:.1}k", steps as f64 / 1000.0)
+    }
 }
 
 /// Issue #23's criterion on one run: (a) once the exploring return first reaches 95 % of its
@@ -374,6 +380,15 @@ mod tests {
     use super::*;
     use crate::Algorithm;
     use crate::curve::Evaluation;
+
+    #[test]
+    fn steps_read_in_thousands_then_millions() {
+        assert_eq!(thousands(37_400), "37.4k");
+        assert_eq!(thousands(999_900), "999.9k");
+        assert_eq!(thousands(1_000_000), "1M");
+        assert_eq!(thousands(2_163_200), "2.1632M");
+        assert_eq!(thousands(20_000_000), "20M");
+    }
 
     fn point(iteration: usize, ret: f64, eval: Option<(f64, bool)>) -> CurvePoint {
         CurvePoint {

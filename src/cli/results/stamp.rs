@@ -4,7 +4,7 @@
 pub struct Stamp {
     /// The CPU's model name and the core count.
     pub machine: String,
-    /// The package version and `git describe` of the working tree.
+    /// The package version and `git describe` of the tree the binary was built from.
     pub build: String,
     /// Today, `YYYY-MM-DD` (UTC).
     pub date: String,
@@ -23,14 +23,11 @@ impl Stamp {
             })
             .unwrap_or_else(|| std::env::consts::ARCH.to_string());
         let cores = std::thread::available_parallelism().map_or(1, usize::from);
-        let build = std::process::Command::new("git")
-            .args(["describe", "--always", "--dirty"])
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .and_then(|o| String::from_utf8(o.stdout).ok())
-            .map(|s| format!("{} ({})", env!("CARGO_PKG_VERSION"), s.trim()))
-            .unwrap_or_else(|| env!("CARGO_PKG_VERSION").to_string());
+        // Recorded by build.rs when the binary was built.
+        let build = match env!("CASSIE_RL_BUILD") {
+            "" => env!("CARGO_PKG_VERSION").to_string(),
+            describe => format!("{} ({describe})", env!("CARGO_PKG_VERSION")),
+        };
         let seconds = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
