@@ -356,19 +356,26 @@ const PENDULUM_TRPO_VARIANTS: &[Variant] = &[
     },
 ];
 
-/// Torque space under the pushed preset's pushes: the study's foot term dropped (it charges
-/// the step a recovery needs), and dropped with the steady preset's eighth of the KL radius
-/// (which held the operational-space stances, #23) - #21's lead for a stance that recovers.
+/// The torque pushed preset's two changes over the tuned preset under pushes, each undone
+/// on its own: the study's foot term back (it charges the step a recovery needs), and the
+/// tuned preset's KL radius back (with it the stance that rode out the pushes was lost again).
 const TORQUE_PUSHED_VARIANTS: &[Variant] = &[
     Variant {
-        id: "foot-weight-0",
-        sets: &["env.foot_weight=0"],
+        id: "foot-weight-2",
+        sets: &["env.foot_weight=2"],
     },
     Variant {
-        id: "foot-weight-0-kl-0.0025",
-        sets: &["env.foot_weight=0", "trpo.step_size=0.0025"],
+        id: "kl-0.02",
+        sets: &["trpo.step_size=0.02"],
     },
 ];
+
+/// #21's acceptance check on a push-trained stance: 10 N s either way at every 100th
+/// control step of the pushed span (100-800), beside `robustness`' step 200.
+const PUSH_TIMES_10: Table = Table::PushTimes {
+    steps: &[100, 200, 300, 400, 500, 600, 700, 800],
+    impulses: &[10.0, -10.0],
+};
 
 const PENDULUM_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
@@ -569,21 +576,18 @@ pub const EXPERIMENTS: [Experiment; 25] = [
     },
     Experiment {
         id: "torque-pushed",
-        title: "cassie-stand, torque space, the tuned preset under the pushed preset's pushes (kept actions), with and without the foot term, TRPO, 3M env steps, seeds 0-1",
-        preset: "cassie-torque-tuned.json",
+        title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, KL 0.0025), and each change undone, TRPO, 3M env steps, seeds 0-2",
+        preset: "cassie-torque-pushed.json",
         algos: &[Algorithm::Trpo],
-        seeds: &[0, 1],
-        steps: Some(3_000_000),
+        seeds: &THREE_SEEDS,
+        steps: None,
         eval_every: None,
-        sets: &[
-            r#"env.pushes={"probability":1.0,"first_step":100,"last_step":800,"min_impulse":2.0,"max_impulse":14.0}"#,
-            "trpo.policy.keep_actions_on_filter_update=true",
-        ],
+        sets: &[],
         variants: TORQUE_PUSHED_VARIANTS,
         tables: &[
             Table::Variants(Reached::Success, &[1_000_000, 2_000_000]),
             Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
-            PUSH_TIMES,
+            PUSH_TIMES_10,
         ],
     },
     study(false),

@@ -2,7 +2,7 @@
 
 /// The presets `suite` and `results` train on, with those they extend, built into the
 /// binary (the files in configs/).
-pub const PRESETS: [(&str, &str); 15] = [
+pub const PRESETS: [(&str, &str); 16] = [
     (
         "cassie-operational-space-study.json",
         include_str!("../../configs/cassie-operational-space-study.json"),
@@ -26,6 +26,10 @@ pub const PRESETS: [(&str, &str); 15] = [
     (
         "cassie-torque-tuned.json",
         include_str!("../../configs/cassie-torque-tuned.json"),
+    ),
+    (
+        "cassie-torque-pushed.json",
+        include_str!("../../configs/cassie-torque-pushed.json"),
     ),
     (
         "cassie-torque-height.json",

@@ -28,7 +28,7 @@ struct SuiteTask {
 }
 
 /// The suite's tasks, easy to hard.
-const TASKS: [SuiteTask; 4] = [
+const TASKS: [SuiteTask; 5] = [
     SuiteTask {
         name: "stand-operational-space",
         about: "cassie-stand, operational-space actions, the tuned preset",
@@ -43,6 +43,11 @@ const TASKS: [SuiteTask; 4] = [
         name: "stand-torque",
         about: "cassie-stand, torque actions, the tuned preset",
         preset: "cassie-torque-tuned.json",
+    },
+    SuiteTask {
+        name: "stand-torque-pushed",
+        about: "cassie-stand, torque actions, random pushes during training and evaluation",
+        preset: "cassie-torque-pushed.json",
     },
     SuiteTask {
         name: "walk",
