@@ -174,6 +174,25 @@ const fn pendulum_trpo_seeds(
     }
 }
 
+/// A task of the suite (`cassie-rl suite`, docs/benchmarks.md) as `suite` runs it:
+/// REINFORCE, TRPO and PPO on its preset, seeds 0-2, the preset's budget and evaluations;
+/// the suite's table and the per-seed final evaluations. `suite-<task>`, one per suite task
+/// (a test keeps the two lists together).
+const fn suite_task(id: &'static str, title: &'static str, preset: &'static str) -> Experiment {
+    Experiment {
+        id,
+        title,
+        preset,
+        algos: &[Algorithm::Reinforce, Algorithm::Trpo, Algorithm::Ppo],
+        seeds: &THREE_SEEDS,
+        steps: None,
+        eval_every: None,
+        sets: &[],
+        variants: &[],
+        tables: STAND_TABLES,
+    }
+}
+
 /// The study's own settings (`configs/cassie-<space>-study.json`, torque or operational
 /// space), TRPO on seed 0 for 1M
 /// env steps: 67 of its 5000 iterations of 15000 steps (one run is 75M steps, hours here).
@@ -383,7 +402,7 @@ const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 25] = [
+pub const EXPERIMENTS: [Experiment; 30] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -680,4 +699,30 @@ pub const EXPERIMENTS: [Experiment; 25] = [
             },
         ],
     },
+    // The suite's tasks (docs/benchmarks.md), as `cargo xtask suite` runs them.
+    suite_task(
+        "suite-stand-operational-space",
+        "The suite's stand-operational-space: cassie-stand, operational space, the tuned preset, REINFORCE, TRPO and PPO, 450k env steps, seeds 0-2",
+        "cassie-operational-space-tuned.json",
+    ),
+    suite_task(
+        "suite-stand-pushed",
+        "The suite's stand-pushed: cassie-stand, operational space, the push-trained preset, REINFORCE, TRPO and PPO, 1M env steps, seeds 0-2",
+        "cassie-operational-space-pushed.json",
+    ),
+    suite_task(
+        "suite-stand-torque",
+        "The suite's stand-torque: cassie-stand, torque space, the tuned preset, REINFORCE, TRPO and PPO, 2M env steps, seeds 0-2",
+        "cassie-torque-tuned.json",
+    ),
+    suite_task(
+        "suite-stand-torque-pushed",
+        "The suite's stand-torque-pushed: cassie-stand, torque space, the push-trained preset, REINFORCE, TRPO and PPO, 3M env steps, seeds 0-2",
+        "cassie-torque-pushed.json",
+    ),
+    suite_task(
+        "suite-walk",
+        "The suite's walk: cassie-walk, the presets, REINFORCE, TRPO and PPO, 8M env steps, seeds 0-2",
+        "cassie-walk.json",
+    ),
 ];

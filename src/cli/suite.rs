@@ -21,14 +21,17 @@ use super::train::positive;
 type CliResult = Result<(), Box<dyn std::error::Error>>;
 
 /// A task of the suite: a name and the preset (built into the binary) it trains on.
-struct SuiteTask {
-    name: &'static str,
-    about: &'static str,
-    preset: &'static str,
+pub struct SuiteTask {
+    /// Its name for `--tasks` and its folder.
+    pub name: &'static str,
+    /// What it is, for `--list`.
+    pub about: &'static str,
+    /// The built-in preset it trains on ([`super::presets::PRESETS`]).
+    pub preset: &'static str,
 }
 
 /// The suite's tasks, easy to hard.
-const TASKS: [SuiteTask; 5] = [
+pub const TASKS: [SuiteTask; 5] = [
     SuiteTask {
         name: "stand-operational-space",
         about: "cassie-stand, operational-space actions, the tuned preset",

@@ -437,6 +437,31 @@ mod tests {
     }
 
     #[test]
+    fn every_suite_task_has_its_experiment_as_the_suite_runs_it() {
+        use rl_runner::Algorithm;
+        for task in &crate::cli::suite::TASKS {
+            let id = format!("suite-{}", task.name);
+            let experiment = EXPERIMENTS
+                .iter()
+                .find(|e| e.id == id)
+                .unwrap_or_else(|| panic!("no experiment {id}"));
+            assert_eq!(experiment.preset, task.preset, "{id}");
+            assert_eq!(
+                experiment.algos,
+                [Algorithm::Reinforce, Algorithm::Trpo, Algorithm::Ppo],
+                "{id}"
+            );
+            assert_eq!(experiment.seeds, [0, 1, 2], "{id}");
+            assert!(
+                experiment.steps.is_none() && experiment.eval_every.is_none(),
+                "{id}: the suite runs the preset's budget and evaluations"
+            );
+            assert!(experiment.sets.is_empty() && experiment.variants.is_empty(), "{id}");
+            assert!(matches!(experiment.tables[0], Table::Summary), "{id}");
+        }
+    }
+
+    #[test]
     fn the_pendulum_comparison_differs_from_the_preset_in_its_three_sets() {
         let catalog = EnvCatalog::builtin();
         let now = settings_of("pendulum-trpo-seeds", &catalog).unwrap().trpo;
