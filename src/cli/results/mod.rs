@@ -456,7 +456,10 @@ mod tests {
                 experiment.steps.is_none() && experiment.eval_every.is_none(),
                 "{id}: the suite runs the preset's budget and evaluations"
             );
-            assert!(experiment.sets.is_empty() && experiment.variants.is_empty(), "{id}");
+            assert!(
+                experiment.sets.is_empty() && experiment.variants.is_empty(),
+                "{id}"
+            );
             assert!(matches!(experiment.tables[0], Table::Summary), "{id}");
         }
     }
