@@ -8,6 +8,8 @@ use rl_runner::Algorithm;
 use rl_runner::seed_tables::Reached;
 
 pub use table::{Experiment, SweepTable, Table, Variant};
+
+use super::suite::{SuiteTask, TASKS};
 use variants::{PENDULUM_PPO_VARIANTS, PENDULUM_TRPO_VARIANTS, TORQUE_PUSHED_VARIANTS};
 
 /// One of Gymnasium's locomotion tasks as docs/results.md runs it: TRPO and PPO on its
@@ -87,13 +89,13 @@ const fn pendulum_trpo_seeds(
 
 /// A task of the suite (`cassie-rl suite`, docs/benchmarks.md) as `suite` runs it:
 /// REINFORCE, TRPO and PPO on its preset, seeds 0-2, the preset's budget and evaluations;
-/// the suite's table and the per-seed final evaluations. `suite-<task>`, one per suite task
-/// (a test keeps the two lists together).
-const fn suite_task(id: &'static str, title: &'static str, preset: &'static str) -> Experiment {
+/// the suite's table and the per-seed final evaluations. `id` is `suite-<task name>` (a
+/// test keeps the two lists together).
+const fn suite_task(task: &'static SuiteTask, id: &'static str, title: &'static str) -> Experiment {
     Experiment {
         id,
         title,
-        preset,
+        preset: task.preset,
         algos: &[Algorithm::Reinforce, Algorithm::Trpo, Algorithm::Ppo],
         seeds: &THREE_SEEDS,
         steps: None,
@@ -447,28 +449,28 @@ pub const EXPERIMENTS: [Experiment; 30] = [
     },
     // The suite's tasks (docs/benchmarks.md), as `cargo xtask suite` runs them.
     suite_task(
+        &TASKS[0],
         "suite-stand-operational-space",
         "The suite's stand-operational-space: cassie-stand, operational space, the tuned preset, REINFORCE, TRPO and PPO, 450k env steps, seeds 0-2",
-        "cassie-operational-space-tuned.json",
     ),
     suite_task(
+        &TASKS[1],
         "suite-stand-pushed",
         "The suite's stand-pushed: cassie-stand, operational space, the push-trained preset, REINFORCE, TRPO and PPO, 1M env steps, seeds 0-2",
-        "cassie-operational-space-pushed.json",
     ),
     suite_task(
+        &TASKS[2],
         "suite-stand-torque",
         "The suite's stand-torque: cassie-stand, torque space, the tuned preset, REINFORCE, TRPO and PPO, 2M env steps, seeds 0-2",
-        "cassie-torque-tuned.json",
     ),
     suite_task(
+        &TASKS[3],
         "suite-stand-torque-pushed",
         "The suite's stand-torque-pushed: cassie-stand, torque space, the push-trained preset, REINFORCE, TRPO and PPO, 3M env steps, seeds 0-2",
-        "cassie-torque-pushed.json",
     ),
     suite_task(
+        &TASKS[4],
         "suite-walk",
         "The suite's walk: cassie-walk, the presets, REINFORCE, TRPO and PPO, 8M env steps, seeds 0-2",
-        "cassie-walk.json",
     ),
 ];
