@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 use cli::args::{EnvArgs, PerturbationArgs};
 use cli::output::say;
 use rl_runner::EnvCatalog;
+use rl_runner::evaluation::EvalActions;
 
 #[derive(Parser)]
 #[command(version, about = "Policy-gradient RL (REINFORCE, TRPO, PPO) on burn")]
@@ -27,7 +28,7 @@ enum Command {
     /// Train one agent and print rllab-style statistics per iteration, into a run directory
     /// (checkpointed as it goes; `--resume RUN_DIR` continues a stopped run).
     Train(cli::train::TrainArgs),
-    /// Evaluate a saved policy with its mean action.
+    /// Evaluate a saved policy with its mean action (`--sampled`: with its exploring noise).
     Evaluate {
         /// A policy written by `train` (a run's policy.json) or `train --save`; it records
         /// the env it was trained on, so the env flags are needed only to evaluate it
@@ -41,6 +42,10 @@ enum Command {
         /// Seed of the first episode's reset (then seed + 1, ...).
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Sample the actions as in training (the policy's noise, seeded per episode from
+        /// its reset seed) instead of taking the mean: the exploring policy's episodes.
+        #[arg(long)]
+        sampled: bool,
         #[command(flatten)]
         perturbation: PerturbationArgs,
     },
@@ -213,13 +218,18 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
             env,
             episodes,
             seed,
+            sampled,
             perturbation,
         } => cli::evaluate::evaluate(
             catalog,
             &checkpoint,
             &env,
-            count(episodes),
-            seed,
+            (count(episodes), seed),
+            if sampled {
+                EvalActions::Sampled
+            } else {
+                EvalActions::Mean
+            },
             &perturbation,
         )?,
         Command::Render {

@@ -1,17 +1,17 @@
-//! `evaluate`, `robustness` and `sweep`: a saved policy's mean action, on the env it was trained on
-//! (unless the flags say otherwise).
+//! `evaluate`, `robustness` and `sweep`: a saved policy's mean action (`evaluate --sampled`:
+//! its sampled one), on the env it was trained on (unless the flags say otherwise).
 
 use std::path::Path;
 
 use rl_runner::EnvCatalog;
-use rl_runner::evaluation::EvalSummary;
+use rl_runner::evaluation::{EvalActions, EvalSummary};
 use rl_runner::robustness::Sweep;
 
 use super::args::{EnvArgs, PerturbationArgs, load_policy};
 use super::output::say;
 
 /// `evaluate`: `episodes` episodes from resets seeded `seed, seed + 1, ...`, one line each
-/// and a summary.
+/// and a summary, taking `actions` (the mean unless asked otherwise).
 ///
 /// # Errors
 /// An unreadable policy, an env it does not fit, a bad perturbation.
@@ -19,8 +19,8 @@ pub fn evaluate(
     catalog: &EnvCatalog,
     checkpoint: &Path,
     env: &EnvArgs,
-    episodes: usize,
-    seed: u64,
+    (episodes, seed): (usize, u64),
+    actions: EvalActions,
     perturbation: &PerturbationArgs,
 ) -> rl_core::Result<()> {
     let (policy, trained_on) = load_policy(catalog, checkpoint)?;
@@ -36,7 +36,10 @@ pub fn evaluate(
     }
     let entry = catalog.get(&env.name)?;
     let mut evaluator = entry.evaluator(&env.options, &perturbation.get())?;
-    let summary = evaluator.evaluate(&policy, episodes, seed)?;
+    let summary = evaluator.evaluate_with(&policy, episodes, seed, actions)?;
+    if actions == EvalActions::Sampled {
+        say!("sampled actions (the exploring policy), not the mean");
+    }
     print_episodes(&summary, seed);
     print_summary(&summary);
     Ok(())

@@ -225,3 +225,36 @@ fn a_state_restores_only_into_the_algorithm_and_config_that_saved_it() {
     let err = fresh.restore(&broken).unwrap_err();
     assert!(err.to_string().contains("random generator"), "{err}");
 }
+
+/// A std schedule that acts while the run is stopped and resumed: the ceiling depends on the
+/// env steps alone (restored with the state), and lowering the std keeps the parameter ids
+/// PPO's Adam moments are keyed by.
+#[test]
+fn ppo_with_a_falling_std_ceiling_resumes_bit_for_bit_and_ends_under_it() {
+    let config = || {
+        let mut c = ppo_config();
+        c.common.policy.init_std = 1.0;
+        c.common.policy.std_schedule = Some(rl_core::policy::StdSchedule {
+            final_std: 0.25,
+            start_step: 300,
+            end_step: 900,
+        });
+        c
+    };
+    let make = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), config()).unwrap();
+    let expected = uninterrupted(&make, 5);
+    for stop_at in [1, 2, 4] {
+        assert_eq!(
+            interrupted(&make, &make, 5, stop_at),
+            expected,
+            "stopped at {stop_at}"
+        );
+    }
+    // The fifth iteration sampled at or under 0.25 (1200 steps trained); its update may
+    // raise the std by a step's worth at most.
+    let std_at_fifth = expected.0[4].average_policy_std;
+    assert!(
+        std_at_fifth < 0.3,
+        "the sampling std {std_at_fifth} did not follow the schedule to 0.25"
+    );
+}

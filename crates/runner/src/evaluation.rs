@@ -1,9 +1,32 @@
 //! Deterministic evaluation of a policy: per-episode return, length and the env's own
-//! metrics ([`crate::catalog::CatalogEnv::metrics`]), optionally from harder starts.
+//! metrics ([`crate::catalog::CatalogEnv::metrics`]), optionally from harder starts, and
+//! optionally with the exploring policy's sampled actions instead of its mean.
 
 use burn::module::Module;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rl_core::policy::Actor;
 use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
 use serde::Serialize;
+
+/// Which actions an evaluation takes.
+///
+/// ```
+/// use rl_runner::evaluation::EvalActions;
+/// assert_eq!(EvalActions::default(), EvalActions::Mean);
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EvalActions {
+    /// The distribution's mean: the policy as it would be deployed, and every evaluation the
+    /// project reports.
+    #[default]
+    Mean,
+    /// Sampled as in training (the policy's own noise, gSDE included), the noise of each
+    /// episode seeded from its reset seed: the exploring policy, to tell whether what the
+    /// mean does is what training saw (e.g. a torque stance whose mean falls while its
+    /// noisy actions stand).
+    Sampled,
+}
 
 /// A named value measured in evaluation episodes: per episode its mean over the steps (or
 /// its value at the last step), then averaged over the episodes; progress.csv has it as the
@@ -187,7 +210,8 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// The episodes of an evaluation: policy, count, first seed.
-type Episodes = dyn FnMut(&GaussianMlpPolicy, usize, u64) -> Result<EvalSummary> + Send;
+type Episodes =
+    dyn FnMut(&GaussianMlpPolicy, usize, u64, EvalActions) -> Result<EvalSummary> + Send;
 
 /// An env kept for repeated evaluations (so that work done once, such as Cassie's stance
 /// search, is done once); made by [`crate::catalog::EnvEntry::evaluator`].
@@ -230,16 +254,36 @@ impl Evaluator {
         episodes: usize,
         seed: u64,
     ) -> Result<EvalSummary> {
+        self.evaluate_with(policy, episodes, seed, EvalActions::Mean)
+    }
+
+    /// [`Evaluator::evaluate`] taking `actions`: with [`EvalActions::Sampled`] the
+    /// exploring policy's episodes from the same resets.
+    ///
+    /// # Errors
+    /// As [`Evaluator::evaluate`].
+    pub fn evaluate_with(
+        &mut self,
+        policy: &GaussianMlpPolicy,
+        episodes: usize,
+        seed: u64,
+        actions: EvalActions,
+    ) -> Result<EvalSummary> {
         if episodes == 0 {
             return Err(RlError::InvalidConfig(
                 "the number of evaluation episodes must be positive".into(),
             ));
         }
-        (self.episodes)(&policy.valid(), episodes, seed)
+        (self.episodes)(&policy.valid(), episodes, seed, actions)
     }
 }
 
+/// Mixed into an episode's reset seed to seed its action noise ([`EvalActions::Sampled`]), so
+/// that the noise is not the reset's own random stream.
+const ACTION_NOISE_SEED: u64 = 0x6e6f_6973_655f_6576;
+
 /// Runs the episodes, measuring the env's metrics after every step.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn run_episodes<E: Env>(
     env: &mut E,
     measure: impl Fn(&E, &mut [f64]),
@@ -248,16 +292,27 @@ pub(crate) fn run_episodes<E: Env>(
     policy: &GaussianMlpPolicy,
     episodes: usize,
     seed: u64,
+    actions: EvalActions,
 ) -> Result<EvalSummary> {
     ensure_policy_fits(env, policy)?;
+    let actor = (actions == EvalActions::Sampled).then(|| policy.actor());
     let mut values = vec![0.0; metrics.len()];
     let episodes = (0..episodes as u64)
         .map(|i| {
-            let mut observation = env.reset(Some(seed.wrapping_add(i)));
+            let episode_seed = seed.wrapping_add(i);
+            let mut observation = env.reset(Some(episode_seed));
+            let mut rng = ChaCha8Rng::seed_from_u64(episode_seed ^ ACTION_NOISE_SEED);
+            let mut noise = Vec::new();
             let (mut total, mut length) = (0.0, 0);
             let mut sums = vec![0.0; metrics.len()];
             loop {
-                let step = env.step(&policy.deterministic_action(&observation))?;
+                let action = match &actor {
+                    None => policy.deterministic_action(&observation),
+                    Some(actor) => {
+                        actor.sample_action_in_path(&observation, length, &mut noise, &mut rng)
+                    }
+                };
+                let step = env.step(&action)?;
                 total += step.reward;
                 length += 1;
                 measure(env, &mut values);

@@ -5,12 +5,14 @@ mod distribution;
 pub mod exploration;
 mod gaussian_mlp;
 mod mlp;
+mod std_schedule;
 
 pub use actor::{Actor, GaussianMlpActor, MlpActor};
 pub use distribution::DiagGaussian;
 pub use exploration::Exploration;
 pub use gaussian_mlp::{GaussianMlpConfig, GaussianMlpPolicy};
 pub use mlp::Mlp;
+pub use std_schedule::StdSchedule;
 // An `Mlp`'s passes on the host (`HostMlp::of(&mlp.layers)`), in `rl-kernels`.
 pub use rl_kernels::{HostMlp, MlpPasses};
 
@@ -61,6 +63,13 @@ pub trait Policy: Module + Clone {
     /// Nothing by default.
     fn observe_batch(&mut self, batch: &crate::Batch) {
         let _ = batch;
+    }
+
+    /// Called by the algorithms before each iteration's sampling with the env steps trained so
+    /// far: a policy whose std follows a schedule ([`StdSchedule`]) lowers it here. Nothing by
+    /// default.
+    fn apply_std_schedule(&mut self, env_steps: usize) {
+        let _ = env_steps;
     }
 
     /// Whether [`observe_batch`](Policy::observe_batch) can change the policy's actions (a

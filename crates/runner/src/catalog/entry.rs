@@ -175,7 +175,7 @@ impl<T: CatalogEnv> EnvEntry for Registered<T> {
         Ok(Evaluator::new(
             self.0.metrics(),
             self.0.success(),
-            Box::new(move |policy, episodes, seed| {
+            Box::new(move |policy, episodes, seed, actions| {
                 crate::evaluation::run_episodes(
                     &mut env,
                     |env, values| catalog_env.measure(env, values),
@@ -184,6 +184,7 @@ impl<T: CatalogEnv> EnvEntry for Registered<T> {
                     policy,
                     episodes,
                     seed,
+                    actions,
                 )
             }),
         ))

@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use super::exploration::VARIANCE_EPSILON;
-use super::{DiagGaussian, Exploration, Mlp, Policy};
+use super::{DiagGaussian, Exploration, Mlp, Policy, StdSchedule};
 use crate::normalizer::{CLIP, ObservationNormalizer};
 use crate::tensor::{to_vec_f32, to_vec_f64, vector_f64};
 use crate::{Result, RlError};
@@ -54,6 +54,10 @@ pub struct GaussianMlpConfig {
     /// Independent noise per step (the default), or gSDE (see [`Exploration`]).
     #[serde(default, skip_serializing_if = "Exploration::is_independent")]
     pub exploration: Exploration,
+    /// A ceiling on the std that falls with the env steps trained (see [`StdSchedule`]);
+    /// none by default (the std is learned, bounded by `min_std` and `max_std` alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub std_schedule: Option<StdSchedule>,
 }
 
 impl Default for GaussianMlpConfig {
@@ -67,6 +71,7 @@ impl Default for GaussianMlpConfig {
             normalize_observations: false,
             keep_actions_on_filter_update: false,
             exploration: Exploration::Independent,
+            std_schedule: None,
         }
     }
 }
@@ -105,6 +110,9 @@ impl GaussianMlpConfig {
             !self.keep_actions_on_filter_update || self.normalize_observations,
             "keep_actions_on_filter_update needs normalize_observations (there is no filter to update)",
         )?;
+        if let Some(schedule) = &self.std_schedule {
+            schedule.validate(self.init_std, self.min_std)?;
+        }
         if let Exploration::StateDependent { resample_every } = self.exploration {
             ok(
                 resample_every >= 1,
@@ -374,6 +382,27 @@ impl Policy for GaussianMlpPolicy {
 
     fn has_observation_filter(&self) -> bool {
         self.normalizer.is_some()
+    }
+
+    fn apply_std_schedule(&mut self, env_steps: usize) {
+        let Some(schedule) = &self.config.std_schedule else {
+            return;
+        };
+        let ceiling = schedule.ceiling(self.config.init_std, env_steps).ln();
+        let mut params = self.flat_params();
+        let n_mean = self.mean_network.num_params();
+        if params[n_mean..].iter().all(|&l| l <= ceiling) {
+            return;
+        }
+        for l in &mut params[n_mean..] {
+            *l = l.min(ceiling);
+        }
+        // Through the flat parameters, which keep the parameter ids (a first-order
+        // optimizer's moments are keyed by them).
+        *self = self
+            .clone()
+            .with_flat_params(&params)
+            .expect("the policy's own finite parameters, lowered");
     }
 
     fn observe_batch(&mut self, batch: &crate::Batch) {
