@@ -132,6 +132,42 @@ fn strip_time(s: rl_algos::IterationStats) -> rl_algos::IterationStats {
     s.without_times()
 }
 
+/// The std schedule's ceiling exists only from its start_step: before it a scheduled run is
+/// the unscheduled one, bit for bit; after it they part.
+#[test]
+fn a_std_schedule_changes_nothing_before_its_start_step() {
+    let run = |schedule: Option<rl_core::policy::StdSchedule>| {
+        let preset = rl_envs::Pendulum::preset();
+        let config = TrpoConfig::for_env(rl_core::PolicyGradientConfig {
+            batch_size: 400,
+            seed: 5,
+            policy: GaussianMlpConfig {
+                std_schedule: schedule,
+                ..preset.policy.clone()
+            },
+            ..preset
+        });
+        let mut agent = Trpo::new(Pendulum::new, config).unwrap();
+        let stats: Vec<_> = agent
+            .learn(2000, |_| {})
+            .unwrap()
+            .into_iter()
+            .map(strip_time)
+            .collect();
+        stats
+    };
+    let plain = run(None);
+    let scheduled = run(Some(rl_core::policy::StdSchedule {
+        final_std: 0.05,
+        start_step: 1200,
+        end_step: 1600,
+    }));
+    // Iterations 0-2 sample before step 1200 (400 each); the fourth samples at 1200.
+    assert_eq!(plain[..3], scheduled[..3]);
+    assert_ne!(plain[3..], scheduled[3..]);
+    assert!(scheduled.last().unwrap().average_policy_std < 0.06);
+}
+
 #[test]
 fn same_seed_same_statistics_bit_for_bit() {
     let run = || {

@@ -6,9 +6,9 @@
 //! noise can come to need it. Measured on Cassie in torque space (docs/results.md, "Why the
 //! mean action falls"): a policy whose sampled actions stand 9 of 10 episodes falls in every
 //! one with its mean, and with its noise scaled by 0.25 or 0.5 too; scaled by 1.5 it stands.
-//! The schedule lowers the ceiling log-linearly from the config's `init_std` at
-//! `start_step` to `final_std` at `end_step` (constant after); a learned std already below
-//! the ceiling is left as it is.
+//! Before `start_step` there is no ceiling (the run is the unscheduled one); from there it
+//! falls log-linearly from the config's `init_std` to `final_std` at `end_step`, constant
+//! after. A learned std already below the ceiling is left as it is.
 
 use serde::{Deserialize, Serialize};
 
@@ -19,16 +19,17 @@ use crate::{Result, RlError};
 /// ```
 /// use rl_core::policy::StdSchedule;
 /// let s = StdSchedule { final_std: 0.05, start_step: 1_000_000, end_step: 2_000_000 };
-/// assert_eq!(s.ceiling(0.2, 0), 0.2);
-/// assert!((s.ceiling(0.2, 1_500_000) - 0.1).abs() < 1e-12); // half way, log-linearly
-/// assert_eq!(s.ceiling(0.2, 5_000_000), 0.05);
+/// assert_eq!(s.ceiling(0.2, 999_999), None);
+/// assert_eq!(s.ceiling(0.2, 1_000_000), Some(0.2));
+/// assert!((s.ceiling(0.2, 1_500_000).unwrap() - 0.1).abs() < 1e-12); // half way, log-linearly
+/// assert_eq!(s.ceiling(0.2, 5_000_000), Some(0.05));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StdSchedule {
     /// The ceiling from `end_step` on; at most the policy's `init_std`, at least its `min_std`.
     pub final_std: f64,
-    /// Env steps before which the ceiling is the initial std.
+    /// Env steps before which there is no ceiling; from them on it is `init_std`, falling.
     #[serde(default)]
     pub start_step: usize,
     /// Env steps from which the ceiling is `final_std`; above `start_step`.
@@ -36,22 +37,20 @@ pub struct StdSchedule {
 }
 
 impl StdSchedule {
-    /// The ceiling after `env_steps` steps, for a policy that started at `init_std`.
-    pub fn ceiling(&self, init_std: f64, env_steps: usize) -> f64 {
-        let progress = if env_steps <= self.start_step {
-            0.0
-        } else if env_steps >= self.end_step {
-            1.0
-        } else {
-            (env_steps - self.start_step) as f64 / (self.end_step - self.start_step) as f64
-        };
-        if progress == 0.0 {
+    /// The ceiling after `env_steps` steps, for a policy that started at `init_std`; none
+    /// before `start_step`.
+    pub fn ceiling(&self, init_std: f64, env_steps: usize) -> Option<f64> {
+        Some(if env_steps < self.start_step {
+            return None;
+        } else if env_steps == self.start_step {
             init_std
-        } else if progress == 1.0 {
+        } else if env_steps >= self.end_step {
             self.final_std
         } else {
+            let progress =
+                (env_steps - self.start_step) as f64 / (self.end_step - self.start_step) as f64;
             (init_std.ln() + progress * (self.final_std.ln() - init_std.ln())).exp()
-        }
+        })
     }
 
     /// Checks the schedule against the policy's std bounds.
@@ -87,12 +86,16 @@ mod tests {
             start_step: 100,
             end_step: 1100,
         };
-        let ceilings: Vec<f64> = (0..1300).step_by(7).map(|t| s.ceiling(0.2, t)).collect();
+        assert_eq!(s.ceiling(0.2, 0), None);
+        assert_eq!(s.ceiling(0.2, 99), None);
+        let ceilings: Vec<f64> = (100..1300)
+            .step_by(7)
+            .map(|t| s.ceiling(0.2, t).unwrap())
+            .collect();
         assert!(ceilings.windows(2).all(|w| w[1] <= w[0]));
         assert_eq!(ceilings[0], 0.2);
         assert_eq!(*ceilings.last().unwrap(), 0.05);
-        assert_eq!(s.ceiling(0.2, 100), 0.2);
-        assert_eq!(s.ceiling(0.2, 1100), 0.05);
+        assert_eq!(s.ceiling(0.2, 1100), Some(0.05));
     }
 
     #[test]

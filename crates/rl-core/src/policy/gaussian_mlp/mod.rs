@@ -385,10 +385,14 @@ impl Policy for GaussianMlpPolicy {
     }
 
     fn apply_std_schedule(&mut self, env_steps: usize) {
-        let Some(schedule) = &self.config.std_schedule else {
+        let Some(ceiling) = self
+            .config
+            .std_schedule
+            .and_then(|s| s.ceiling(self.config.init_std, env_steps))
+        else {
             return;
         };
-        let ceiling = schedule.ceiling(self.config.init_std, env_steps).ln();
+        let ceiling = ceiling.ln();
         let mut params = self.flat_params();
         let n_mean = self.mean_network.num_params();
         if params[n_mean..].iter().all(|&l| l <= ceiling) {
