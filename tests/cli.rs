@@ -492,6 +492,45 @@ fn evaluate_finds_the_env_in_the_checkpoint() {
 /// A run's checkpoint.json evaluates as its policy.json does (the final checkpoint holds
 /// the final policy).
 #[test]
+fn evaluate_sampled_plays_the_exploring_policy_the_same_each_time() {
+    let dir = scratch("sampled");
+    let (ok, out) = run(binary()
+        .args([
+            "train",
+            "--env",
+            "point-mass",
+            "--steps",
+            "1000",
+            "--run-dir",
+        ])
+        .arg(&dir));
+    assert!(ok, "{out}");
+    let evaluate = |extra: &[&str]| {
+        let (ok, out) = run(binary()
+            .args(["evaluate", "--episodes", "3", "--checkpoint"])
+            .arg(dir.join("policy.json"))
+            .args(extra));
+        assert!(ok, "{extra:?}: {out}");
+        out
+    };
+    let (mean, sampled) = (evaluate(&[]), evaluate(&["--sampled"]));
+    assert!(sampled.contains("sampled actions"), "{sampled}");
+    assert!(!mean.contains("sampled actions"), "{mean}");
+    let returns = |out: &str| {
+        out.lines()
+            .filter(|l| l.contains("episodes: mean return"))
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    assert_ne!(
+        returns(&mean),
+        returns(&sampled),
+        "the noise changed nothing"
+    );
+    assert_eq!(returns(&sampled), returns(&evaluate(&["--sampled"])));
+}
+
+#[test]
 fn a_run_checkpoint_evaluates_as_its_policy() {
     let dir = scratch("checkpoint-policy");
     let (ok, out) = run(binary()
