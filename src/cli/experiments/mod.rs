@@ -150,7 +150,7 @@ const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 30] = [
+pub const EXPERIMENTS: [Experiment; 31] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -343,7 +343,24 @@ pub const EXPERIMENTS: [Experiment; 30] = [
     },
     Experiment {
         id: "torque-pushed",
-        title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, KL 0.0025), and each change undone, TRPO, 3M env steps, seeds 0-2",
+        title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, KL 0.0025, the std taken from 0.2 to 0.05 over 1M-2.5M), TRPO, 3M env steps, seeds 0-2",
+        preset: "cassie-torque-pushed.json",
+        algos: &[Algorithm::Trpo],
+        seeds: &THREE_SEEDS,
+        steps: None,
+        eval_every: None,
+        sets: &[],
+        variants: &[],
+        tables: &[
+            Table::Summary,
+            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+            PUSH_TIMES_10,
+        ],
+    },
+    Experiment {
+        id: "torque-pushed-ablation",
+        title: "cassie-stand, torque space, the push-trained preset and each of its changes undone, TRPO, 3M env steps, seeds 0-2",
         preset: "cassie-torque-pushed.json",
         algos: &[Algorithm::Trpo],
         seeds: &THREE_SEEDS,
@@ -354,7 +371,6 @@ pub const EXPERIMENTS: [Experiment; 30] = [
         tables: &[
             Table::Variants(Reached::Success, &[1_000_000, 2_000_000]),
             Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
-            PUSH_TIMES_10,
         ],
     },
     study(false),
