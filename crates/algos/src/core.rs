@@ -93,8 +93,9 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
     }
 
     /// The first half of every iteration: the policy's std schedule (if any) applied, a
-    /// batch of at least `batch_size` steps from the current policy (rolled out on a plain-device copy, which is faster), its advantages
-    /// under the current baseline, then the baseline refit to this batch's targets.
+    /// batch of at least `batch_size` steps from the current policy (rolled out on a
+    /// plain-device copy, which is faster), its advantages under the current baseline, then
+    /// the baseline refit to this batch's targets.
     ///
     /// Non-finite rewards, observations or advantages are errors, before anything changes.
     /// A policy that normalises its observations adds this batch to its filter (in path
@@ -110,7 +111,7 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         batch_size: usize,
         advantage: &AdvantageConfig,
     ) -> Result<(Batch, ProcessedSamples)> {
-        self.policy.apply_std_schedule(self.total_env_steps);
+        self.policy.apply_std_schedule(self.total_env_steps)?;
         let start = Instant::now();
         let batch = sampler.obtain_samples(&self.policy, batch_size)?;
         self.times.time_sampling = start.elapsed().as_secs_f64();

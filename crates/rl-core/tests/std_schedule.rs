@@ -27,15 +27,27 @@ fn the_std_follows_the_ceiling_down_and_nothing_else_moves() {
         rl_core::flat::param_ids(&p),
         burn::module::Module::num_params(&p.mean_network),
     );
+    // Before start_step no ceiling: a std learned above init_std stays.
+    let mut params = p.flat_params();
+    let n = params.len();
+    params[n - 1] = 0.3f64.ln();
+    p = p.with_flat_params(&params).unwrap();
     let before = p.flat_params();
-    p.apply_std_schedule(500);
+    p.apply_std_schedule(999).unwrap();
     assert_eq!(
         p.flat_params(),
         before,
-        "before start_step the ceiling is init_std"
+        "before start_step there is no ceiling"
+    );
+    // From start_step on, init_std: the 0.3 comes down to 0.2.
+    p.apply_std_schedule(1000).unwrap();
+    assert!(
+        p.std().iter().all(|s| (s - 0.2).abs() < 1e-6),
+        "{:?}",
+        p.std()
     );
     for (steps, ceiling) in [(2000, 0.1), (3000, 0.05), (10_000, 0.05)] {
-        p.apply_std_schedule(steps);
+        p.apply_std_schedule(steps).unwrap();
         for s in p.std() {
             assert!(
                 (s - ceiling).abs() < 1e-6,
@@ -54,14 +66,14 @@ fn a_std_already_under_the_ceiling_is_kept_and_no_schedule_changes_nothing() {
     let n = params.len();
     params[n - 3] = 0.01f64.ln(); // one dimension learned down to 0.01
     p = p.with_flat_params(&params).unwrap();
-    p.apply_std_schedule(2000);
+    p.apply_std_schedule(2000).unwrap();
     let std = p.std();
     assert!((std[0] - 0.01).abs() < 1e-6, "{std:?}");
     assert!(std[1..].iter().all(|s| (s - 0.1).abs() < 1e-6), "{std:?}");
 
     let mut plain = policy(None);
     let before = plain.flat_params();
-    plain.apply_std_schedule(1_000_000);
+    plain.apply_std_schedule(1_000_000).unwrap();
     assert_eq!(plain.flat_params(), before);
 }
 

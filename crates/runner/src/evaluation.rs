@@ -209,7 +209,7 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { sum / n as f64 }
 }
 
-/// The episodes of an evaluation: policy, count, first seed.
+/// The episodes of an evaluation: policy, count, first seed, which actions.
 type Episodes =
     dyn FnMut(&GaussianMlpPolicy, usize, u64, EvalActions) -> Result<EvalSummary> + Send;
 

@@ -68,8 +68,12 @@ pub trait Policy: Module + Clone {
     /// Called by the algorithms before each iteration's sampling with the env steps trained so
     /// far: a policy whose std follows a schedule ([`StdSchedule`]) lowers it here. Nothing by
     /// default.
-    fn apply_std_schedule(&mut self, env_steps: usize) {
+    ///
+    /// # Errors
+    /// If the lowered parameters are not a valid policy (non-finite ones).
+    fn apply_std_schedule(&mut self, env_steps: usize) -> crate::Result<()> {
         let _ = env_steps;
+        Ok(())
     }
 
     /// Whether [`observe_batch`](Policy::observe_batch) can change the policy's actions (a

@@ -384,29 +384,27 @@ impl Policy for GaussianMlpPolicy {
         self.normalizer.is_some()
     }
 
-    fn apply_std_schedule(&mut self, env_steps: usize) {
+    fn apply_std_schedule(&mut self, env_steps: usize) -> Result<()> {
         let Some(ceiling) = self
             .config
             .std_schedule
             .and_then(|s| s.ceiling(self.config.init_std, env_steps))
         else {
-            return;
+            return Ok(());
         };
         let ceiling = ceiling.ln();
         let mut params = self.flat_params();
         let n_mean = self.mean_network.num_params();
         if params[n_mean..].iter().all(|&l| l <= ceiling) {
-            return;
+            return Ok(());
         }
         for l in &mut params[n_mean..] {
             *l = l.min(ceiling);
         }
         // Through the flat parameters, which keep the parameter ids (a first-order
         // optimizer's moments are keyed by them).
-        *self = self
-            .clone()
-            .with_flat_params(&params)
-            .expect("the policy's own finite parameters, lowered");
+        *self = self.clone().with_flat_params(&params)?;
+        Ok(())
     }
 
     fn observe_batch(&mut self, batch: &crate::Batch) {
