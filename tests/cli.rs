@@ -452,11 +452,10 @@ fn compare_resume_skips_finished_runs_and_matches_an_uninterrupted_compare() {
     assert_eq!(rows_without_times(&csv), rows_without_times(&fresh));
 }
 
-/// A checkpoint from `train` records its env: `evaluate` needs no `--env`, and the flags
-/// still win.
-#[test]
-fn evaluate_finds_the_env_in_the_checkpoint() {
-    let dir = scratch("trained-on");
+/// A run directory of `train` on the point mass for 1000 steps (seconds), in a fresh
+/// scratch folder `name`.
+fn trained_point_mass(name: &str) -> std::path::PathBuf {
+    let dir = scratch(name);
     let (ok, out) = run(binary()
         .args([
             "train",
@@ -468,6 +467,14 @@ fn evaluate_finds_the_env_in_the_checkpoint() {
         ])
         .arg(&dir));
     assert!(ok, "{out}");
+    dir
+}
+
+/// A checkpoint from `train` records its env: `evaluate` needs no `--env`, and the flags
+/// still win.
+#[test]
+fn evaluate_finds_the_env_in_the_checkpoint() {
+    let dir = trained_point_mass("trained-on");
     let policy = dir.join("policy.json");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&policy).unwrap()).unwrap();
@@ -489,22 +496,11 @@ fn evaluate_finds_the_env_in_the_checkpoint() {
     assert!(!ok && out.contains("observation"), "the flag wins: {out}");
 }
 
-/// A run's checkpoint.json evaluates as its policy.json does (the final checkpoint holds
-/// the final policy).
+/// `evaluate --sampled` plays the policy with its training noise: not the mean's episodes,
+/// and the same ones each time.
 #[test]
 fn evaluate_sampled_plays_the_exploring_policy_the_same_each_time() {
-    let dir = scratch("sampled");
-    let (ok, out) = run(binary()
-        .args([
-            "train",
-            "--env",
-            "point-mass",
-            "--steps",
-            "1000",
-            "--run-dir",
-        ])
-        .arg(&dir));
-    assert!(ok, "{out}");
+    let dir = trained_point_mass("sampled");
     let evaluate = |extra: &[&str]| {
         let (ok, out) = run(binary()
             .args(["evaluate", "--episodes", "3", "--checkpoint"])
@@ -530,20 +526,11 @@ fn evaluate_sampled_plays_the_exploring_policy_the_same_each_time() {
     assert_eq!(returns(&sampled), returns(&evaluate(&["--sampled"])));
 }
 
+/// A run's checkpoint.json evaluates as its policy.json does (the final checkpoint holds
+/// the final policy).
 #[test]
 fn a_run_checkpoint_evaluates_as_its_policy() {
-    let dir = scratch("checkpoint-policy");
-    let (ok, out) = run(binary()
-        .args([
-            "train",
-            "--env",
-            "point-mass",
-            "--steps",
-            "1000",
-            "--run-dir",
-        ])
-        .arg(&dir));
-    assert!(ok, "{out}");
+    let dir = trained_point_mass("checkpoint-policy");
     let evaluate = |file: &str| {
         let (ok, out) = run(binary()
             .args(["evaluate", "--episodes", "3", "--checkpoint"])

@@ -301,15 +301,18 @@ pub(crate) fn run_episodes<E: Env>(
         .map(|i| {
             let episode_seed = seed.wrapping_add(i);
             let mut observation = env.reset(Some(episode_seed));
-            let mut rng = ChaCha8Rng::seed_from_u64(episode_seed ^ ACTION_NOISE_SEED);
-            let mut noise = Vec::new();
+            // The sampled episodes' noise generator and path noise state (gSDE's held draw).
+            let mut sampling = actor.as_ref().map(|actor| {
+                let rng = ChaCha8Rng::seed_from_u64(episode_seed ^ ACTION_NOISE_SEED);
+                (actor, rng, Vec::new())
+            });
             let (mut total, mut length) = (0.0, 0);
             let mut sums = vec![0.0; metrics.len()];
             loop {
-                let action = match &actor {
+                let action = match &mut sampling {
                     None => policy.deterministic_action(&observation),
-                    Some(actor) => {
-                        actor.sample_action_in_path(&observation, length, &mut noise, &mut rng)
+                    Some((actor, rng, noise)) => {
+                        actor.sample_action_in_path(&observation, length, noise, rng)
                     }
                 };
                 let step = env.step(&action)?;

@@ -149,6 +149,26 @@ const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
+/// The torque pushed preset on three seeds (#21's pushes); its ablation runs the same with
+/// each change undone.
+const TORQUE_PUSHED: Experiment = Experiment {
+    id: "torque-pushed",
+    title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, KL 0.0025, the std taken from 0.2 to 0.05 over 1M-2.5M), TRPO, 3M env steps, seeds 0-2",
+    preset: "cassie-torque-pushed.json",
+    algos: &[Algorithm::Trpo],
+    seeds: &THREE_SEEDS,
+    steps: None,
+    eval_every: None,
+    sets: &[],
+    variants: &[],
+    tables: &[
+        Table::Summary,
+        Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+        Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+        PUSH_TIMES_10,
+    ],
+};
+
 /// The experiments, grouped by task.
 pub const EXPERIMENTS: [Experiment; 31] = [
     Experiment {
@@ -341,37 +361,16 @@ pub const EXPERIMENTS: [Experiment; 31] = [
         variants: &[],
         tables: LONG_STAND_TABLES,
     },
-    Experiment {
-        id: "torque-pushed",
-        title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, KL 0.0025, the std taken from 0.2 to 0.05 over 1M-2.5M), TRPO, 3M env steps, seeds 0-2",
-        preset: "cassie-torque-pushed.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &THREE_SEEDS,
-        steps: None,
-        eval_every: None,
-        sets: &[],
-        variants: &[],
-        tables: &[
-            Table::Summary,
-            Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
-            Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
-            PUSH_TIMES_10,
-        ],
-    },
+    TORQUE_PUSHED,
     Experiment {
         id: "torque-pushed-ablation",
         title: "cassie-stand, torque space, the push-trained preset and each of its changes undone, TRPO, 3M env steps, seeds 0-2",
-        preset: "cassie-torque-pushed.json",
-        algos: &[Algorithm::Trpo],
-        seeds: &THREE_SEEDS,
-        steps: None,
-        eval_every: None,
-        sets: &[],
         variants: TORQUE_PUSHED_VARIANTS,
         tables: &[
             Table::Variants(Reached::Success, &[1_000_000, 2_000_000]),
             Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
         ],
+        ..TORQUE_PUSHED
     },
     study(false),
     study(true),

@@ -40,9 +40,10 @@ impl StdSchedule {
     /// The ceiling after `env_steps` steps, for a policy that started at `init_std`; none
     /// before `start_step`.
     pub fn ceiling(&self, init_std: f64, env_steps: usize) -> Option<f64> {
-        Some(if env_steps < self.start_step {
+        if env_steps < self.start_step {
             return None;
-        } else if env_steps == self.start_step {
+        }
+        Some(if env_steps == self.start_step {
             init_std
         } else if env_steps >= self.end_step {
             self.final_std
