@@ -24,7 +24,7 @@ pub(crate) fn build<E: Env + Send + 'static>(
     spec: &RunSpec,
 ) -> Result<DynAgent> {
     let od = factory().observation_space().dim();
-    match &spec.settings.baseline {
+    match spec.settings.baseline_of(spec.algorithm) {
         BaselineConfig::Linear => with_baseline(factory, LinearFeatureBaseline::new(od), spec),
         BaselineConfig::Mlp(c) => {
             with_baseline(factory, MlpBaseline::new(od, c.clone(), spec.seed), spec)

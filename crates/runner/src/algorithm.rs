@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// assert_eq!("reinforce".parse::<Algorithm>().unwrap(), Algorithm::Reinforce);
 /// assert!("sac".parse::<Algorithm>().unwrap_err().contains("trpo, reinforce, ppo"));
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {

@@ -16,7 +16,7 @@
 //!   "baseline": { "kind": "mlp", "epochs": 5 },
 //!   "trpo": { "policy": { "init_std": 0.5 } },
 //!   "reinforce": { "learning_rate": 0.01 },
-//!   "ppo": { "epochs": 10, "clip_range": 0.2 }
+//!   "ppo": { "epochs": 10, "clip_range": 0.2, "baseline": { "normalize_outputs": true } }
 //! }
 //! ```
 //!
@@ -27,6 +27,11 @@
 //! key; any other value replaces. Unknown fields anywhere are errors naming the file and the
 //! field. The `env` section is `name` and the env's own options
 //! ([`crate::catalog::CatalogEnv::Options`]), checked by the env.
+//!
+//! `baseline` is every algorithm's value function; a `baseline` inside an algorithm's section
+//! is that algorithm's own, merged over the shared one (so `--set ppo.baseline.epochs=5`
+//! changes PPO's critic alone, and a shared `--set baseline.kind=linear` still reaches every
+//! algorithm).
 
 use std::path::Path;
 
@@ -307,7 +312,7 @@ impl RunConfig {
     /// # Errors
     /// [`RlError::InvalidConfig`] naming the file and the unknown or mistyped field.
     pub fn trpo(&self, default: TrpoConfig) -> Result<TrpoConfig> {
-        self.section("trpo", default)
+        self.algorithm_section("trpo", default)
     }
 
     /// REINFORCE's settings: `default` with the file's `reinforce` section merged in.
@@ -315,7 +320,7 @@ impl RunConfig {
     /// # Errors
     /// As [`RunConfig::trpo`].
     pub fn reinforce(&self, default: ReinforceConfig) -> Result<ReinforceConfig> {
-        self.section("reinforce", default)
+        self.algorithm_section("reinforce", default)
     }
 
     /// PPO's settings: `default` with the file's `ppo` section merged in.
@@ -323,7 +328,7 @@ impl RunConfig {
     /// # Errors
     /// As [`RunConfig::trpo`].
     pub fn ppo(&self, default: PpoConfig) -> Result<PpoConfig> {
-        self.section("ppo", default)
+        self.algorithm_section("ppo", default)
     }
 
     /// The baseline: `default`, or the file's `baseline` section over the defaults of the
@@ -332,7 +337,52 @@ impl RunConfig {
     /// # Errors
     /// As [`RunConfig::trpo`].
     pub fn baseline(&self, default: BaselineConfig) -> Result<BaselineConfig> {
-        let Some(section) = self.merged.get("baseline") else {
+        self.baseline_section("baseline", self.merged.get("baseline"), default)
+    }
+
+    /// Whether the algorithm's section has a `baseline` of its own.
+    pub fn has_algorithm_baseline(&self, algorithm: &str) -> bool {
+        self.merged
+            .get(algorithm)
+            .is_some_and(|s| s.get("baseline").is_some())
+    }
+
+    /// One algorithm's baseline: `default` (the env's for that algorithm) under the file's
+    /// shared `baseline` section, then the algorithm's own `baseline` (`ppo.baseline`) over
+    /// both.
+    ///
+    /// ```
+    /// use rl_runner::config::{BaselineConfig, RunConfig};
+    /// let text = r#"{"baseline": {"kind": "mlp", "epochs": 5}, "ppo": {"baseline": {"normalize_outputs": true}}}"#;
+    /// let config = RunConfig::from_json_str(text, "inline").unwrap();
+    /// let default = BaselineConfig::Mlp(Default::default());
+    /// let BaselineConfig::Mlp(ppo) = config.algorithm_baseline("ppo", default.clone()).unwrap() else { panic!() };
+    /// assert_eq!((ppo.epochs, ppo.normalize_outputs), (5, true));
+    /// let BaselineConfig::Mlp(trpo) = config.algorithm_baseline("trpo", default).unwrap() else { panic!() };
+    /// assert_eq!((trpo.epochs, trpo.normalize_outputs), (5, false));
+    /// ```
+    ///
+    /// # Errors
+    /// As [`RunConfig::trpo`].
+    pub fn algorithm_baseline(
+        &self,
+        algorithm: &str,
+        default: BaselineConfig,
+    ) -> Result<BaselineConfig> {
+        let shared = self.baseline(default)?;
+        let own = self.merged.get(algorithm).and_then(|s| s.get("baseline"));
+        self.baseline_section(&format!("{algorithm}.baseline"), own, shared)
+    }
+
+    /// `default` with `section` (the file's, at `key`) merged in, starting from the defaults
+    /// of another kind when the section names one.
+    fn baseline_section(
+        &self,
+        key: &str,
+        section: Option<&Value>,
+        default: BaselineConfig,
+    ) -> Result<BaselineConfig> {
+        let Some(section) = section else {
             return Ok(default);
         };
         let kind = section.get("kind").and_then(Value::as_str);
@@ -343,12 +393,29 @@ impl RunConfig {
             (Some("zero"), _) => BaselineConfig::Zero,
             (Some(other), _) => {
                 return Err(RlError::InvalidConfig(format!(
-                    "{}: baseline: unknown kind \"{other}\" (expected linear, mlp or zero)",
+                    "{}: {key}: unknown kind \"{other}\" (expected linear, mlp or zero)",
                     self.source
                 )));
             }
         };
-        self.merge_into("baseline", base, section)
+        self.merge_into(key, base, section)
+    }
+
+    /// An algorithm's section without its `baseline` (read by
+    /// [`algorithm_baseline`](Self::algorithm_baseline)), merged over `default`.
+    fn algorithm_section<T: Serialize + for<'de> Deserialize<'de>>(
+        &self,
+        key: &str,
+        default: T,
+    ) -> Result<T> {
+        match self.merged.get(key) {
+            Some(Value::Object(section)) if section.contains_key("baseline") => {
+                let mut rest = section.clone();
+                rest.remove("baseline");
+                self.merge_into(key, default, &Value::Object(rest))
+            }
+            _ => self.section(key, default),
+        }
     }
 
     fn section<T: Serialize + for<'de> Deserialize<'de>>(

@@ -1,10 +1,13 @@
 //! Resolving a config into [`RunSettings`] against its env in a catalog, and the checks that
 //! can be made before the first step.
 
+use std::collections::BTreeMap;
+
 use rl_core::{Result, RlError};
 
 use crate::Algorithm;
-use crate::catalog::EnvCatalog;
+use crate::catalog::{EnvCatalog, EnvDefaults};
+use crate::config::BaselineConfig;
 use crate::config::RunConfig;
 use crate::spec::{
     DEFAULT_ENV, DEFAULT_EVAL_EPISODES, DEFAULT_EVAL_EVERY, DEFAULT_STEPS, EnvChoice, Overrides,
@@ -69,7 +72,8 @@ impl RunSettings {
                 DEFAULT_EVAL_EPISODES,
                 "--eval-episodes",
             )?,
-            baseline: config.baseline(defaults.baseline)?,
+            baseline: config.baseline(defaults.baseline.clone())?,
+            algorithm_baselines: algorithm_baselines(config, &defaults)?,
             trpo: config.trpo(defaults.trpo)?,
             reinforce: config.reinforce(defaults.reinforce)?,
             ppo: config.ppo(defaults.ppo)?,
@@ -153,4 +157,25 @@ fn in_source(config: &RunConfig, error: RlError) -> RlError {
         }
         other => other,
     }
+}
+
+/// The baselines of the algorithms that have their own: in the env's preset or the file's
+/// algorithm section (`ppo.baseline`), each over the shared one.
+fn algorithm_baselines(
+    config: &RunConfig,
+    defaults: &EnvDefaults,
+) -> Result<BTreeMap<Algorithm, BaselineConfig>> {
+    let mut own = BTreeMap::new();
+    for algorithm in Algorithm::ALL {
+        let preset = defaults.algorithm_baselines.get(&algorithm);
+        let in_file = config.has_algorithm_baseline(algorithm.name());
+        if preset.is_some() || in_file {
+            let default = preset.unwrap_or(&defaults.baseline).clone();
+            own.insert(
+                algorithm,
+                config.algorithm_baseline(algorithm.name(), default)?,
+            );
+        }
+    }
+    Ok(own)
 }

@@ -3,6 +3,8 @@
 //! `resolve.rs`). A run directory's config.json is exactly [`RunSettings`], so a resumed run
 //! reads back what the first one ran with.
 
+use std::collections::BTreeMap;
+
 use rl_algos::{AlgorithmConfig, PpoConfig, ReinforceConfig, TrpoConfig};
 use rl_core::PolicyGradientConfig;
 use serde::{Deserialize, Serialize};
@@ -44,8 +46,12 @@ pub struct RunSettings {
     pub eval_every: usize,
     /// Episodes per evaluation.
     pub eval_episodes: usize,
-    /// The baseline.
+    /// The baseline (value function) of every algorithm not in `algorithm_baselines`.
     pub baseline: BaselineConfig,
+    /// The algorithms with a baseline of their own (an env's preset, or a `ppo.baseline`
+    /// section), and theirs; [`RunSettings::baseline_of`] picks.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub algorithm_baselines: BTreeMap<Algorithm, BaselineConfig>,
     /// TRPO's settings.
     pub trpo: TrpoConfig,
     /// REINFORCE's settings.
@@ -78,6 +84,13 @@ impl RunSettings {
             Algorithm::Reinforce => self.reinforce.common(),
             Algorithm::Ppo => self.ppo.common(),
         }
+    }
+
+    /// The baseline `algorithm` runs with: its own, else the shared one.
+    pub fn baseline_of(&self, algorithm: Algorithm) -> &BaselineConfig {
+        self.algorithm_baselines
+            .get(&algorithm)
+            .unwrap_or(&self.baseline)
     }
 
     /// As JSON for config.json (pretty).

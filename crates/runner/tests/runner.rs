@@ -690,4 +690,61 @@ fn the_pendulum_file_spells_out_the_built_in_settings() {
     assert_eq!(from_file.reinforce, built_in.reinforce);
     assert_eq!(from_file.ppo, built_in.ppo);
     assert_eq!(from_file.baseline, built_in.baseline);
+    assert_eq!(from_file.algorithm_baselines, built_in.algorithm_baselines);
+}
+
+/// An algorithm's `baseline` section is its own critic over the shared one: the env's
+/// preset (PPO's on the pendulum) and the file both reach it, the shared section reaches
+/// every algorithm, config.json gives back the same settings, and a bad field is named.
+#[test]
+fn an_algorithm_section_may_hold_its_own_baseline() {
+    use rl_runner::config::BaselineConfig;
+    let catalog = EnvCatalog::builtin();
+    let resolve = |text: &str| {
+        let config = RunConfig::from_json_str(text, "inline")?;
+        RunSettings::resolve(&catalog, &config, &Overrides::default())
+    };
+    let mlp = |b: &BaselineConfig| match b {
+        BaselineConfig::Mlp(c) => c.clone(),
+        other => panic!("not an MLP: {other:?}"),
+    };
+
+    // The pendulum's preset: PPO's critic normalises, TRPO's and REINFORCE's share the plain one.
+    let preset = resolve(r#"{"env": {"name": "pendulum"}}"#).unwrap();
+    assert!(mlp(preset.baseline_of(Algorithm::Ppo)).normalize_outputs);
+    assert!(!mlp(preset.baseline_of(Algorithm::Trpo)).normalize_outputs);
+    assert_eq!(preset.baseline_of(Algorithm::Reinforce), &preset.baseline);
+
+    // The shared section reaches PPO's own critic too; PPO's section reaches PPO alone.
+    let both = resolve(
+        r#"{"env": {"name": "pendulum"}, "baseline": {"epochs": 3},
+            "ppo": {"epochs": 2, "baseline": {"minibatch_size": 32}}}"#,
+    )
+    .unwrap();
+    let ppo = mlp(both.baseline_of(Algorithm::Ppo));
+    assert_eq!((ppo.epochs, ppo.minibatch_size, ppo.normalize_outputs), (3, 32, true));
+    let trpo = mlp(both.baseline_of(Algorithm::Trpo));
+    assert_eq!((trpo.epochs, trpo.minibatch_size), (3, 128));
+    assert_eq!(both.ppo.epochs, 2);
+    let linear = resolve(r#"{"env": {"name": "pendulum"}, "baseline": {"kind": "linear"}}"#).unwrap();
+    assert_eq!(linear.baseline_of(Algorithm::Ppo), &BaselineConfig::Linear);
+
+    // Where neither the preset nor the file gives one, config.json has no such key.
+    let point_mass = resolve(r#"{"env": {"name": "point-mass"}}"#).unwrap();
+    assert!(point_mass.algorithm_baselines.is_empty());
+    assert!(!point_mass.to_json().contains("algorithm_baselines"));
+    let own = resolve(r#"{"env": {"name": "point-mass"}, "trpo": {"baseline": {"kind": "zero"}}}"#)
+        .unwrap();
+    assert_eq!(own.baseline_of(Algorithm::Trpo), &BaselineConfig::Zero);
+    let back: RunSettings = serde_json::from_str(&own.to_json()).unwrap();
+    assert_eq!(back, own);
+
+    let bad = resolve(r#"{"env": {"name": "pendulum"}, "ppo": {"baseline": {"epoch": 3}}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(bad.contains("ppo.baseline") && bad.contains("epoch"), "{bad}");
+    let kind = resolve(r#"{"env": {"name": "pendulum"}, "ppo": {"baseline": {"kind": "gp"}}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(kind.contains("ppo.baseline: unknown kind \"gp\""), "{kind}");
 }

@@ -127,6 +127,7 @@ macro_rules! cassie_common {
                 reinforce: ReinforceConfig::default(),
                 ppo: PpoConfig::default(),
                 baseline: BaselineConfig::Linear,
+                algorithm_baselines: Default::default(),
             }
         }
 

@@ -1,12 +1,14 @@
 //! What an env gives the runner: [`CatalogEnv`], implemented once per env in its own file,
 //! with its options, defaults and factory.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use rl_algos::{PpoConfig, ReinforceConfig, TrpoConfig};
 use rl_core::{Env, PolicyGradientConfig, Result, RlError};
 use serde::{Serialize, de::DeserializeOwned};
 
+use crate::Algorithm;
 use crate::config::BaselineConfig;
 use crate::evaluation::{Metric, Perturbation, Success};
 use crate::render::Renderer;
@@ -20,8 +22,10 @@ pub struct EnvDefaults {
     pub reinforce: ReinforceConfig,
     /// PPO's.
     pub ppo: PpoConfig,
-    /// The baseline.
+    /// The baseline of every algorithm not in `algorithm_baselines`.
     pub baseline: BaselineConfig,
+    /// The algorithms whose preset has a baseline of its own, and theirs.
+    pub algorithm_baselines: BTreeMap<Algorithm, BaselineConfig>,
 }
 
 impl EnvDefaults {
@@ -38,6 +42,7 @@ impl EnvDefaults {
             reinforce: ReinforceConfig::for_env(common.clone()),
             ppo: PpoConfig::for_env(common),
             baseline: BaselineConfig::Mlp(rl_core::MlpBaselineConfig::default()),
+            algorithm_baselines: BTreeMap::new(),
         }
     }
 }

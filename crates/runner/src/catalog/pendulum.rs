@@ -4,6 +4,9 @@ use rl_algos::PpoConfig;
 use rl_core::Result;
 use rl_envs::Pendulum;
 
+use crate::Algorithm;
+use crate::config::BaselineConfig;
+
 use super::env::{CatalogEnv, EnvDefaults, Factory, NoOptions};
 use crate::render::{FilmStyle, Frame, Renderer};
 
@@ -24,11 +27,13 @@ impl CatalogEnv for PendulumEnv {
 
     /// Its preset ([`Pendulum::preset`]: gamma 0.95, GAE 0.95, batches of 1000 steps, a
     /// 64 x 64 policy), the algorithms' small-task settings and an MLP value baseline; TRPO
-    /// is `pendulum_trpo` and PPO `pendulum_ppo` (below), both exploring with gSDE.
+    /// is `pendulum_trpo` and PPO `pendulum_ppo` (below), both exploring with gSDE, and PPO's
+    /// critic normalises its inputs and targets (`pendulum_ppo_baseline`).
     fn defaults(&self, _: &NoOptions) -> EnvDefaults {
         EnvDefaults {
             trpo: pendulum_trpo(),
             ppo: pendulum_ppo(),
+            algorithm_baselines: [(Algorithm::Ppo, pendulum_ppo_baseline())].into(),
             ..EnvDefaults::for_env(Pendulum::preset())
         }
     }
@@ -73,23 +78,38 @@ fn pendulum_trpo() -> rl_algos::TrpoConfig {
     rl_algos::TrpoConfig::for_env(common)
 }
 
-/// PPO on Pendulum-v1: RL Zoo's PPO update for it (GAE 0.95, Adam at 1e-3, clip 0.2) and its
-/// gSDE exploration on the pendulum's 64 x 64 policy, with batches of 2048 steps, gamma 0.97,
-/// 5 epochs and an entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9, 10 and none: those
-/// learned better here (the sweep in docs/results.md).
+/// PPO on Pendulum-v1: RL Zoo's PPO update for it (Adam at 1e-3, clip 0.2) and its gSDE
+/// exploration on the pendulum's 64 x 64 policy, with batches of 2048 steps, gamma 0.99, GAE
+/// 0.9, 5 epochs and an entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9, 0.95, 10 and
+/// none, and a critic on normalised inputs and targets (`pendulum_ppo_baseline`; RL Zoo
+/// normalises observations and rewards instead): those learned better here (the sweep in
+/// docs/results.md, "PPO's preset").
 fn pendulum_ppo() -> PpoConfig {
     let mut common = rl_core::PolicyGradientConfig {
         batch_size: 2048,
         policy: pendulum_gsde_policy(),
         ..Pendulum::preset()
     };
-    common.advantage.discount = 0.97;
+    common.advantage.discount = 0.99;
+    common.advantage.gae_lambda = 0.9;
     PpoConfig {
         learning_rate: 1e-3,
         entropy_coefficient: 0.01,
         epochs: 5,
         ..PpoConfig::for_env(common)
     }
+}
+
+/// PPO's critic: the shared MLP value function with its inputs and its targets normalised.
+/// With the raw targets (returns in the hundreds) PPO first reached -200 at 35-77k steps
+/// where this one reaches it at 24-35k; TRPO keeps the raw one, with which it reaches -200
+/// sooner on seed 0 (63k against 91k).
+fn pendulum_ppo_baseline() -> BaselineConfig {
+    BaselineConfig::Mlp(rl_core::MlpBaselineConfig {
+        normalize_inputs: true,
+        normalize_outputs: true,
+        ..rl_core::MlpBaselineConfig::default()
+    })
 }
 
 /// The 1 m rod from its pivot.
