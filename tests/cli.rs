@@ -673,14 +673,14 @@ fn results_quick_writes_a_row_per_variant() {
     for needed in [
         "| variant | algorithm | final evaluation per seed | mean |",
         "| the experiment's runs | ppo | ",
-        "| gamma-0.98-gae-0.9 | ppo | ",
-        "| gamma-0.98-gae-0.9-hold-8-target-kl-0.02 | ppo | ",
-        "- gamma-0.98-gae-0.9: `--set ppo.advantage.discount=0.98 --set ppo.advantage.gae_lambda=0.9`",
+        "| before-2026-12-23 | ppo | ",
+        "| entropy-0.02 | ppo | ",
+        "- before-2026-12-23: `--set ppo.advantage.discount=0.97 --set ppo.advantage.gae_lambda=0.95 --set ppo.baseline.normalize_inputs=false --set ppo.baseline.normalize_outputs=false`",
         r#"--set 'ppo.policy.exploration={"kind":"state_dependent","resample_every":8}'"#,
     ] {
         assert!(table.contains(needed), "{needed}: {table}");
     }
-    let variant = dir.join("runs/pendulum-ppo-variants/gamma-0.98-gae-0.9");
+    let variant = dir.join("runs/pendulum-ppo-variants/before-2026-12-23");
     let config: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(variant.join("config.json")).unwrap())
             .unwrap();
@@ -690,11 +690,19 @@ fn results_quick_writes_a_row_per_variant() {
             advantage["discount"].as_f64(),
             advantage["gae_lambda"].as_f64()
         ),
-        (Some(0.98), Some(0.9))
+        (Some(0.97), Some(0.95))
+    );
+    let critic = &config["algorithm_baselines"]["ppo"];
+    assert_eq!(
+        (
+            critic["normalize_inputs"].as_bool(),
+            critic["normalize_outputs"].as_bool()
+        ),
+        (Some(false), Some(false))
     );
     assert!(variant.join("curves.csv").is_file());
     // --quick's small batches win over a variant's own batch size.
-    let larger = dir.join("runs/pendulum-ppo-variants/gamma-0.98-gae-0.9-hold-8-batch-1024");
+    let larger = dir.join("runs/pendulum-ppo-variants/batch-1024");
     let config: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(larger.join("config.json")).unwrap())
             .unwrap();

@@ -66,18 +66,19 @@ const PUSH_TIMES: Table = Table::PushTimes {
     impulses: &[8.0, 4.0, -2.0, -4.0],
 };
 
-/// TRPO on Pendulum-v1's preset over 15 seeds, with `sets` over it: the preset checked on
-/// seeds it was not tuned on, beside the one before it.
-const fn pendulum_trpo_seeds(
+/// `algorithm` on Pendulum-v1's preset over 15 seeds, with `sets` over it: the preset checked
+/// on seeds it was not tuned on, beside the one before it.
+const fn pendulum_seeds(
     id: &'static str,
     title: &'static str,
+    algorithm: &'static [Algorithm; 1],
     sets: &'static [&'static str],
 ) -> Experiment {
     Experiment {
         id,
         title,
         preset: "pendulum.json",
-        algos: &[Algorithm::Trpo],
+        algos: algorithm,
         seeds: &FIFTEEN_SEEDS,
         steps: None,
         eval_every: Some(1),
@@ -170,7 +171,7 @@ const TORQUE_PUSHED: Experiment = Experiment {
 };
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 31] = [
+pub const EXPERIMENTS: [Experiment; 33] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -183,14 +184,28 @@ pub const EXPERIMENTS: [Experiment; 31] = [
         variants: &[],
         tables: PENDULUM_TABLES,
     },
-    pendulum_trpo_seeds(
-        "pendulum-trpo-seeds",
-        "Pendulum-v1, TRPO on the preset (gamma 0.98, GAE 0.9, gSDE noise held 8 steps), 100k env steps, seeds 0-14",
+    pendulum_seeds(
+        "pendulum-ppo-seeds",
+        "Pendulum-v1, PPO on the preset (gamma 0.99, GAE 0.9, a critic on normalised inputs and targets), 100k env steps, seeds 0-14",
+        &[Algorithm::Ppo],
         &[],
     ),
-    pendulum_trpo_seeds(
+    pendulum_seeds(
+        "pendulum-ppo-before",
+        "Pendulum-v1, PPO on the preset before 2026-12-23 (gamma 0.97, GAE 0.95, the critic on raw inputs and targets), 100k env steps, seeds 0-14",
+        &[Algorithm::Ppo],
+        variants::PENDULUM_PPO_BEFORE,
+    ),
+    pendulum_seeds(
+        "pendulum-trpo-seeds",
+        "Pendulum-v1, TRPO on the preset (gamma 0.98, GAE 0.9, gSDE noise held 8 steps), 100k env steps, seeds 0-14",
+        &[Algorithm::Trpo],
+        &[],
+    ),
+    pendulum_seeds(
         "pendulum-trpo-before",
         "Pendulum-v1, TRPO on the preset before 2026-12-22 (gamma 0.95, GAE 0.95, gSDE noise held 4 steps), 100k env steps, seeds 0-14",
+        &[Algorithm::Trpo],
         &[
             "trpo.advantage.discount=0.95",
             "trpo.advantage.gae_lambda=0.95",

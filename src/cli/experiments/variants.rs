@@ -4,92 +4,64 @@
 use super::Variant;
 
 // The `--set`s PPO's Pendulum variants combine (#20: the search for every seed at -200 by 40k).
-const PPO_GAMMA_97: &str = "ppo.advantage.discount=0.97";
-const PPO_GAMMA_98: &str = "ppo.advantage.discount=0.98";
-const PPO_GAMMA_99: &str = "ppo.advantage.discount=0.99";
-const PPO_GAE_95: &str = "ppo.advantage.gae_lambda=0.95";
-const PPO_GAE_9: &str = "ppo.advantage.gae_lambda=0.9";
-const PPO_GAE_8: &str = "ppo.advantage.gae_lambda=0.8";
-const PPO_HOLD_8: &str = r#"ppo.policy.exploration={"kind":"state_dependent","resample_every":8}"#;
-const PPO_LR_5E4: &str = "ppo.learning_rate=0.0005";
+const PPO_RAW_CRITIC_INPUTS: &str = "ppo.baseline.normalize_inputs=false";
+const PPO_RAW_CRITIC_TARGETS: &str = "ppo.baseline.normalize_outputs=false";
 
-/// PPO's Pendulum preset beside its variants: longer discounts with shorter GAE (which
-/// met TRPO's line), the gSDE noise held longer, slower or more cautious updates.
+/// PPO's Pendulum variant with the one `--set` `$set`.
+macro_rules! ppo_one {
+    ($id:literal, $set:expr) => {
+        Variant {
+            id: $id,
+            sets: &[$set],
+        }
+    };
+}
+
+/// The `--set`s of PPO's Pendulum preset before 2026-12-23 (gamma 0.97, GAE 0.95, the shared
+/// critic on raw inputs and targets), over the preset now.
+pub const PENDULUM_PPO_BEFORE: &[&str] = &[
+    "ppo.advantage.discount=0.97",
+    "ppo.advantage.gae_lambda=0.95",
+    PPO_RAW_CRITIC_INPUTS,
+    PPO_RAW_CRITIC_TARGETS,
+];
+
+/// PPO's Pendulum preset beside the preset before it and one change at a time around it: the
+/// critic's normalisation, the discount and GAE, the gSDE hold and sigma, the update's size.
 pub const PENDULUM_PPO_VARIANTS: &[Variant] = &[
     Variant {
-        id: "gamma-0.98-gae-0.9",
-        sets: &[PPO_GAMMA_98, PPO_GAE_9],
+        id: "before-2026-12-23",
+        sets: PENDULUM_PPO_BEFORE,
     },
     Variant {
-        id: "gamma-0.98-gae-0.8",
-        sets: &[PPO_GAMMA_98, PPO_GAE_8],
+        id: "raw-critic",
+        sets: &[PPO_RAW_CRITIC_INPUTS, PPO_RAW_CRITIC_TARGETS],
     },
+    ppo_one!("critic-targets-only", PPO_RAW_CRITIC_INPUTS),
+    ppo_one!("gamma-0.98", "ppo.advantage.discount=0.98"),
+    ppo_one!("gamma-0.995", "ppo.advantage.discount=0.995"),
+    ppo_one!("gae-0.8", "ppo.advantage.gae_lambda=0.8"),
+    ppo_one!("gae-0.85", "ppo.advantage.gae_lambda=0.85"),
+    ppo_one!("gae-0.95", "ppo.advantage.gae_lambda=0.95"),
+    ppo_one!(
+        "hold-2",
+        r#"ppo.policy.exploration={"kind":"state_dependent","resample_every":2}"#
+    ),
+    ppo_one!(
+        "hold-8",
+        r#"ppo.policy.exploration={"kind":"state_dependent","resample_every":8}"#
+    ),
+    ppo_one!("sigma-0.7", "ppo.policy.init_std=0.7"),
+    ppo_one!("lr-5e-4", "ppo.learning_rate=0.0005"),
+    ppo_one!("lr-7e-4", "ppo.learning_rate=0.0007"),
     Variant {
-        id: "gamma-0.99-gae-0.8",
-        sets: &[PPO_GAMMA_99, PPO_GAE_8],
+        id: "epochs-10-lr-5e-4",
+        sets: &["ppo.epochs=10", "ppo.learning_rate=0.0005"],
     },
-    Variant {
-        id: "hold-8",
-        sets: &[PPO_HOLD_8],
-    },
-    Variant {
-        id: "gamma-0.97-gae-0.9-hold-8",
-        sets: &[PPO_GAMMA_97, PPO_GAE_9, PPO_HOLD_8],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8",
-        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8-epochs-10",
-        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, "ppo.epochs=10"],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8-batch-1024",
-        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, "ppo.batch_size=1024"],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4",
-        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, PPO_LR_5E4],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.95-hold-8-lr-5e-4",
-        sets: &[PPO_GAMMA_98, PPO_GAE_95, PPO_HOLD_8, PPO_LR_5E4],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4-clip-0.1",
-        sets: &[
-            PPO_GAMMA_98,
-            PPO_GAE_9,
-            PPO_HOLD_8,
-            PPO_LR_5E4,
-            "ppo.clip_range=0.1",
-        ],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4-epochs-10",
-        sets: &[
-            PPO_GAMMA_98,
-            PPO_GAE_9,
-            PPO_HOLD_8,
-            PPO_LR_5E4,
-            "ppo.epochs=10",
-        ],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8-lr-5e-4-no-entropy",
-        sets: &[
-            PPO_GAMMA_98,
-            PPO_GAE_9,
-            PPO_HOLD_8,
-            PPO_LR_5E4,
-            "ppo.entropy_coefficient=0",
-        ],
-    },
-    Variant {
-        id: "gamma-0.98-gae-0.9-hold-8-target-kl-0.02",
-        sets: &[PPO_GAMMA_98, PPO_GAE_9, PPO_HOLD_8, "ppo.target_kl=0.02"],
-    },
+    ppo_one!("batch-1024", "ppo.batch_size=1024"),
+    ppo_one!("clip-0.1", "ppo.clip_range=0.1"),
+    ppo_one!("no-entropy", "ppo.entropy_coefficient=0"),
+    ppo_one!("entropy-0.02", "ppo.entropy_coefficient=0.02"),
 ];
 
 // The `--set`s TRPO's Pendulum variants combine (#23 item 3: what the discount costs).
