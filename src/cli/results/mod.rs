@@ -482,6 +482,36 @@ mod tests {
         assert_eq!(undone, now);
     }
 
+    /// PPO's "before" runs are the preset of 2026-12-22 (gamma 0.97, GAE 0.95, the critic on
+    /// raw inputs and targets), and differ from the preset in those alone.
+    #[test]
+    fn the_pendulum_ppo_comparison_differs_from_the_preset_in_its_four_sets() {
+        use rl_runner::Algorithm;
+        let catalog = EnvCatalog::builtin();
+        let now = settings_of("pendulum-ppo-seeds", &catalog).unwrap();
+        let before = settings_of("pendulum-ppo-before", &catalog).unwrap();
+        let critic = |s: &rl_runner::RunSettings| match s.baseline_of(Algorithm::Ppo) {
+            rl_runner::config::BaselineConfig::Mlp(c) => c.clone(),
+            other => panic!("{other:?}"),
+        };
+        assert!(critic(&now).normalize_inputs && critic(&now).normalize_outputs);
+        assert!(!critic(&before).normalize_inputs && !critic(&before).normalize_outputs);
+        let mut undone = critic(&before);
+        undone.normalize_inputs = true;
+        undone.normalize_outputs = true;
+        assert_eq!(undone, critic(&now));
+        assert_eq!(
+            (
+                before.ppo.common.advantage.discount,
+                before.ppo.common.advantage.gae_lambda
+            ),
+            (0.97, 0.95)
+        );
+        let mut undone = before.ppo.clone();
+        undone.common.advantage = now.ppo.common.advantage;
+        assert_eq!(undone, now.ppo);
+    }
+
     #[test]
     fn settings_are_quoted_for_the_shell_only_when_they_need_it() {
         assert_eq!(shell_word("ppo.epochs=10"), "ppo.epochs=10");
