@@ -722,11 +722,15 @@ fn an_algorithm_section_may_hold_its_own_baseline() {
     )
     .unwrap();
     let ppo = mlp(both.baseline_of(Algorithm::Ppo));
-    assert_eq!((ppo.epochs, ppo.minibatch_size, ppo.normalize_outputs), (3, 32, true));
+    assert_eq!(
+        (ppo.epochs, ppo.minibatch_size, ppo.normalize_outputs),
+        (3, 32, true)
+    );
     let trpo = mlp(both.baseline_of(Algorithm::Trpo));
     assert_eq!((trpo.epochs, trpo.minibatch_size), (3, 128));
     assert_eq!(both.ppo.epochs, 2);
-    let linear = resolve(r#"{"env": {"name": "pendulum"}, "baseline": {"kind": "linear"}}"#).unwrap();
+    let linear =
+        resolve(r#"{"env": {"name": "pendulum"}, "baseline": {"kind": "linear"}}"#).unwrap();
     assert_eq!(linear.baseline_of(Algorithm::Ppo), &BaselineConfig::Linear);
 
     // Where neither the preset nor the file gives one, config.json has no such key.
@@ -742,7 +746,10 @@ fn an_algorithm_section_may_hold_its_own_baseline() {
     let bad = resolve(r#"{"env": {"name": "pendulum"}, "ppo": {"baseline": {"epoch": 3}}}"#)
         .unwrap_err()
         .to_string();
-    assert!(bad.contains("ppo.baseline") && bad.contains("epoch"), "{bad}");
+    assert!(
+        bad.contains("ppo.baseline") && bad.contains("epoch"),
+        "{bad}"
+    );
     let kind = resolve(r#"{"env": {"name": "pendulum"}, "ppo": {"baseline": {"kind": "gp"}}}"#)
         .unwrap_err()
         .to_string();
