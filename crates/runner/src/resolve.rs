@@ -7,8 +7,7 @@ use rl_core::{Result, RlError};
 
 use crate::Algorithm;
 use crate::catalog::{EnvCatalog, EnvDefaults};
-use crate::config::BaselineConfig;
-use crate::config::RunConfig;
+use crate::config::{BaselineConfig, RunConfig};
 use crate::spec::{
     DEFAULT_ENV, DEFAULT_EVAL_EPISODES, DEFAULT_EVAL_EVERY, DEFAULT_STEPS, EnvChoice, Overrides,
     RunSettings, default_threads,
