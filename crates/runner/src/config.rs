@@ -408,25 +408,14 @@ impl RunConfig {
         key: &str,
         default: T,
     ) -> Result<T> {
-        match self.merged.get(key) {
-            Some(Value::Object(section)) if section.contains_key("baseline") => {
-                let mut rest = section.clone();
-                rest.remove("baseline");
-                self.merge_into(key, default, &Value::Object(rest))
-            }
-            _ => self.section(key, default),
+        let Some(section) = self.merged.get(key) else {
+            return Ok(default);
+        };
+        let mut section = section.clone();
+        if let Value::Object(fields) = &mut section {
+            fields.remove("baseline");
         }
-    }
-
-    fn section<T: Serialize + for<'de> Deserialize<'de>>(
-        &self,
-        key: &str,
-        default: T,
-    ) -> Result<T> {
-        match self.merged.get(key) {
-            None => Ok(default),
-            Some(section) => self.merge_into(key, default, section),
-        }
+        self.merge_into(key, default, &section)
     }
 
     fn merge_into<T: Serialize + for<'de> Deserialize<'de>>(

@@ -4,10 +4,9 @@ use rl_algos::PpoConfig;
 use rl_core::Result;
 use rl_envs::Pendulum;
 
+use super::env::{CatalogEnv, EnvDefaults, Factory, NoOptions};
 use crate::Algorithm;
 use crate::config::BaselineConfig;
-
-use super::env::{CatalogEnv, EnvDefaults, Factory, NoOptions};
 use crate::render::{FilmStyle, Frame, Renderer};
 
 /// Pendulum-v1 ([`Pendulum`]).
