@@ -675,7 +675,7 @@ fn results_quick_writes_a_row_per_variant() {
         "| the experiment's runs | ppo | ",
         "| before-2026-12-23 | ppo | ",
         "| entropy-0.02 | ppo | ",
-        "- before-2026-12-23: `--set ppo.advantage.discount=0.97 --set ppo.advantage.gae_lambda=0.95 --set ppo.baseline.normalize_inputs=false --set ppo.baseline.normalize_outputs=false`",
+        "- before-2026-12-23: `--set ppo.advantage.discount=0.97 --set ppo.advantage.gae_lambda=0.95 --set ppo.baseline.normalize_inputs=false --set ppo.baseline.normalize_outputs=false --set ppo.learning_rate_schedule=null`",
         r#"--set 'ppo.policy.exploration={"kind":"state_dependent","resample_every":8}'"#,
     ] {
         assert!(table.contains(needed), "{needed}: {table}");

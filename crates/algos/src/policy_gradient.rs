@@ -158,6 +158,7 @@ impl<F: EnvFactory, B: Baseline, S: Sampler, P: Policy, U: UpdateRule<P>>
             batch_size,
             &advantage,
         )?;
+        self.update.apply_schedules(self.core.total_env_steps);
         let (policy, update) = self.update.update(&self.core.policy, &batch, &samples)?;
         self.core.policy = policy;
         Ok(self.core.finish_iteration(start, &batch, &samples, update))

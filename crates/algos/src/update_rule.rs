@@ -46,6 +46,14 @@ pub trait UpdateRule<P: Policy> {
     /// The settings it updates with.
     fn config(&self) -> &Self::Config;
 
+    /// Sets what the rule's schedules give after `env_steps` env steps of training (PPO's
+    /// learning rate); called before each iteration's update. A function of the steps alone,
+    /// which checkpoints keep, so that a resumed run updates as the unbroken one. Nothing by
+    /// default.
+    fn apply_schedules(&mut self, env_steps: usize) {
+        let _ = env_steps;
+    }
+
     /// The policy after one update from `policy` on `batch`, whose advantages and value
     /// targets are `samples`, and what the update reports.
     ///

@@ -216,6 +216,18 @@ fn invalid_ppo_configs_are_clear_errors() {
             },
             "target_kl",
         ),
+        (
+            PpoConfig {
+                // Above the optimizer's own rate (3e-4).
+                learning_rate_schedule: Some(rl_core::LearningRateSchedule {
+                    final_learning_rate: 1e-3,
+                    start_step: 0,
+                    end_step: 1000,
+                }),
+                ..base()
+            },
+            "learning_rate_schedule.final_learning_rate",
+        ),
     ];
     for (config, field) in bad {
         match Ppo::new(Pendulum::new, config) {
@@ -237,6 +249,11 @@ fn invalid_ppo_configs_are_clear_errors() {
 fn ppo_configs_round_trip_through_json() {
     let config = PpoConfig {
         target_kl: Some(0.02),
+        learning_rate_schedule: Some(rl_core::LearningRateSchedule {
+            final_learning_rate: 1e-5,
+            start_step: 10,
+            end_step: 20,
+        }),
         ..small_config(1)
     };
     let text = serde_json::to_string(&config).unwrap();

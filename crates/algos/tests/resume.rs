@@ -258,3 +258,36 @@ fn ppo_with_a_falling_std_ceiling_resumes_bit_for_bit_and_ends_under_it() {
         "the sampling std {std_at_fifth} did not follow the schedule to 0.25"
     );
 }
+
+/// A learning-rate schedule that falls while the run is stopped and resumed: the rate is a
+/// function of the env steps alone, and Adam's saved state keeps its own rate, so the resumed
+/// run takes the unbroken run's steps. The schedule changes the run from its start on and
+/// not before.
+#[test]
+fn ppo_with_a_falling_learning_rate_resumes_bit_for_bit() {
+    let scheduled = || PpoConfig {
+        learning_rate_schedule: Some(rl_core::LearningRateSchedule {
+            final_learning_rate: 3e-5,
+            start_step: 400,
+            end_step: 1200,
+        }),
+        ..ppo_config()
+    };
+    let make = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), scheduled()).unwrap();
+    let expected = uninterrupted(&make, 5);
+    for stop_at in [1, 2, 4] {
+        assert_eq!(
+            interrupted(&make, &make, 5, stop_at),
+            expected,
+            "stopped at {stop_at}"
+        );
+    }
+    let fixed = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), ppo_config()).unwrap();
+    let unscheduled = uninterrupted(&fixed, 5);
+    // Batches of two whole paths: the first update (at 0 steps trained) is the same, the
+    // second (at the schedule's start, 400) still is, then they part.
+    assert_eq!(expected.0[0].total_env_steps, 400);
+    assert_eq!(expected.0[..2], unscheduled.0[..2]);
+    assert_ne!(expected.0[2..], unscheduled.0[2..]);
+    assert_ne!(expected.1, unscheduled.1);
+}

@@ -56,6 +56,8 @@ pub struct RecordedParameter {
 #[derive(Clone, Debug, PartialEq)]
 pub struct HostAdam {
     learning_rate: f64,
+    /// What the steps scale `learning_rate` by (a schedule's; not part of the record).
+    learning_rate_factor: f64,
     moments: Vec<Option<AdamMoments>>,
 }
 
@@ -65,13 +67,20 @@ impl HostAdam {
     pub fn new(learning_rate: f64, parameters: usize) -> Self {
         Self {
             learning_rate,
+            learning_rate_factor: 1.0,
             moments: vec![None; parameters],
         }
     }
 
-    /// The learning rate.
+    /// The learning rate (its own: the one its saved state records).
     pub fn learning_rate(&self) -> f64 {
         self.learning_rate
+    }
+
+    /// Scales the steps that follow: they take `factor` times the learning rate (1 until
+    /// set), as a learning-rate schedule does without changing the saved state.
+    pub fn set_learning_rate_factor(&mut self, factor: f64) {
+        self.learning_rate_factor = factor;
     }
 
     /// Parameter `index`'s state (`None` before its first step).
@@ -110,7 +119,7 @@ impl HostAdam {
         let factor = correction_2 / (1.0 - BETA_1.powi(time));
         let epsilon = EPSILON * correction_2;
         // burn multiplies by the learning rate as a tensor scalar: rounded to f32.
-        let learning_rate = self.learning_rate as f32;
+        let learning_rate = (self.learning_rate * self.learning_rate_factor) as f32;
         for ((x, &m), &v) in values.iter_mut().zip(&state.first).zip(&state.second) {
             let update = (m * factor) / (v.sqrt() + epsilon);
             *x -= update * learning_rate;

@@ -40,7 +40,7 @@ pub use env::{Env, EnvFactory, Step};
 pub use error::{Result, RlError};
 pub use optimizer::{
     ConjugateGradientConfig, ConjugateGradientOptimizer, ConstrainedProblem, FirstOrderOptimizer,
-    GradientOptimizer, LineSearchReport, TrustRegionOptimizer,
+    GradientOptimizer, LearningRateSchedule, LineSearchReport, TrustRegionOptimizer,
 };
 pub use policy::{
     Actor, DiagGaussian, FisherVectorProduct, GaussianMlpActor, GaussianMlpConfig,

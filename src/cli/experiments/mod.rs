@@ -171,7 +171,7 @@ const TORQUE_PUSHED: Experiment = Experiment {
 };
 
 /// The experiments, grouped by task.
-pub const EXPERIMENTS: [Experiment; 33] = [
+pub const EXPERIMENTS: [Experiment; 34] = [
     Experiment {
         id: "pendulum",
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
@@ -186,13 +186,19 @@ pub const EXPERIMENTS: [Experiment; 33] = [
     },
     pendulum_seeds(
         "pendulum-ppo-seeds",
-        "Pendulum-v1, PPO on the preset (gamma 0.99, GAE 0.9, a critic on normalised inputs and targets), 100k env steps, seeds 0-14",
+        "Pendulum-v1, PPO on the preset (gamma 0.99, GAE 0.9, a critic on normalised inputs and targets, Adam's rate from 1e-3 at 40k to 1e-4 at 80k), 100k env steps, seeds 0-14",
         &[Algorithm::Ppo],
         &[],
     ),
     pendulum_seeds(
+        "pendulum-ppo-fixed-rate",
+        "Pendulum-v1, PPO on the preset with a fixed learning rate (the preset of 2026-12-23), 100k env steps, seeds 0-14",
+        &[Algorithm::Ppo],
+        &[variants::PPO_FIXED_LEARNING_RATE],
+    ),
+    pendulum_seeds(
         "pendulum-ppo-before",
-        "Pendulum-v1, PPO on the preset before 2026-12-23 (gamma 0.97, GAE 0.95, the critic on raw inputs and targets), 100k env steps, seeds 0-14",
+        "Pendulum-v1, PPO on the preset before 2026-12-23 (gamma 0.97, GAE 0.95, the critic on raw inputs and targets, a fixed learning rate), 100k env steps, seeds 0-14",
         &[Algorithm::Ppo],
         variants::PENDULUM_PPO_BEFORE,
     ),

@@ -6,6 +6,8 @@ use super::Variant;
 // The `--set`s PPO's Pendulum variants combine (#20: the search for every seed at -200 by 40k).
 const PPO_RAW_CRITIC_INPUTS: &str = "ppo.baseline.normalize_inputs=false";
 const PPO_RAW_CRITIC_TARGETS: &str = "ppo.baseline.normalize_outputs=false";
+/// PPO's Pendulum preset with a fixed learning rate: the preset of 2026-12-23.
+pub const PPO_FIXED_LEARNING_RATE: &str = "ppo.learning_rate_schedule=null";
 
 /// PPO's Pendulum variant with the one `--set` `$set`.
 macro_rules! ppo_one {
@@ -18,21 +20,32 @@ macro_rules! ppo_one {
 }
 
 /// The `--set`s of PPO's Pendulum preset before 2026-12-23 (gamma 0.97, GAE 0.95, the shared
-/// critic on raw inputs and targets), over the preset now.
+/// critic on raw inputs and targets, a fixed learning rate), over the preset now.
 pub const PENDULUM_PPO_BEFORE: &[&str] = &[
     "ppo.advantage.discount=0.97",
     "ppo.advantage.gae_lambda=0.95",
     PPO_RAW_CRITIC_INPUTS,
     PPO_RAW_CRITIC_TARGETS,
+    PPO_FIXED_LEARNING_RATE,
 ];
 
-/// PPO's Pendulum preset beside the preset before it and one change at a time around it: the
-/// critic's normalisation, the discount and GAE, the gSDE hold and sigma, the update's size.
+/// PPO's Pendulum preset beside the presets before it and one change at a time around it:
+/// the learning rate's schedule, the critic's normalisation, the discount and GAE, the gSDE
+/// hold and sigma, the update's size.
 pub const PENDULUM_PPO_VARIANTS: &[Variant] = &[
     Variant {
         id: "before-2026-12-23",
         sets: PENDULUM_PPO_BEFORE,
     },
+    ppo_one!("before-2026-12-24", PPO_FIXED_LEARNING_RATE),
+    ppo_one!(
+        "lr-schedule-50k-100k",
+        r#"ppo.learning_rate_schedule={"final_learning_rate":1e-4,"start_step":50000,"end_step":100000}"#
+    ),
+    ppo_one!(
+        "lr-schedule-to-3e-4",
+        r#"ppo.learning_rate_schedule={"final_learning_rate":3e-4,"start_step":40000,"end_step":80000}"#
+    ),
     Variant {
         id: "raw-critic",
         sets: &[PPO_RAW_CRITIC_INPUTS, PPO_RAW_CRITIC_TARGETS],

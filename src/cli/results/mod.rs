@@ -483,9 +483,10 @@ mod tests {
     }
 
     /// PPO's "before" runs are the preset of 2026-12-22 (gamma 0.97, GAE 0.95, the critic on
-    /// raw inputs and targets), and differ from the preset in those alone.
+    /// raw inputs and targets, a fixed learning rate), and differ from the preset in those
+    /// alone; the fixed-rate runs differ in the rate alone.
     #[test]
-    fn the_pendulum_ppo_comparison_differs_from_the_preset_in_its_four_sets() {
+    fn the_pendulum_ppo_comparisons_differ_from_the_preset_in_their_sets() {
         use rl_runner::Algorithm;
         let catalog = EnvCatalog::builtin();
         let now = settings_of("pendulum-ppo-seeds", &catalog).unwrap();
@@ -507,8 +508,17 @@ mod tests {
             ),
             (0.97, 0.95)
         );
+        assert!(now.ppo.learning_rate_schedule.is_some());
+        assert_eq!(before.ppo.learning_rate_schedule, None);
         let mut undone = before.ppo.clone();
         undone.common.advantage = now.ppo.common.advantage;
+        undone.learning_rate_schedule = now.ppo.learning_rate_schedule;
+        assert_eq!(undone, now.ppo);
+        let fixed = settings_of("pendulum-ppo-fixed-rate", &catalog).unwrap();
+        assert_eq!(critic(&fixed), critic(&now));
+        let mut undone = fixed.ppo.clone();
+        assert_eq!(undone.learning_rate_schedule, None);
+        undone.learning_rate_schedule = now.ppo.learning_rate_schedule;
         assert_eq!(undone, now.ppo);
     }
 

@@ -59,6 +59,7 @@ impl<'a> HostStep<'a> {
         });
         let mut adam = HostAdam::new(optimizer.learning_rate(), parameters.len());
         adam.restore(&optimizer.state()?, &parameters)?;
+        adam.set_learning_rate_factor(optimizer.learning_rate_factor());
         let (lo, hi) = policy.log_std_range();
         Ok(Self {
             log_std: to_vec_f32(policy.log_std.val()),

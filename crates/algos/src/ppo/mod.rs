@@ -9,7 +9,8 @@
 //!    Adam step on the clipped surrogate
 //!    `-mean min(r A, clip(r, 1 - eps, 1 + eps) A) - c_H H`, `r = pi / pi_old`, its gradient
 //!    clipped to the global norm `max_grad_norm`; with a `target_kl`, stop as soon as a
-//!    minibatch's approximate KL `mean((r - 1) - ln r)` exceeds 1.5 times it (before its step).
+//!    minibatch's approximate KL `mean((r - 1) - ln r)` exceeds 1.5 times it (before its step);
+//!    with a `learning_rate_schedule`, Adam's rate is the schedule's at the env steps trained.
 //!
 //! Where the defaults come from: clip range 0.2, 10 epochs, minibatches of 64, Adam at 3e-4,
 //! GAE lambda 0.95 and gamma 0.99 are the PPO paper's MuJoCo settings (Table 3), which
@@ -26,7 +27,7 @@ use rl_core::resume::Resumable;
 use rl_core::tensor::{scalar, to_vec_f64};
 use rl_core::{
     AdvantageConfig, Batch, FirstOrderOptimizer, GaussianMlpPolicy, GradientOptimizer,
-    LinearFeatureBaseline, Policy, PolicyGradientConfig, ProcessedSamples, Result, SerialSampler,
+    LearningRateSchedule, LinearFeatureBaseline, Policy, PolicyGradientConfig, ProcessedSamples, Result, SerialSampler,
 };
 use serde::{Deserialize, Serialize};
 
@@ -71,6 +72,11 @@ pub struct PpoConfig {
     /// Stop the epochs once a minibatch's approximate KL exceeds 1.5 times this (none by
     /// default, as in Stable-Baselines3).
     pub target_kl: Option<f64>,
+    /// A learning rate that falls with the env steps trained, from `learning_rate` (see
+    /// [`LearningRateSchedule`]); none by default (the rate is fixed, as in the PPO paper's
+    /// MuJoCo runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub learning_rate_schedule: Option<LearningRateSchedule>,
 }
 
 /// How a [`PpoConfig`] is read: its fields plus whatever no field took, which is rejected.
@@ -86,6 +92,8 @@ struct PpoConfigFields {
     entropy_coefficient: f64,
     #[serde(default)]
     target_kl: Option<f64>,
+    #[serde(default)]
+    learning_rate_schedule: Option<LearningRateSchedule>,
     #[serde(flatten)]
     left_over: BTreeMap<String, serde_json::Value>,
 }
@@ -104,6 +112,7 @@ impl TryFrom<PpoConfigFields> for PpoConfig {
                 "max_grad_norm",
                 "entropy_coefficient",
                 "target_kl",
+                "learning_rate_schedule",
             ],
         )?;
         Ok(Self {
@@ -115,6 +124,7 @@ impl TryFrom<PpoConfigFields> for PpoConfig {
             max_grad_norm: fields.max_grad_norm,
             entropy_coefficient: fields.entropy_coefficient,
             target_kl: fields.target_kl,
+            learning_rate_schedule: fields.learning_rate_schedule,
         })
     }
 }
@@ -148,6 +158,7 @@ impl PpoConfig {
             max_grad_norm: 0.5,
             entropy_coefficient: 0.0,
             target_kl: None,
+            learning_rate_schedule: None,
         }
     }
 
@@ -178,7 +189,11 @@ impl PpoConfig {
         require(
             self.target_kl.is_none_or(|kl| kl > 0.0 && kl.is_finite()),
             "target_kl must be positive (or null for none)",
-        )
+        )?;
+        match &self.learning_rate_schedule {
+            Some(schedule) => schedule.validate(self.learning_rate),
+            None => Ok(()),
+        }
     }
 }
 
@@ -272,6 +287,13 @@ impl<P: Policy + 'static, O: GradientOptimizer + 'static> UpdateRule<P> for PpoU
 
     fn config(&self) -> &PpoConfig {
         &self.config
+    }
+
+    fn apply_schedules(&mut self, env_steps: usize) {
+        if let Some(schedule) = &self.config.learning_rate_schedule {
+            let factor = schedule.factor(self.config.learning_rate, env_steps);
+            self.optimizer.set_learning_rate_factor(factor);
+        }
     }
 
     fn update(
@@ -458,7 +480,8 @@ mod tests {
     use rl_core::{Env, LinearFeatureBaseline, Sampler, process_samples};
 
     /// The host passes take the tensor path's steps: the same shuffles, ratios and clipping,
-    /// the parameters equal up to `f32` rounding; with gSDE's state-dependent std too.
+    /// the parameters equal up to `f32` rounding; with gSDE's state-dependent std too, and
+    /// with a scheduled learning rate.
     #[test]
     fn host_steps_match_tensor_steps() {
         let gsde = rl_core::policy::Exploration::StateDependent { resample_every: 4 };
@@ -505,6 +528,10 @@ mod tests {
                 FirstOrderOptimizer::adam(config.learning_rate),
                 FirstOrderOptimizer::adam(config.learning_rate),
             );
+            // A learning-rate schedule's factor reaches both paths' steps.
+            let factor = if entropy_coefficient > 0.0 { 0.5 } else { 1.0 };
+            adam_host.set_learning_rate_factor(factor);
+            adam_tensor.set_learning_rate_factor(factor);
             let host = host_step::HostStep::new(policy.clone(), &mut adam_host, &config).unwrap();
             let epochs = Epochs {
                 config: &config,

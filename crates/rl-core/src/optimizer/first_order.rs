@@ -23,6 +23,8 @@ use burn::prelude::*;
 pub struct FirstOrderOptimizer {
     inner: ModuleOptimizer,
     learning_rate: f64,
+    /// What the steps scale `learning_rate` by (a schedule's; not part of the saved state).
+    learning_rate_factor: f64,
 }
 
 impl FirstOrderOptimizer {
@@ -59,12 +61,30 @@ impl FirstOrderOptimizer {
                 .with_beta_1(beta1 as f32)
                 .init(),
             learning_rate,
+            learning_rate_factor: 1.0,
         }
     }
 
-    /// The learning rate.
+    /// The learning rate (its own, which its saved state records).
     pub fn learning_rate(&self) -> f64 {
         self.learning_rate
+    }
+
+    /// What the steps scale the learning rate by: 1 unless a schedule set it.
+    pub fn learning_rate_factor(&self) -> f64 {
+        self.learning_rate_factor
+    }
+
+    /// Scales the steps that follow by `factor` (see
+    /// [`GradientOptimizer::set_learning_rate_factor`](super::GradientOptimizer::set_learning_rate_factor)).
+    ///
+    /// ```
+    /// let mut adam = rl_core::FirstOrderOptimizer::adam(1e-3);
+    /// adam.set_learning_rate_factor(0.5);
+    /// assert_eq!((adam.learning_rate(), adam.learning_rate_factor()), (1e-3, 0.5));
+    /// ```
+    pub fn set_learning_rate_factor(&mut self, factor: f64) {
+        self.learning_rate_factor = factor;
     }
 
     /// One step on `loss`, a scalar computed from `module`'s parameters on an autodiff device.
@@ -76,7 +96,9 @@ impl FirstOrderOptimizer {
     /// One step with gradients computed elsewhere (e.g. by hand, [`crate::policy::Mlp::gradients_params`]),
     /// keyed by the ids of `module`'s parameters.
     pub fn step_with_gradients<M: Module>(&mut self, module: M, grads: GradientsParams) -> M {
-        self.inner.step(self.learning_rate, module, grads)
+        // A factor of 1 leaves the rate as it is, bit for bit.
+        self.inner
+            .step(self.learning_rate * self.learning_rate_factor, module, grads)
     }
 }
 

@@ -24,6 +24,7 @@ mod adam_state;
 mod conjugate_gradient;
 mod first_order;
 mod gradient_clipping;
+mod learning_rate_schedule;
 
 pub use adam_state::HostAdamExt;
 pub use conjugate_gradient::{
@@ -32,6 +33,7 @@ pub use conjugate_gradient::{
 };
 pub use first_order::FirstOrderOptimizer;
 pub use gradient_clipping::clip_gradient_norm;
+pub use learning_rate_schedule::LearningRateSchedule;
 // burn's Adam on host slices, in `rl-kernels`.
 pub use rl_kernels::{AdamMoments, HostAdam, RecordedParameter};
 
@@ -44,6 +46,11 @@ pub trait GradientOptimizer {
     /// One step with gradients computed (and perhaps clipped) elsewhere, keyed by the ids
     /// of `module`'s parameters.
     fn step_with_gradients<M: Module>(&mut self, module: M, grads: GradientsParams) -> M;
+
+    /// Scales the steps that follow: they take `factor` times the optimizer's own learning
+    /// rate (1 until set). What a [`LearningRateSchedule`] sets; the saved state keeps the
+    /// optimizer's own rate, so a schedule computed from training progress resumes exactly.
+    fn set_learning_rate_factor(&mut self, factor: f64);
 }
 
 /// An optimizer of a problem with a constraint: minimise the problem's loss while keeping
@@ -67,6 +74,9 @@ impl GradientOptimizer for FirstOrderOptimizer {
     }
     fn step_with_gradients<M: Module>(&mut self, module: M, grads: GradientsParams) -> M {
         FirstOrderOptimizer::step_with_gradients(self, module, grads)
+    }
+    fn set_learning_rate_factor(&mut self, factor: f64) {
+        FirstOrderOptimizer::set_learning_rate_factor(self, factor);
     }
 }
 

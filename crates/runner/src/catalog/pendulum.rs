@@ -82,7 +82,9 @@ fn pendulum_trpo() -> rl_algos::TrpoConfig {
 /// 0.9, 5 epochs and an entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9, 0.95, 10 and
 /// none, and a critic on normalised inputs and targets (`pendulum_ppo_baseline`; RL Zoo
 /// normalises observations and rewards instead): those learned better here (the sweep in
-/// docs/results.md, "PPO's preset").
+/// docs/results.md, "PPO's preset"). Adam's rate falls from 1e-3 at 40k steps to 1e-4 at
+/// 80k (RL Zoo: fixed): every seed has swung up by 40k, and the fixed rate's drift after
+/// that lost a learned swing-up on 2 of 25 seeds (docs/results.md, "PPO's late falls").
 fn pendulum_ppo() -> PpoConfig {
     let mut common = rl_core::PolicyGradientConfig {
         batch_size: 2048,
@@ -93,6 +95,11 @@ fn pendulum_ppo() -> PpoConfig {
     common.advantage.gae_lambda = 0.9;
     PpoConfig {
         learning_rate: 1e-3,
+        learning_rate_schedule: Some(rl_core::LearningRateSchedule {
+            final_learning_rate: 1e-4,
+            start_step: 40_000,
+            end_step: 80_000,
+        }),
         entropy_coefficient: 0.01,
         epochs: 5,
         ..PpoConfig::for_env(common)
