@@ -27,7 +27,8 @@ use rl_core::resume::Resumable;
 use rl_core::tensor::{scalar, to_vec_f64};
 use rl_core::{
     AdvantageConfig, Batch, FirstOrderOptimizer, GaussianMlpPolicy, GradientOptimizer,
-    LearningRateSchedule, LinearFeatureBaseline, Policy, PolicyGradientConfig, ProcessedSamples, Result, SerialSampler,
+    LearningRateSchedule, LinearFeatureBaseline, Policy, PolicyGradientConfig, ProcessedSamples,
+    Result, SerialSampler,
 };
 use serde::{Deserialize, Serialize};
 

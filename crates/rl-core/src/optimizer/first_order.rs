@@ -97,8 +97,11 @@ impl FirstOrderOptimizer {
     /// keyed by the ids of `module`'s parameters.
     pub fn step_with_gradients<M: Module>(&mut self, module: M, grads: GradientsParams) -> M {
         // A factor of 1 leaves the rate as it is, bit for bit.
-        self.inner
-            .step(self.learning_rate * self.learning_rate_factor, module, grads)
+        self.inner.step(
+            self.learning_rate * self.learning_rate_factor,
+            module,
+            grads,
+        )
     }
 }
 
