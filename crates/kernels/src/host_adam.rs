@@ -80,6 +80,7 @@ impl HostAdam {
     /// Scales the steps that follow: they take `factor` times the learning rate (1 until
     /// set), as a learning-rate schedule does without changing the saved state.
     pub fn set_learning_rate_factor(&mut self, factor: f64) {
+        debug_assert!(factor > 0.0 && factor.is_finite(), "factor {factor}");
         self.learning_rate_factor = factor;
     }
 

@@ -75,7 +75,10 @@ pub struct PpoConfig {
     pub target_kl: Option<f64>,
     /// A learning rate that falls with the env steps trained, from `learning_rate` (see
     /// [`LearningRateSchedule`]); none by default (the rate is fixed, as in the PPO paper's
-    /// MuJoCo runs).
+    /// MuJoCo runs). Its rates are relative to `learning_rate`: an agent given its own
+    /// optimizer (`with_parts`) has its steps scaled by `schedule / learning_rate`.
+    // Left out when absent, so that a config without one writes the bytes it wrote before
+    // the field existed (run directories' config.json and their fingerprints).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub learning_rate_schedule: Option<LearningRateSchedule>,
 }
@@ -543,6 +546,13 @@ mod tests {
             let (a, epochs_a, ra) = epochs.run(host, &mut rng.clone()).unwrap();
             let tensor = tensor_step::TensorStep::new(policy.clone(), &mut adam_tensor, &config);
             let (b, epochs_b, rb) = epochs.run(tensor, &mut rng.clone()).unwrap();
+            if factor != 1.0 {
+                // The factor does reach the tensor path's steps.
+                let mut unscaled = FirstOrderOptimizer::adam(config.learning_rate);
+                let tensor = tensor_step::TensorStep::new(policy.clone(), &mut unscaled, &config);
+                let (c, ..) = epochs.run(tensor, &mut rng.clone()).unwrap();
+                assert_ne!(c.flat_params(), b.flat_params());
+            }
             assert_eq!(
                 (epochs_a, ra.seen, ra.clipped),
                 (epochs_b, rb.seen, rb.clipped)

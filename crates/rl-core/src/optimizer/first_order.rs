@@ -84,6 +84,7 @@ impl FirstOrderOptimizer {
     /// assert_eq!((adam.learning_rate(), adam.learning_rate_factor()), (1e-3, 0.5));
     /// ```
     pub fn set_learning_rate_factor(&mut self, factor: f64) {
+        debug_assert!(factor > 0.0 && factor.is_finite(), "factor {factor}");
         self.learning_rate_factor = factor;
     }
 

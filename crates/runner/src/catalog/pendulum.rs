@@ -83,8 +83,8 @@ fn pendulum_trpo() -> rl_algos::TrpoConfig {
 /// none, and a critic on normalised inputs and targets (`pendulum_ppo_baseline`; RL Zoo
 /// normalises observations and rewards instead): those learned better here (the sweep in
 /// docs/results.md, "PPO's preset"). Adam's rate falls from 1e-3 at 40k steps to 1e-4 at
-/// 80k (RL Zoo: fixed): every seed has swung up by 40k, and the fixed rate's drift after
-/// that lost a learned swing-up on 2 of 25 seeds (docs/results.md, "PPO's late falls").
+/// 80k (RL Zoo: fixed): each of seeds 0-14 has swung up by 40k, and the fixed rate's drift
+/// after that lost a learned swing-up on 2 of 25 seeds (docs/results.md, "PPO's late falls").
 fn pendulum_ppo() -> PpoConfig {
     let mut common = rl_core::PolicyGradientConfig {
         batch_size: 2048,
