@@ -48,6 +48,24 @@ fn interrupted<A: ResumableAgent, R: ResumableAgent>(
     (stats, bits(&resumed.policy().flat_params()))
 }
 
+/// The uninterrupted run of `iterations` iterations, after checking that the run stopped
+/// after each of `stops` iterations and resumed in a fresh agent ends the same, bit for bit.
+fn resumes_bit_for_bit<A: ResumableAgent>(
+    make: &dyn Fn() -> A,
+    iterations: usize,
+    stops: &[usize],
+) -> (Vec<IterationStats>, Vec<u64>) {
+    let expected = uninterrupted(make, iterations);
+    for &stop_at in stops {
+        assert_eq!(
+            interrupted(make, make, iterations, stop_at),
+            expected,
+            "stopped at {stop_at}"
+        );
+    }
+    expected
+}
+
 fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
@@ -97,14 +115,7 @@ fn reinforce_config() -> ReinforceConfig {
 #[test]
 fn trpo_resumed_at_any_iteration_matches_the_uninterrupted_run() {
     let make = || Trpo::with_baseline(Pendulum::new, mlp_baseline(9), trpo_config()).unwrap();
-    let expected = uninterrupted(&make, 5);
-    for stop_at in [1, 3] {
-        assert_eq!(
-            interrupted(&make, &make, 5, stop_at),
-            expected,
-            "stopped at {stop_at}"
-        );
-    }
+    resumes_bit_for_bit(&make, 5, &[1, 3]);
 }
 
 #[test]
@@ -112,14 +123,7 @@ fn reinforce_resumed_at_any_iteration_matches_the_uninterrupted_run() {
     // REINFORCE's own Adam moments are part of the state.
     let make =
         || Reinforce::with_baseline(Pendulum::new, mlp_baseline(4), reinforce_config()).unwrap();
-    let expected = uninterrupted(&make, 5);
-    for stop_at in [2, 4] {
-        assert_eq!(
-            interrupted(&make, &make, 5, stop_at),
-            expected,
-            "stopped at {stop_at}"
-        );
-    }
+    resumes_bit_for_bit(&make, 5, &[2, 4]);
 }
 
 /// Small batches and minibatches and an entropy bonus: PPO's Adam moments and its minibatch
@@ -141,14 +145,7 @@ fn ppo_config() -> PpoConfig {
 #[test]
 fn ppo_resumed_at_any_iteration_matches_the_uninterrupted_run() {
     let make = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), ppo_config()).unwrap();
-    let expected = uninterrupted(&make, 4);
-    for stop_at in [1, 3] {
-        assert_eq!(
-            interrupted(&make, &make, 4, stop_at),
-            expected,
-            "stopped at {stop_at}"
-        );
-    }
+    resumes_bit_for_bit(&make, 4, &[1, 3]);
 }
 
 #[test]
@@ -242,14 +239,7 @@ fn ppo_with_a_falling_std_ceiling_resumes_bit_for_bit_and_ends_under_it() {
         c
     };
     let make = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), config()).unwrap();
-    let expected = uninterrupted(&make, 5);
-    for stop_at in [1, 2, 4] {
-        assert_eq!(
-            interrupted(&make, &make, 5, stop_at),
-            expected,
-            "stopped at {stop_at}"
-        );
-    }
+    let expected = resumes_bit_for_bit(&make, 5, &[1, 2, 4]);
     // The fifth iteration sampled at or under 0.25 (1200 steps trained); its update may
     // raise the std by a step's worth at most.
     let std_at_fifth = expected.0[4].average_policy_std;
@@ -274,14 +264,7 @@ fn ppo_with_a_falling_learning_rate_resumes_bit_for_bit() {
         ..ppo_config()
     };
     let make = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), scheduled()).unwrap();
-    let expected = uninterrupted(&make, 5);
-    for stop_at in [1, 2, 4] {
-        assert_eq!(
-            interrupted(&make, &make, 5, stop_at),
-            expected,
-            "stopped at {stop_at}"
-        );
-    }
+    let expected = resumes_bit_for_bit(&make, 5, &[1, 2, 4]);
     let fixed = || Ppo::with_baseline(Pendulum::new, mlp_baseline(7), ppo_config()).unwrap();
     let unscheduled = uninterrupted(&fixed, 5);
     // Batches of two whole paths: the first update (at 0 steps trained) is the same, the

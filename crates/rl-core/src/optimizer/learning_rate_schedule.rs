@@ -16,6 +16,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::step_ramp::{check_steps, progress};
 use crate::{Result, RlError};
 
 /// The learning rate's course over training (see the [module docs](self)).
@@ -42,14 +43,10 @@ pub struct LearningRateSchedule {
 impl LearningRateSchedule {
     /// The rate after `env_steps` steps, for an optimizer whose own rate is `base`.
     pub fn learning_rate(&self, base: f64, env_steps: usize) -> f64 {
-        if env_steps <= self.start_step {
-            base
-        } else if env_steps >= self.end_step {
-            self.final_learning_rate
-        } else {
-            let progress =
-                (env_steps - self.start_step) as f64 / (self.end_step - self.start_step) as f64;
-            base + progress * (self.final_learning_rate - base)
+        match progress(self.start_step, self.end_step, env_steps) {
+            0.0 => base,
+            1.0 => self.final_learning_rate,
+            progress => base + progress * (self.final_learning_rate - base),
         }
     }
 
@@ -74,13 +71,7 @@ impl LearningRateSchedule {
                 self.final_learning_rate
             )));
         }
-        if self.end_step <= self.start_step {
-            return Err(RlError::InvalidConfig(format!(
-                "learning_rate_schedule.end_step ({}) must be above its start_step ({})",
-                self.end_step, self.start_step
-            )));
-        }
-        Ok(())
+        check_steps("learning_rate_schedule", self.start_step, self.end_step)
     }
 }
 

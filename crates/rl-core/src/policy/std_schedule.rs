@@ -12,6 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::step_ramp::{check_steps, progress};
 use crate::{Result, RlError};
 
 /// The ceiling's course over training (see the [module docs](self)).
@@ -43,14 +44,10 @@ impl StdSchedule {
         if env_steps < self.start_step {
             return None;
         }
-        Some(if env_steps == self.start_step {
-            init_std
-        } else if env_steps >= self.end_step {
-            self.final_std
-        } else {
-            let progress =
-                (env_steps - self.start_step) as f64 / (self.end_step - self.start_step) as f64;
-            (init_std.ln() + progress * (self.final_std.ln() - init_std.ln())).exp()
+        Some(match progress(self.start_step, self.end_step, env_steps) {
+            0.0 => init_std,
+            1.0 => self.final_std,
+            progress => (init_std.ln() + progress * (self.final_std.ln() - init_std.ln())).exp(),
         })
     }
 
@@ -66,13 +63,7 @@ impl StdSchedule {
                 self.final_std
             )));
         }
-        if self.end_step <= self.start_step {
-            return Err(RlError::InvalidConfig(format!(
-                "std_schedule.end_step ({}) must be above its start_step ({})",
-                self.end_step, self.start_step
-            )));
-        }
-        Ok(())
+        check_steps("std_schedule", self.start_step, self.end_step)
     }
 }
 
