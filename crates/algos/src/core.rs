@@ -92,7 +92,8 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         })
     }
 
-    /// The first half of every iteration: the policy's std schedule (if any) applied, a
+    /// The first half of every iteration: the policy's std schedule (if any) applied and the
+    /// sampler's envs told the env steps so far (the clock of a curriculum), a
     /// batch of at least `batch_size` steps from the current policy (rolled out on a
     /// plain-device copy, which is faster), its advantages under the current baseline, then
     /// the baseline refit to this batch's targets.
@@ -112,6 +113,7 @@ impl<F: EnvFactory, P: Policy> AgentCore<F, P> {
         advantage: &AdvantageConfig,
     ) -> Result<(Batch, ProcessedSamples)> {
         self.policy.apply_std_schedule(self.total_env_steps)?;
+        sampler.set_training_env_steps(self.total_env_steps);
         let start = Instant::now();
         let batch = sampler.obtain_samples(&self.policy, batch_size)?;
         self.times.time_sampling = start.elapsed().as_secs_f64();

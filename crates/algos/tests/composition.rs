@@ -173,6 +173,9 @@ impl<S: Sampler> Sampler for Counting<S> {
     fn paths_started(&self) -> u64 {
         self.inner.paths_started()
     }
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        self.inner.set_training_env_steps(env_steps);
+    }
 }
 
 fn mean(x: &[f64]) -> f64 {

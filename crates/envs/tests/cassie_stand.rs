@@ -269,6 +269,7 @@ fn random_pushes_are_drawn_per_episode_within_their_ranges() {
         last_step: 12,
         min_impulse: 3.0,
         max_impulse: 6.0,
+        ramp: None,
     };
     env.set_random_pushes(Some(pushes)).unwrap();
     let mass: f64 = env.model().body_mass().iter().sum();
@@ -304,6 +305,42 @@ fn random_pushes_are_drawn_per_episode_within_their_ranges() {
         jumps[5],
         "the same seed, the same push"
     );
+
+    // With a ramp, a training env's pushes grow with the env steps it is told: none before
+    // the ramp, the same push at half its impulse halfway, full size after; an env never
+    // told (evaluation) pushes at full size.
+    let ramp = rl_core::step_ramp::StepRamp {
+        start_step: 1000,
+        end_step: 3000,
+    };
+    let mut ramped = self::env();
+    ramped.set_reset_noise(0.0).unwrap();
+    ramped
+        .set_random_pushes(Some(RandomPushes {
+            ramp: Some(ramp),
+            ..pushes
+        }))
+        .unwrap();
+    assert_eq!(episode(&mut ramped, 5), jumps[5], "not training: full size");
+    let mut unpushed = self::env();
+    unpushed.set_reset_noise(0.0).unwrap();
+    ramped.set_training_env_steps(1000);
+    assert_eq!(
+        episode(&mut ramped, 5),
+        episode(&mut unpushed, 5),
+        "no push before the ramp"
+    );
+    ramped.set_training_env_steps(2000);
+    let half = episode(&mut ramped, 5);
+    assert_eq!(half.0, jumps[5].0, "the same step");
+    assert!(
+        (half.1 - jumps[5].1 / 2.0).abs() < 0.15,
+        "half the impulse: {half:?} against {:?}",
+        jumps[5]
+    );
+    ramped.set_training_env_steps(5000);
+    assert_eq!(episode(&mut ramped, 5), jumps[5], "full size after the ramp");
+
     let mut bad = |p: RandomPushes| env.set_random_pushes(Some(p)).unwrap_err().to_string();
     assert!(
         bad(RandomPushes {
@@ -325,6 +362,16 @@ fn random_pushes_are_drawn_per_episode_within_their_ranges() {
             ..pushes
         })
         .contains("min_impulse")
+    );
+    assert!(
+        bad(RandomPushes {
+            ramp: Some(rl_core::step_ramp::StepRamp {
+                start_step: 10,
+                end_step: 10
+            }),
+            ..pushes
+        })
+        .contains("pushes.ramp.end_step")
     );
 }
 

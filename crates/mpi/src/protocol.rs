@@ -38,6 +38,9 @@ pub enum ToWorker {
         seed: u64,
         /// The longest path.
         max_path_length: u64,
+        /// The env steps training had taken before this batch
+        /// (`rl_core::Env::set_training_env_steps`).
+        training_env_steps: u64,
         /// `std::any::type_name` of the actor, checked by the worker.
         actor_type: String,
         /// The actor, serialised (JSON).
@@ -143,12 +146,14 @@ impl ToWorker {
                 epoch,
                 seed,
                 max_path_length,
+                training_env_steps,
                 actor_type,
                 actor,
             } => {
                 w.u64(*epoch)
                     .u64(*seed)
                     .u64(*max_path_length)
+                    .u64(*training_env_steps)
                     .bytes(actor_type.as_bytes())
                     .bytes(actor);
                 tag::BATCH
@@ -178,6 +183,7 @@ impl ToWorker {
                 epoch: r.u64()?,
                 seed: r.u64()?,
                 max_path_length: r.u64()?,
+                training_env_steps: r.u64()?,
                 actor_type: String::from_utf8(r.bytes()?)
                     .map_err(|_| DecodeError("the actor type is not UTF-8".into()))?,
                 actor: r.bytes()?,
@@ -290,6 +296,7 @@ mod tests {
                 epoch: 2,
                 seed: u64::MAX,
                 max_path_length: 1000,
+                training_env_steps: 1_500_000,
                 actor_type: "rl_core::GaussianMlpActor".into(),
                 actor: b"{\"x\":1}".to_vec(),
             },

@@ -75,6 +75,7 @@ pub struct MpiSampler<E: Env + Send> {
     max_path_length: usize,
     seed: u64,
     paths_started: u64,
+    training_env_steps: u64,
     epoch: u64,
     healthy: bool,
     last_report: Option<BatchReport>,
@@ -116,6 +117,7 @@ impl<E: Env + Send> MpiSampler<E> {
             max_path_length,
             seed,
             paths_started: 0,
+            training_env_steps: 0,
             epoch: 0,
             healthy: true,
             last_report: None,
@@ -173,6 +175,7 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
             epoch,
             seed,
             max_path_length: max_path_length as u64,
+            training_env_steps: self.training_env_steps,
             actor_type: std::any::type_name::<P::Actor>().to_string(),
             actor: actor_json,
         };
@@ -279,6 +282,14 @@ impl<E: Env + Send> Sampler for MpiSampler<E> {
 
     fn paths_started(&self) -> u64 {
         self.paths_started
+    }
+
+    /// Rank 0's envs now; the other ranks' with the next batch's message.
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        self.training_env_steps = env_steps as u64;
+        for env in &mut self.envs {
+            env.set_training_env_steps(env_steps);
+        }
     }
 }
 

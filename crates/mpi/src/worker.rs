@@ -56,9 +56,13 @@ pub(crate) fn serve<E: Env + Send, A: Actor + DeserializeOwned>(
                 epoch,
                 seed,
                 max_path_length,
+                training_env_steps,
                 actor_type,
                 actor,
             } => {
+                for env in &mut envs {
+                    env.set_training_env_steps(training_env_steps as usize);
+                }
                 let mine = std::any::type_name::<A>();
                 let decoded = if actor_type == mine {
                     serde_json::from_slice::<A>(&actor).map_err(|e| e.to_string())

@@ -68,6 +68,17 @@ pub trait Env {
     fn reset(&mut self, seed: Option<u64>) -> Vec<f32>;
     /// Applies `action`. A wrong length or a non-finite value is an error, not a panic.
     fn step(&mut self, action: &[f32]) -> Result<Step>;
+
+    /// Told by a training sampler, before each batch, how many env steps training has taken
+    /// so far: for a task that changes over training (a curriculum, e.g. pushes that grow, as
+    /// `cassie-stand`'s `pushes.ramp`). The default ignores it. An env that is never told
+    /// (evaluation, robustness sweeps) is the task at its full strength.
+    ///
+    /// Every sampler tells every env the same count before the same batch, so a curriculum
+    /// keeps batches bit-identical for any thread or process count, and across a resume.
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        let _ = env_steps;
+    }
 }
 
 /// Makes fresh envs: one per sampler worker. Any `Fn() -> E` closure is a factory.

@@ -27,7 +27,7 @@ pub mod policy_gradient;
 pub mod resume;
 pub mod sampler;
 mod space;
-mod step_ramp;
+pub mod step_ramp;
 pub mod tensor;
 
 /// The fast paths that compute burn's values to the bit (the `rl-kernels` crate, under the

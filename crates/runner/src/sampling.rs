@@ -69,6 +69,14 @@ impl<E: Env + Send> Sampler for RunSampler<E> {
             Self::Mpi(s) => s.paths_started(),
         }
     }
+
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        match self {
+            Self::Threads(s) => s.set_training_env_steps(env_steps),
+            #[cfg(feature = "mpi")]
+            Self::Mpi(s) => s.set_training_env_steps(env_steps),
+        }
+    }
 }
 
 /// The ranks an MPI launcher (`mpirun`) started this process among: 1 when there is none.

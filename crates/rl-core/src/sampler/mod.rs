@@ -36,6 +36,15 @@ pub trait Sampler {
 
     /// Paths started so far: the index `k` of the next batch's first path.
     fn paths_started(&self) -> u64;
+
+    /// Passes the env steps training has taken so far to every env of the sampler
+    /// ([`Env::set_training_env_steps`]) before the next batch. The training loop calls it
+    /// before each [`obtain_samples`](Sampler::obtain_samples). The default ignores it, which
+    /// is right only for a sampler whose envs have no curriculum: the built-in samplers, and a
+    /// wrapper around one, pass it on.
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        let _ = env_steps;
+    }
 }
 
 /// What a sampler carries from batch to batch, as its [`Resumable`](crate::resume::Resumable)

@@ -148,6 +148,12 @@ impl<E: Env + Send> Sampler for ParallelSampler<E> {
     fn paths_started(&self) -> u64 {
         self.paths_started
     }
+
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        for env in &mut self.envs {
+            env.set_training_env_steps(env_steps);
+        }
+    }
 }
 
 /// One worker's loop: claim the next index, roll it out, file it, until the batch is complete

@@ -88,6 +88,10 @@ impl<E: Env> Sampler for SerialSampler<E> {
     fn paths_started(&self) -> u64 {
         self.paths_started
     }
+
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        self.env.set_training_env_steps(env_steps);
+    }
 }
 
 impl<E: Env> crate::resume::Resumable for SerialSampler<E> {

@@ -68,13 +68,16 @@ pub struct CassieStandOptions {
 /// The pushes of a push-trained `cassie-stand` (`env.pushes`): one per episode with
 /// probability `probability`, at a control step uniform in `first_step..=last_step`, of an
 /// impulse uniform in `min_impulse..=max_impulse` N s along the walking direction, forwards or
-/// backwards with equal chance.
+/// backwards with equal chance; with a `ramp`, training's pushes grow from none at its
+/// `start_step` env steps to full size at its `end_step` (evaluations push at full size).
 ///
 /// ```
 /// let p: rl_runner::catalog::PushOptions = serde_json::from_str(
-///     r#"{"first_step": 50, "last_step": 800, "min_impulse": 4, "max_impulse": 14}"#,
+///     r#"{"first_step": 50, "last_step": 800, "min_impulse": 4, "max_impulse": 14,
+///         "ramp": {"start_step": 1000000, "end_step": 2000000}}"#,
 /// ).unwrap();
 /// assert_eq!(p.probability, 1.0);
+/// assert_eq!(p.ramp.unwrap().end_step, 2_000_000);
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -90,6 +93,10 @@ pub struct PushOptions {
     pub min_impulse: f64,
     /// The largest impulse's size (N s).
     pub max_impulse: f64,
+    /// Pushes that grow over training (a curriculum in env steps); absent: full size from
+    /// the first batch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ramp: Option<rl_core::step_ramp::StepRamp>,
 }
 
 fn always() -> f64 {
@@ -206,6 +213,7 @@ pub(super) mod with_mujoco {
                     last_step: p.last_step,
                     min_impulse: p.min_impulse,
                     max_impulse: p.max_impulse,
+                    ramp: p.ramp,
                 });
             let weights = options.clone();
             let make = move || -> Result<CassieStand> {

@@ -179,6 +179,7 @@ pub struct CassieStand {
     foot_weight: f64,
     push: Option<Push>,
     random_pushes: Option<RandomPushes>,
+    training_env_steps: Option<usize>,
     rng: ChaCha8Rng,
     observation_space: BoxSpace,
     action_space: BoxSpace,
@@ -291,6 +292,7 @@ impl CassieStand {
             foot_weight: STUDY_FOOT_WEIGHT,
             push: None,
             random_pushes: None,
+            training_env_steps: None,
             rng: ChaCha8Rng::seed_from_u64(0),
             observation_space: BoxSpace::unbounded(18),
             action_space: BoxSpace::new(low, high),
@@ -618,7 +620,7 @@ impl Env for CassieStand {
             qpos[m.qpos] += self.rng.random_range(-noise..=noise);
         }
         if let Some(pushes) = self.random_pushes {
-            self.push = pushes.draw(&mut self.rng);
+            self.push = pushes.draw(&mut self.rng, self.training_env_steps);
         }
         self.set_state(&qpos);
         self.start_episode()
@@ -687,5 +689,10 @@ impl Env for CassieStand {
             terminated,
             truncated: !terminated && self.steps >= MAX_EPISODE_STEPS,
         })
+    }
+
+    /// The clock of the random pushes' ramp ([`RandomPushes::ramp`]).
+    fn set_training_env_steps(&mut self, env_steps: usize) {
+        self.training_env_steps = Some(env_steps);
     }
 }
