@@ -357,6 +357,23 @@ fn set_quiet_and_a_closed_stdout() {
     let config: serde_json::Value = serde_json::from_str(&out).expect("JSON");
     assert_eq!(config["trpo"]["step_size"], 0.02);
     assert_eq!(config["trpo"]["policy"]["hidden_sizes"][0], 16);
+    // An env option set beside `--env` is kept (`--env` picks the env first, then the
+    // items apply), with the shorthands or without: README's
+    // `--env cassie-stand --set env.action_space=operational-space` once ran torque.
+    #[cfg(feature = "mujoco")]
+    for (sets, key, value) in [
+        (&["env.action_space=operational-space"][..], "action_space", "\"operational-space\""),
+        (&["env.foot_weight=0.5"][..], "foot_weight", "0.5"),
+        (&["env.foot_weight=0.5", "--action-space", "torque"][..], "foot_weight", "0.5"),
+    ] {
+        let (ok, out) = run(binary()
+            .args(["train", "--env", "cassie-stand", "--set"])
+            .args(sets)
+            .arg("--print-config"));
+        assert!(ok, "{out}");
+        let config: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+        assert_eq!(config["env"][key].to_string(), value, "{sets:?}: {out}");
+    }
     for (bad, named) in [
         ("trpo.stepsize=0.02", "stepsize"),
         ("tpro.step_size=0.02", "tpro"),

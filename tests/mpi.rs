@@ -307,6 +307,28 @@ fn cassie_stand_operational_space_over_mpi_is_the_one_process_run() {
     );
 }
 
+/// A task that changes over training (pushes that grow, `env.pushes.ramp`): every rank's
+/// envs follow the same curriculum.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cassie_stand_with_growing_pushes_over_mpi_is_the_one_process_run() {
+    same_run_on_every_rank_count(
+        "cassie-ramp",
+        &[
+            "--env",
+            "cassie-stand",
+            "--action-space",
+            "torque",
+            "--steps",
+            "3000",
+            "--set",
+            "trpo.batch_size=1000",
+            "--set",
+            r#"env.pushes={"first_step": 5, "last_step": 40, "min_impulse": 20, "max_impulse": 30, "ramp": {"start_step": 1000, "end_step": 2500}}"#,
+        ],
+    );
+}
+
 /// Gymnasium's tasks too: Hopper with TRPO (episodes that end early, so the ranks' path
 /// counts differ), Walker2d with PPO.
 #[cfg(feature = "mujoco")]

@@ -47,6 +47,20 @@ pub struct EnvArgs {
 }
 
 impl EnvArgs {
+    /// `--set`'s items over the config with these flags: `--env` first (it drops the
+    /// options of another env the config named, not the `--set env.*` items given with it),
+    /// then the items in order, then the shorthands.
+    ///
+    /// # Errors
+    /// As [`apply_sets`] and [`RunConfig::set`].
+    pub fn apply_with_sets(&self, config: &mut RunConfig, sets: &[String]) -> Result<()> {
+        if let Some(name) = &self.env {
+            config.set_env_name(name);
+        }
+        apply_sets(config, sets)?;
+        self.apply(config)
+    }
+
     /// Applies the flags to `config`'s env section: `--env` replaces the env (and drops the
     /// options of another one), the shorthands set options.
     ///

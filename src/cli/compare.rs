@@ -16,7 +16,7 @@ use rl_runner::run_dir::{RunDirectory, ensure_writable, write_file};
 use rl_runner::training::save_policy;
 use rl_runner::{Algorithm, CurvePoint, DynAgent, EnvCatalog, Overrides, RunSettings};
 
-use super::args::{EnvArgs, apply_sets, command_line, default_dir, load_config};
+use super::args::{EnvArgs, command_line, default_dir, load_config};
 use super::output::say;
 use super::train::{positive, to_usize};
 
@@ -159,8 +159,7 @@ fn settings(
     mut config: RunConfig,
     catalog: &EnvCatalog,
 ) -> rl_core::Result<RunSettings> {
-    apply_sets(&mut config, &args.set)?;
-    args.env.apply(&mut config)?;
+    args.env.apply_with_sets(&mut config, &args.set)?;
     let eval_every = to_usize(args.eval_every)
         .or_else(|| config.eval_every().ok().flatten())
         .unwrap_or(COMPARE_EVAL_EVERY);

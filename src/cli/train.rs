@@ -8,7 +8,7 @@ use rl_runner::run_dir::{RunDirectory, ensure_writable, prepare_resume};
 use rl_runner::training::{DirectoryRun, FinishedRun, save_policy};
 use rl_runner::{Algorithm, EnvCatalog, Overrides, RunSettings, RunSpec};
 
-use super::args::{EnvArgs, apply_sets, command_line, default_dir, load_config};
+use super::args::{EnvArgs, command_line, default_dir, load_config};
 use super::console::Console;
 use super::output::say;
 
@@ -96,8 +96,7 @@ pub fn train(args: TrainArgs, catalog: &EnvCatalog) -> CliResult {
         return resume(dir, &args, catalog);
     }
     let mut config = load_config(args.config.as_deref(), args.env.env.is_none())?;
-    apply_sets(&mut config, &args.set)?;
-    args.env.apply(&mut config)?;
+    args.env.apply_with_sets(&mut config, &args.set)?;
     let overrides = Overrides {
         env: None,
         steps: to_usize(args.steps),

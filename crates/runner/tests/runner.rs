@@ -381,6 +381,50 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
     assert!(err.contains("first_step"), "{err}");
 }
 
+/// Pushes that grow over training (`env.pushes.ramp`): until the ramp starts, training is
+/// the unpushed task's bit for bit; once it has started the batches differ; any thread count
+/// gives the same run; a ramp that does not end after it starts is an error naming it.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cassie_stand_pushes_grow_with_their_ramp_the_same_on_any_thread_count() {
+    let json = |pushes: &str| {
+        format!(
+            r#"{{"env": {{"name": "cassie-stand", "action_space": "operational-space"{pushes}}},
+                 "trpo": {{"batch_size": 1000, "max_path_length": 300}}}}"#
+        )
+    };
+    let ramped = |ramp: &str| {
+        json(&format!(
+            r#", "pushes": {{"first_step": 5, "last_step": 50, "min_impulse": 20,
+                 "max_impulse": 30, "ramp": {ramp}}}"#
+        ))
+    };
+    let rows = |json: &str, threads: usize| {
+        let mut s = settings(json, 3000);
+        s.threads = threads;
+        s.eval_every = 100;
+        s.eval_episodes = 1;
+        let curve = run_unobserved(&spec(Algorithm::Trpo, 0, s)).unwrap().curve;
+        curve
+            .iter()
+            .map(|p| p.stats.without_times())
+            .collect::<Vec<_>>()
+    };
+    let calm = rows(&json(""), 2);
+    let growing = ramped(r#"{"start_step": 1900, "end_step": 2500}"#);
+    let pushed = rows(&growing, 2);
+    assert_eq!(calm.len(), 3);
+    assert_eq!(pushed[..2], calm[..2], "no pushes before 1900 env steps");
+    assert_ne!(pushed[2], calm[2], "pushes from the third batch on");
+    assert_eq!(pushed, rows(&growing, 1), "1 and 2 threads");
+    let s = settings(&ramped(r#"{"start_step": 5, "end_step": 5}"#), 2000);
+    let err = run_unobserved(&spec(Algorithm::Trpo, 0, s))
+        .err()
+        .expect("a ramp of no length")
+        .to_string();
+    assert!(err.contains("pushes.ramp.end_step"), "{err}");
+}
+
 /// `env.height_weight`, `env.effort_weight` and `env.foot_weight` reach the env, the task as
 /// trained and a perturbed one alike: the same policy's evaluation loses more return under a
 /// heavier weight, and a negative weight is an error naming it.
