@@ -362,9 +362,17 @@ fn set_quiet_and_a_closed_stdout() {
     // `--env cassie-stand --set env.action_space=operational-space` once ran torque.
     #[cfg(feature = "mujoco")]
     for (sets, key, value) in [
-        (&["env.action_space=operational-space"][..], "action_space", "\"operational-space\""),
+        (
+            &["env.action_space=operational-space"][..],
+            "action_space",
+            "\"operational-space\"",
+        ),
         (&["env.foot_weight=0.5"][..], "foot_weight", "0.5"),
-        (&["env.foot_weight=0.5", "--action-space", "torque"][..], "foot_weight", "0.5"),
+        (
+            &["env.foot_weight=0.5", "--action-space", "torque"][..],
+            "foot_weight",
+            "0.5",
+        ),
     ] {
         let (ok, out) = run(binary()
             .args(["train", "--env", "cassie-stand", "--set"])

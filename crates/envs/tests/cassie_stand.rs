@@ -339,7 +339,11 @@ fn random_pushes_are_drawn_per_episode_within_their_ranges() {
         jumps[5]
     );
     ramped.set_training_env_steps(5000);
-    assert_eq!(episode(&mut ramped, 5), jumps[5], "full size after the ramp");
+    assert_eq!(
+        episode(&mut ramped, 5),
+        jumps[5],
+        "full size after the ramp"
+    );
 
     let mut bad = |p: RandomPushes| env.set_random_pushes(Some(p)).unwrap_err().to_string();
     assert!(
