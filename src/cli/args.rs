@@ -58,7 +58,7 @@ impl EnvArgs {
             config.set_env_name(name);
         }
         apply_sets(config, sets)?;
-        self.apply(config)
+        self.apply_shorthands(config)
     }
 
     /// Applies the flags to `config`'s env section: `--env` replaces the env (and drops the
@@ -70,6 +70,11 @@ impl EnvArgs {
         if let Some(name) = &self.env {
             config.set_env_name(name);
         }
+        self.apply_shorthands(config)
+    }
+
+    /// The shorthands (`--action-space`, `--command`, `--model`) as env options.
+    fn apply_shorthands(&self, config: &mut RunConfig) -> Result<()> {
         if let Some(space) = &self.action_space {
             config.set("env.action_space", space)?;
         }

@@ -4,7 +4,7 @@
 //! One batch ("epoch") goes:
 //!
 //! 1. root -> every worker: [`ToWorker::Batch`] (the actor's bytes, the seed, the path
-//!    length);
+//!    length, the env steps training has taken);
 //! 2. worker -> root: [`ToRoot::Ready`] with its number of threads ("slots"); root ->
 //!    worker: one [`ToWorker::Work`] per slot, each with the next unclaimed path index `k`;
 //!    worker -> root: [`ToRoot::Finished`] (or [`ToRoot::Failed`]) per path, each answered by
