@@ -321,33 +321,39 @@ fn cassie_walk_trains_and_evaluates_its_gait_metrics_the_same_on_any_thread_coun
     }
 }
 
+/// A small operational-space `cassie-stand` TRPO config with `pushes` (e.g. `, "pushes":
+/// {...}`, or empty) appended to its env section.
+#[cfg(feature = "mujoco")]
+fn pushed_stand_json(pushes: &str) -> String {
+    format!(
+        r#"{{"env": {{"name": "cassie-stand", "action_space": "operational-space"{pushes}}},
+             "trpo": {{"batch_size": 1000, "max_path_length": 300}}}}"#
+    )
+}
+
+/// The iteration statistics (wall times cleared) of a TRPO run of `steps` env steps on
+/// `threads` threads of the config `json`, evaluating once at most.
+#[cfg(feature = "mujoco")]
+fn pushed_stand_rows(json: &str, steps: usize, threads: usize) -> Vec<rl_algos::IterationStats> {
+    let mut s = settings(json, steps);
+    s.threads = threads;
+    s.eval_every = 100;
+    s.eval_episodes = 1;
+    let curve = run_unobserved(&spec(Algorithm::Trpo, 0, s)).unwrap().curve;
+    curve.iter().map(|p| p.stats.without_times()).collect()
+}
+
 /// The push-trained stand (`env.pushes`): training episodes are pushed (the returns differ
 /// from the unpushed task's), the run is the same on 1 and 2 threads, and bad ranges are
 /// errors naming the field.
 #[cfg(feature = "mujoco")]
 #[test]
 fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
-    let json = |pushes: &str| {
-        format!(
-            r#"{{"env": {{"name": "cassie-stand", "action_space": "operational-space"{pushes}}},
-                 "trpo": {{"batch_size": 1000, "max_path_length": 300}}}}"#
-        )
-    };
-    let pushed = json(
+    let pushed = pushed_stand_json(
         r#", "pushes": {"first_step": 5, "last_step": 50, "min_impulse": 20, "max_impulse": 30}"#,
     );
-    let rows = |json: &str, threads: usize| {
-        let mut s = settings(json, 2000);
-        s.threads = threads;
-        s.eval_every = 100;
-        s.eval_episodes = 1;
-        let curve = run_unobserved(&spec(Algorithm::Trpo, 0, s)).unwrap().curve;
-        curve
-            .iter()
-            .map(|p| p.stats.without_times())
-            .collect::<Vec<_>>()
-    };
-    let calm = rows(&json(""), 2);
+    let rows = |json: &str, threads: usize| pushed_stand_rows(json, 2000, threads);
+    let calm = rows(&pushed_stand_json(""), 2);
     let shoved = rows(&pushed, 2);
     assert_ne!(
         calm, shoved,
@@ -367,9 +373,9 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
             .unwrap()
             .mean_return()
     };
-    assert_ne!(evaluate(&json("")), evaluate(&pushed));
+    assert_ne!(evaluate(&pushed_stand_json("")), evaluate(&pushed));
     let s = settings(
-        &json(
+        &pushed_stand_json(
             r#", "pushes": {"first_step": 9, "last_step": 5, "min_impulse": 1, "max_impulse": 2}"#,
         ),
         2000,
@@ -387,30 +393,14 @@ fn cassie_stand_trains_under_random_pushes_the_same_on_any_thread_count() {
 #[cfg(feature = "mujoco")]
 #[test]
 fn cassie_stand_pushes_grow_with_their_ramp_the_same_on_any_thread_count() {
-    let json = |pushes: &str| {
-        format!(
-            r#"{{"env": {{"name": "cassie-stand", "action_space": "operational-space"{pushes}}},
-                 "trpo": {{"batch_size": 1000, "max_path_length": 300}}}}"#
-        )
-    };
     let ramped = |ramp: &str| {
-        json(&format!(
+        pushed_stand_json(&format!(
             r#", "pushes": {{"first_step": 5, "last_step": 50, "min_impulse": 20,
                  "max_impulse": 30, "ramp": {ramp}}}"#
         ))
     };
-    let rows = |json: &str, threads: usize| {
-        let mut s = settings(json, 3000);
-        s.threads = threads;
-        s.eval_every = 100;
-        s.eval_episodes = 1;
-        let curve = run_unobserved(&spec(Algorithm::Trpo, 0, s)).unwrap().curve;
-        curve
-            .iter()
-            .map(|p| p.stats.without_times())
-            .collect::<Vec<_>>()
-    };
-    let calm = rows(&json(""), 2);
+    let rows = |json: &str, threads: usize| pushed_stand_rows(json, 3000, threads);
+    let calm = rows(&pushed_stand_json(""), 2);
     let growing = ramped(r#"{"start_step": 1900, "end_step": 2500}"#);
     let pushed = rows(&growing, 2);
     assert_eq!(calm.len(), 3);
