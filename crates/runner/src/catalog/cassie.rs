@@ -63,6 +63,11 @@ pub struct CassieStandOptions {
     /// absent: the study's 2 (`rl_envs::cassie::STUDY_FOOT_WEIGHT`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub foot_weight: Option<f64>,
+    /// The weight of the support term in the reward, which pays for the capture point's
+    /// margin inside the feet's support (`rl_envs::cassie::CassieStand::set_support_weight`);
+    /// absent: 0, the study's reward.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_weight: Option<f64>,
 }
 
 /// The pushes of a push-trained `cassie-stand` (`env.pushes`): one per episode with
@@ -182,7 +187,7 @@ pub(super) mod with_mujoco {
         }
     }
 
-    /// The options' reward weights (height, effort, feet) on `env`, each where given.
+    /// The options' reward weights (height, effort, feet, support) on `env`, each where given.
     fn set_reward_weights(env: &mut CassieStand, options: &CassieStandOptions) -> Result<()> {
         if let Some(w) = options.height_weight {
             env.set_height_weight(w)?;
@@ -192,6 +197,9 @@ pub(super) mod with_mujoco {
         }
         if let Some(w) = options.foot_weight {
             env.set_foot_weight(w)?;
+        }
+        if let Some(w) = options.support_weight {
+            env.set_support_weight(w)?;
         }
         Ok(())
     }

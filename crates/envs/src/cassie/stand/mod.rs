@@ -4,7 +4,8 @@
 //! it: `standing_cassie` (a model plus its standing pose), `stance` (how that pose is found),
 //! `rig` (the test rig that holds the pelvis), `scripted` (the scripted standing controllers),
 //! `random_pushes` (the pushes drawn per episode for training under pushes), `feet` (what the
-//! feet do: their velocities and contact forces).
+//! feet do: their velocities and contact forces), `support` (the capture point and its margin
+//! inside the feet's support, which the reward may pay for).
 
 mod feet;
 mod random_pushes;
@@ -12,6 +13,7 @@ mod rig;
 mod scripted;
 mod stance;
 mod standing_cassie;
+mod support;
 
 pub use random_pushes::RandomPushes;
 use rig::PelvisHold;
@@ -70,6 +72,11 @@ pub const STUDY_EFFORT_WEIGHT: f64 = 0.01;
 /// The study's weight of each foot's squared horizontal offset from the pelvis's centre of
 /// mass in the reward (the task's default; see [`CassieStand::set_foot_weight`]).
 pub const STUDY_FOOT_WEIGHT: f64 = 2.0;
+/// The support margin the reward's support term pays for at most, and charges for at most
+/// below zero (m; see [`CassieStand::set_support_weight`]): a capture point 0.15 m inside
+/// both ends of the support, which feet side by side (a foot's length, about 0.2 m) cannot
+/// give and a stagger of about 0.2 m between the feet can.
+pub const SUPPORT_MARGIN_CAP: f64 = 0.15;
 
 /// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
 /// in the order of [`MOTORS`] (hip roll, hip yaw, hip pitch, knee, foot): stiffness (N m/rad).
@@ -177,6 +184,7 @@ pub struct CassieStand {
     height_weight: f64,
     effort_weight: f64,
     foot_weight: f64,
+    support_weight: f64,
     push: Option<Push>,
     random_pushes: Option<RandomPushes>,
     training_env_steps: Option<usize>,
@@ -290,6 +298,7 @@ impl CassieStand {
             height_weight: STUDY_HEIGHT_WEIGHT,
             effort_weight: STUDY_EFFORT_WEIGHT,
             foot_weight: STUDY_FOOT_WEIGHT,
+            support_weight: 0.0,
             push: None,
             random_pushes: None,
             training_env_steps: None,
@@ -448,6 +457,34 @@ impl CassieStand {
         self.foot_weight
     }
 
+    /// Sets the weight of the support term (not in the study: 0 by default): the reward gains
+    /// `weight * clamp(support_margin, -SUPPORT_MARGIN_CAP, SUPPORT_MARGIN_CAP)`, the capture
+    /// point's distance inside the feet's support ([`CassieStand::support_margin`], capped at
+    /// [`SUPPORT_MARGIN_CAP`]). It pays for the margin a push uses up, so a stance learns to
+    /// widen its support before any push shows it must: the stances that ride out 10 N s
+    /// either way stand with the feet staggered, those that stand with them side by side fall
+    /// (docs/results.md, "What the stances that survive pushes do").
+    ///
+    /// ```no_run
+    /// let mut env = rl_envs::cassie::CassieStand::new(rl_envs::cassie::CassieActionSpace::Torque)?;
+    /// env.set_support_weight(2.0)?;
+    /// assert!(env.set_support_weight(-1.0).is_err());
+    /// # Ok::<(), rl_core::RlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// If `weight` is negative or not finite.
+    pub fn set_support_weight(&mut self, weight: f64) -> Result<()> {
+        self.support_weight =
+            non_negative(weight, "the support weight must be a non-negative number")?;
+        Ok(())
+    }
+
+    /// The weight of the support term in the reward.
+    pub fn support_weight(&self) -> f64 {
+        self.support_weight
+    }
+
     /// Shoves the pelvis once per episode (see [`Push`]); `None` for no push (the task's
     /// default).
     ///
@@ -581,10 +618,18 @@ impl CassieStand {
         let x_left = site_xpos[self.sites[0][0]][0] - com_x;
         let x_right = site_xpos[self.sites[1][0]][0] - com_x;
         let effort: f64 = action.iter().map(|&a| (a as f64).powi(2)).sum();
+        // Computed only when paid for: the study's reward stays bit for bit what it was.
+        let support = if self.support_weight > 0.0 {
+            let margin = self.support_margin();
+            self.support_weight * margin.clamp(-SUPPORT_MARGIN_CAP, SUPPORT_MARGIN_CAP)
+        } else {
+            0.0
+        };
         1.0 - self.height_weight * (self.target_height - q[1]).powi(2)
             - self.foot_weight * x_left.powi(2)
             - self.foot_weight * x_right.powi(2)
             - self.effort_weight * effort
+            + support
     }
 }
 
