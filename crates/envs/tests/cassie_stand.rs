@@ -487,3 +487,84 @@ fn the_height_weight_scales_only_the_height_term() {
         ));
     }
 }
+
+/// The support term: at the standing pose both feet touch and the capture point lies inside
+/// the feet's heel-to-toe span, nearer than half a foot's length to its ends; a push moves the
+/// capture point by the impulse over the robot's mass and `omega` (the linear inverted
+/// pendulum's prediction, within 15 %, the ground's friction acting over the 5 ms); the
+/// weight changes the reward by exactly `weight * clamp(margin, +-cap)` and nothing else; in
+/// the air there is no support; a bad weight is an error.
+#[test]
+fn the_support_term_pays_for_the_capture_point_inside_the_feet() {
+    use rl_envs::cassie::{Push, SUPPORT_MARGIN_CAP};
+    let mut still = env();
+    assert_eq!(still.support_weight(), 0.0);
+    still.reset_to_standing_pose();
+    let [back, front] = still.support_interval().expect("standing on both feet");
+    let foot = front - back;
+    assert!((0.1..0.3).contains(&foot), "support {back}..{front}");
+    let margin = still.support_margin();
+    assert!(margin > 0.0 && margin <= foot / 2.0, "margin {margin}");
+
+    let impulse = 10.0;
+    let (mut unpushed, mut pushed) = (env(), env());
+    pushed
+        .set_push(Some(Push {
+            at_step: 20,
+            impulse,
+        }))
+        .unwrap();
+    unpushed.reset(Some(1));
+    pushed.reset(Some(1));
+    for _ in 0..21 {
+        let (a, b) = (unpushed.pd_standing_action(), pushed.pd_standing_action());
+        unpushed.step(&a).unwrap();
+        pushed.step(&b).unwrap();
+    }
+    let mass: f64 = pushed.model().body_mass().iter().sum();
+    let omega = (9.81 / pushed.centre_of_mass()[2]).sqrt();
+    let expected = impulse / (mass * omega);
+    let moved = pushed.capture_point_x() - unpushed.capture_point_x();
+    assert!(
+        (moved / expected - 1.0).abs() < 0.15,
+        "the capture point moved {moved} m, the pendulum says {expected} m"
+    );
+
+    let (mut study, mut paid) = (env(), env());
+    paid.set_support_weight(2.0).unwrap();
+    study.reset(Some(6));
+    paid.reset(Some(6));
+    let action = [0.5, -0.3, 0.4, -0.5, 0.2, 0.3];
+    let mut margins = Vec::new();
+    for _ in 0..80 {
+        let (a, b) = (study.step(&action).unwrap(), paid.step(&action).unwrap());
+        assert_eq!(a.observation, b.observation);
+        let margin = paid.support_margin();
+        let term = 2.0 * margin.clamp(-SUPPORT_MARGIN_CAP, SUPPORT_MARGIN_CAP);
+        assert!(
+            (b.reward - a.reward - term).abs() < 1e-12,
+            "reward gap {} against {term}",
+            b.reward - a.reward
+        );
+        margins.push(margin);
+        if a.terminated {
+            break;
+        }
+    }
+    // The actions tip the robot over: the margin is not one constant.
+    let (low, high) = margins
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), &m| (l.min(m), h.max(m)));
+    assert!(high - low > 0.05, "margins {low}..{high}");
+
+    let mut hung = env();
+    hung.hang_on_rig([0.0, 1.5, 0.0]);
+    assert_eq!(hung.support_interval(), None);
+    assert_eq!(hung.support_margin(), f64::NEG_INFINITY);
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            paid.set_support_weight(bad),
+            Err(RlError::InvalidConfig(_))
+        ));
+    }
+}

@@ -415,9 +415,10 @@ fn cassie_stand_pushes_grow_with_their_ramp_the_same_on_any_thread_count() {
     assert!(err.contains("pushes.ramp.end_step"), "{err}");
 }
 
-/// `env.height_weight`, `env.effort_weight` and `env.foot_weight` reach the env, the task as
-/// trained and a perturbed one alike: the same policy's evaluation loses more return under a
-/// heavier weight, and a negative weight is an error naming it.
+/// `env.height_weight`, `env.effort_weight`, `env.foot_weight` and `env.support_weight` reach
+/// the env, the task as trained and a perturbed one alike: the same policy's evaluation loses
+/// more return under a heavier weight (the support term: another return), and a negative
+/// weight is an error naming it.
 #[cfg(feature = "mujoco")]
 #[test]
 fn cassie_stand_reward_weight_options_change_the_reward() {
@@ -472,6 +473,16 @@ fn cassie_stand_reward_weight_options_change_the_reward() {
         .expect_err("negative weight")
         .to_string();
     assert!(err.contains("foot weight"), "{err}");
+    // The support term's sign depends on the policy's falls; that it reaches the env does not.
+    let supported = evaluate(r#", "support_weight": 2"#).unwrap();
+    assert_ne!(
+        supported, study,
+        "support weight 2 left the return at {study}"
+    );
+    let err = evaluate(r#", "support_weight": -2"#)
+        .expect_err("negative weight")
+        .to_string();
+    assert!(err.contains("support weight"), "{err}");
 }
 
 /// A run stopped after any iteration and resumed from the checkpoint the runner handed out

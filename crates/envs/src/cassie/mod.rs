@@ -14,7 +14,8 @@ pub use operational_space::{
 pub use planarize::load_planar_cassie;
 pub use stand::{
     CassieActionSpace, CassieStand, FALL_HEIGHT, MAX_EPISODE_STEPS, PD_KD, PD_KP, PITCH_FEEDBACK,
-    Push, RESET_NOISE, RandomPushes, STANDING_HEIGHT, STANDING_PD, STUDY_EFFORT_WEIGHT, SUPPORT_MARGIN_CAP,
-    STUDY_FOOT_WEIGHT, STUDY_HEIGHT_WEIGHT, SUBSTEPS, StandingCassie, physics_seconds,
+    Push, RESET_NOISE, RandomPushes, STANDING_HEIGHT, STANDING_PD, STUDY_EFFORT_WEIGHT,
+    STUDY_FOOT_WEIGHT, STUDY_HEIGHT_WEIGHT, SUBSTEPS, SUPPORT_MARGIN_CAP, StandingCassie,
+    physics_seconds,
 };
 pub use walk::CassieWalk;

@@ -73,9 +73,10 @@ pub const STUDY_EFFORT_WEIGHT: f64 = 0.01;
 /// mass in the reward (the task's default; see [`CassieStand::set_foot_weight`]).
 pub const STUDY_FOOT_WEIGHT: f64 = 2.0;
 /// The support margin the reward's support term pays for at most, and charges for at most
-/// below zero (m; see [`CassieStand::set_support_weight`]): a capture point 0.15 m inside
-/// both ends of the support, which feet side by side (a foot's length, about 0.2 m) cannot
-/// give and a stagger of about 0.2 m between the feet can.
+/// below zero (m; see [`CassieStand::set_support_weight`]). A push of 10 N s moves the
+/// capture point of the 33 kg robot by about 0.09 m (`J / (m omega)`); feet side by side
+/// (a foot's heel-to-toe, 0.17 m) leave at most 0.085 m either way, a stagger of 0.15 m
+/// between the feet 0.15 m: the margin that takes 10 N s in both directions with room left.
 pub const SUPPORT_MARGIN_CAP: f64 = 0.15;
 
 /// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
