@@ -5,12 +5,16 @@
 //! `cargo xtask example stance_trace runs/R/policy.json [IMPULSE@STEP] [SEED] [EVERY]`,
 //! e.g. `... policy.json 10@200`: a 10 N s forward push at control step 200 of the episode
 //! reset from seed 0, a row every 50 steps (the default). The policy's mean action on the
-//! built-in model; its action count picks the action space.
+//! built-in model; its action count picks the action space. A run's `checkpoint.json` (a run
+//! still training) works as well as its `policy.json`.
 
 use cassie_rl::core::checkpoint::PolicyCheckpoint;
 use cassie_rl::core::tensor::cpu_device;
 use cassie_rl::core::{Env, Policy};
 use cassie_rl::envs::cassie::{CassieActionSpace, CassieStand, Push};
+use cassie_rl::runner::EnvCatalog;
+use cassie_rl::runner::checkpoint::is_run_checkpoint;
+use cassie_rl::runner::run_dir::policy_of_checkpoint;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -32,7 +36,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("EVERY must be positive".into());
     }
 
-    let policy = PolicyCheckpoint::load(path)?.policy(&cpu_device())?;
+    let policy = if is_run_checkpoint(path.as_ref()) {
+        policy_of_checkpoint(&EnvCatalog::builtin(), path.as_ref())?.0
+    } else {
+        PolicyCheckpoint::load(path)?.policy(&cpu_device())?
+    };
     let kind = match policy.action_dim() {
         6 => CassieActionSpace::Torque,
         7 => CassieActionSpace::OperationalSpace,
