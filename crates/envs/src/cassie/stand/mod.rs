@@ -159,7 +159,9 @@ struct Motor {
 ///   from the pelvis's centre of mass. The height weight 5 ([`STUDY_HEIGHT_WEIGHT`]) can be
 ///   raised ([`CassieStand::set_height_weight`]): at 5 a stance 5 cm too tall loses only
 ///   0.0125 per step; the foot weight 2 and the effort weight 0.01 are set by
-///   [`CassieStand::set_foot_weight`] and [`CassieStand::set_effort_weight`].
+///   [`CassieStand::set_foot_weight`] and [`CassieStand::set_effort_weight`]. Not in the
+///   study: a support term, `+ w * clamp(margin, +-0.15 m)` for the capture point's margin
+///   inside the feet ([`CassieStand::set_support_weight`]; 0 by default).
 /// - **Termination** when the pelvis is below 0.5 m; **truncation** after 1000 steps (5 s).
 /// - **Reset**: the standing pose, every actuated joint perturbed by uniform noise of
 ///   +-[`RESET_NOISE`] (1 mrad) from the env's seeded generator.
