@@ -531,7 +531,10 @@ fn the_support_term_pays_for_the_capture_point_inside_the_feet() {
     );
 
     let (mut study, mut paid) = (env(), env());
+    assert_eq!(paid.support_margin_cap(), SUPPORT_MARGIN_CAP);
     paid.set_support_weight(2.0).unwrap();
+    // A cap the margins cross, so that the clamp is exercised.
+    paid.set_support_margin_cap(0.05).unwrap();
     study.reset(Some(6));
     paid.reset(Some(6));
     let action = [0.5, -0.3, 0.4, -0.5, 0.2, 0.3];
@@ -540,7 +543,7 @@ fn the_support_term_pays_for_the_capture_point_inside_the_feet() {
         let (a, b) = (study.step(&action).unwrap(), paid.step(&action).unwrap());
         assert_eq!(a.observation, b.observation);
         let margin = paid.support_margin();
-        let term = 2.0 * margin.clamp(-SUPPORT_MARGIN_CAP, SUPPORT_MARGIN_CAP);
+        let term = 2.0 * margin.clamp(-0.05, 0.05);
         assert!(
             (b.reward - a.reward - term).abs() < 1e-12,
             "reward gap {} against {term}",
@@ -564,6 +567,12 @@ fn the_support_term_pays_for_the_capture_point_inside_the_feet() {
     for bad in [-1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             paid.set_support_weight(bad),
+            Err(RlError::InvalidConfig(_))
+        ));
+    }
+    for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            paid.set_support_margin_cap(bad),
             Err(RlError::InvalidConfig(_))
         ));
     }

@@ -68,6 +68,10 @@ pub struct CassieStandOptions {
     /// absent: 0, the study's reward.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub support_weight: Option<f64>,
+    /// The margin (m) beyond which the support term pays no more; absent:
+    /// `rl_envs::cassie::SUPPORT_MARGIN_CAP` (0.25).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_margin_cap: Option<f64>,
 }
 
 /// The pushes of a push-trained `cassie-stand` (`env.pushes`): one per episode with
@@ -200,6 +204,9 @@ pub(super) mod with_mujoco {
         }
         if let Some(w) = options.support_weight {
             env.set_support_weight(w)?;
+        }
+        if let Some(cap) = options.support_margin_cap {
+            env.set_support_margin_cap(cap)?;
         }
         Ok(())
     }

@@ -73,11 +73,14 @@ pub const STUDY_EFFORT_WEIGHT: f64 = 0.01;
 /// mass in the reward (the task's default; see [`CassieStand::set_foot_weight`]).
 pub const STUDY_FOOT_WEIGHT: f64 = 2.0;
 /// The support margin the reward's support term pays for at most, and charges for at most
-/// below zero (m; see [`CassieStand::set_support_weight`]). A push of 10 N s moves the
-/// capture point of the 33 kg robot by about 0.09 m (`J / (m omega)`); feet side by side
-/// (a foot's heel-to-toe, 0.17 m) leave at most 0.085 m either way, a stagger of 0.15 m
-/// between the feet 0.15 m: the margin that takes 10 N s in both directions with room left.
-pub const SUPPORT_MARGIN_CAP: f64 = 0.15;
+/// below zero, unless set otherwise (m; see [`CassieStand::set_support_margin_cap`]). A push
+/// of 10 N s moves the capture point of the 33 kg robot by about 0.09 m (`J / (m omega)`);
+/// feet side by side (a foot's heel-to-toe, 0.17 m) leave at most 0.085 m either way. The
+/// push-trained stances that take 10 N s both ways stand with margins of 0.18-0.37 m (the
+/// ankles cannot move the centre of pressure all the way to a toe or heel), those with
+/// 0.15-0.17 m fall from 10 N s forwards: at 0.25 m the term pays for a stagger of about
+/// 0.35 m between the feet and not for wider splits.
+pub const SUPPORT_MARGIN_CAP: f64 = 0.25;
 
 /// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
 /// in the order of [`MOTORS`] (hip roll, hip yaw, hip pitch, knee, foot): stiffness (N m/rad).
@@ -160,7 +163,7 @@ struct Motor {
 ///   raised ([`CassieStand::set_height_weight`]): at 5 a stance 5 cm too tall loses only
 ///   0.0125 per step; the foot weight 2 and the effort weight 0.01 are set by
 ///   [`CassieStand::set_foot_weight`] and [`CassieStand::set_effort_weight`]. Not in the
-///   study: a support term, `+ w * clamp(margin, +-0.15 m)` for the capture point's margin
+///   study: a support term, `+ w * clamp(margin, +-0.25 m)` for the capture point's margin
 ///   inside the feet ([`CassieStand::set_support_weight`]; 0 by default).
 /// - **Termination** when the pelvis is below 0.5 m; **truncation** after 1000 steps (5 s).
 /// - **Reset**: the standing pose, every actuated joint perturbed by uniform noise of
@@ -188,6 +191,7 @@ pub struct CassieStand {
     effort_weight: f64,
     foot_weight: f64,
     support_weight: f64,
+    support_margin_cap: f64,
     push: Option<Push>,
     random_pushes: Option<RandomPushes>,
     training_env_steps: Option<usize>,
@@ -302,6 +306,7 @@ impl CassieStand {
             effort_weight: STUDY_EFFORT_WEIGHT,
             foot_weight: STUDY_FOOT_WEIGHT,
             support_weight: 0.0,
+            support_margin_cap: SUPPORT_MARGIN_CAP,
             push: None,
             random_pushes: None,
             training_env_steps: None,
@@ -461,9 +466,9 @@ impl CassieStand {
     }
 
     /// Sets the weight of the support term (not in the study: 0 by default): the reward gains
-    /// `weight * clamp(support_margin, -SUPPORT_MARGIN_CAP, SUPPORT_MARGIN_CAP)`, the capture
-    /// point's distance inside the feet's support ([`CassieStand::support_margin`], capped at
-    /// [`SUPPORT_MARGIN_CAP`]). It pays for the margin a push uses up, so a stance learns to
+    /// `weight * clamp(support_margin, -cap, cap)`, the capture point's distance inside the
+    /// feet's support ([`CassieStand::support_margin`], capped at
+    /// [`CassieStand::set_support_margin_cap`], by default [`SUPPORT_MARGIN_CAP`]). It pays for the margin a push uses up, so a stance learns to
     /// widen its support before any push shows it must: the stances that ride out 10 N s
     /// either way stand with the feet staggered, those that stand with them side by side fall
     /// (docs/results.md, "What the stances that survive pushes do").
@@ -486,6 +491,33 @@ impl CassieStand {
     /// The weight of the support term in the reward.
     pub fn support_weight(&self) -> f64 {
         self.support_weight
+    }
+
+    /// Sets the margin (m) beyond which the support term pays no more, and below minus which
+    /// it charges no more ([`SUPPORT_MARGIN_CAP`], 0.25 m, by default).
+    ///
+    /// ```no_run
+    /// let mut env = rl_envs::cassie::CassieStand::new(rl_envs::cassie::CassieActionSpace::Torque)?;
+    /// env.set_support_margin_cap(0.15)?;
+    /// assert!(env.set_support_margin_cap(0.0).is_err());
+    /// # Ok::<(), rl_core::RlError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// If `cap` is not a positive finite number.
+    pub fn set_support_margin_cap(&mut self, cap: f64) -> Result<()> {
+        if !(cap.is_finite() && cap > 0.0) {
+            return Err(RlError::InvalidConfig(format!(
+                "the support margin cap must be a positive number (m), not {cap}"
+            )));
+        }
+        self.support_margin_cap = cap;
+        Ok(())
+    }
+
+    /// The margin beyond which the support term pays no more (m).
+    pub fn support_margin_cap(&self) -> f64 {
+        self.support_margin_cap
     }
 
     /// Shoves the pelvis once per episode (see [`Push`]); `None` for no push (the task's
@@ -624,7 +656,8 @@ impl CassieStand {
         // Computed only when paid for: the study's reward stays bit for bit what it was.
         let support = if self.support_weight > 0.0 {
             let margin = self.support_margin();
-            self.support_weight * margin.clamp(-SUPPORT_MARGIN_CAP, SUPPORT_MARGIN_CAP)
+            let cap = self.support_margin_cap;
+            self.support_weight * margin.clamp(-cap, cap)
         } else {
             0.0
         };
