@@ -8,6 +8,8 @@
 //! built-in model; its action count picks the action space. A run's `checkpoint.json` (a run
 //! still training) works as well as its `policy.json`.
 
+use std::io::Write;
+
 use cassie_rl::core::checkpoint::PolicyCheckpoint;
 use cassie_rl::core::tensor::cpu_device;
 use cassie_rl::core::{Env, Policy};
@@ -49,9 +51,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut env = CassieStand::new(kind)?;
     env.set_push(push)?;
     let mut observation = env.reset(Some(seed));
-    println!(
+    // Rows go out as they come; a reader that stops early (`| head`) ends the trace quietly.
+    let mut out = std::io::stdout().lock();
+    let quiet_on_closed = |result: std::io::Result<()>| match result {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(false),
+        other => other.map(|()| true),
+    };
+    if !quiet_on_closed(writeln!(
+        out,
         "step  height  pitch  left_x  right_x  support_back  support_front  capture_x  margin"
-    );
+    ))? {
+        return Ok(());
+    }
     for step in 0.. {
         let action = policy.deterministic_action(&observation);
         let outcome = env.step(&action)?;
@@ -63,17 +74,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let [back, front] = env
                 .support_interval()
                 .map_or([f64::NAN; 2], |ends| ends.map(|x| x - q[0]));
-            println!(
+            let row = writeln!(
+                out,
                 "{step:4}  {:6.3}  {:5.2}  {left:6.3}  {right:7.3}  {back:12.3}  {front:13.3}  {:9.3}  {:6.3}",
                 q[1],
                 q[2],
                 env.capture_point_x() - q[0],
                 env.support_margin()
             );
+            if !quiet_on_closed(row)? {
+                return Ok(());
+            }
         }
         if done {
             let end = if outcome.terminated { "fell" } else { "stood" };
-            println!("{end} after {} steps", step + 1);
+            quiet_on_closed(writeln!(out, "{end} after {} steps", step + 1))?;
             break;
         }
         observation = outcome.observation;
