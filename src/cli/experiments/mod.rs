@@ -154,7 +154,7 @@ const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 /// each change undone.
 const TORQUE_PUSHED: Experiment = Experiment {
     id: "torque-pushed",
-    title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, KL 0.0025, the std taken from 0.2 to 0.05 over 1M-2.5M), TRPO, 3M env steps, seeds 0-2",
+    title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, the support term at weight 2, KL 0.0025, the std taken from 0.2 to 0.05 over 1M-2.5M), TRPO, 3M env steps, seeds 0-2",
     preset: "cassie-torque-pushed.json",
     algos: &[Algorithm::Trpo],
     seeds: &THREE_SEEDS,

@@ -140,10 +140,15 @@ pub const PENDULUM_TRPO_VARIANTS: &[Variant] = &[
 ];
 
 /// The torque pushed preset's changes over the tuned preset under pushes, each undone on its
-/// own: the learned std without its schedule (the mean action came to need the noise), the
-/// study's foot term back (it charges the step a recovery needs), and the tuned preset's KL
-/// radius back (with it the stance that rode out the pushes was lost again).
+/// own: no support term (seeds 1 and 2 then kept their feet side by side), the learned std
+/// without its schedule (the mean action came to need the noise), the study's foot term back
+/// (it charges the step a recovery needs), and the tuned preset's KL radius back (with it the
+/// stance that rode out the pushes was lost again).
 pub const TORQUE_PUSHED_VARIANTS: &[Variant] = &[
+    Variant {
+        id: "no-support",
+        sets: &["env.support_weight=0"],
+    },
     Variant {
         id: "learned-std",
         sets: &["trpo.policy.std_schedule=null"],
