@@ -5,8 +5,9 @@
 //! `cargo xtask example stance_trace runs/R/policy.json [IMPULSE@STEP] [SEED] [EVERY]`,
 //! e.g. `... policy.json 10@200`: a 10 N s forward push at control step 200 of the episode
 //! reset from seed 0, a row every 50 steps (the default). The policy's mean action on the
-//! built-in model; its action count picks the action space. A run's `checkpoint.json` (a run
-//! still training) works as well as its `policy.json`.
+//! built-in model (whatever model or reward options the policy was trained with); its action
+//! count picks the action space. A run's `checkpoint.json` (a run still training) works as
+//! well as its `policy.json`.
 
 use std::io::Write;
 
@@ -43,10 +44,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         PolicyCheckpoint::load(path)?.policy(&cpu_device())?
     };
-    let kind = match policy.action_dim() {
-        6 => CassieActionSpace::Torque,
-        7 => CassieActionSpace::OperationalSpace,
-        n => return Err(format!("{path}: {n} actions, not a cassie-stand policy").into()),
+    let kind = match (policy.observation_dim(), policy.action_dim()) {
+        (18, 6) => CassieActionSpace::Torque,
+        (18, 7) => CassieActionSpace::OperationalSpace,
+        (o, a) => {
+            return Err(format!(
+                "{path}: {o} observations, {a} actions: not a cassie-stand policy"
+            )
+            .into());
+        }
     };
     let mut env = CassieStand::new(kind)?;
     env.set_push(push)?;

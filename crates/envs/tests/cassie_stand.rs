@@ -488,12 +488,13 @@ fn the_height_weight_scales_only_the_height_term() {
     }
 }
 
-/// The support term: at the standing pose both feet touch and the capture point lies inside
-/// the feet's heel-to-toe span, nearer than half a foot's length to its ends; a push moves the
+/// The support term: at the standing pose both feet touch and the capture point, at rest the
+/// centre of mass, lies inside the feet's heel-to-toe span; a push moves the
 /// capture point by the impulse over the robot's mass and `omega` (the linear inverted
 /// pendulum's prediction, within 15 %, the ground's friction acting over the 5 ms); the
-/// weight changes the reward by exactly `weight * clamp(margin, +-cap)` and nothing else; in
-/// the air there is no support; a bad weight is an error.
+/// weight changes the reward by exactly `weight * clamp(margin, +-cap)` and nothing else, the
+/// clamp included; in the air there is no support and the term is minus the whole cap; a bad
+/// weight or cap is an error.
 #[test]
 fn the_support_term_pays_for_the_capture_point_inside_the_feet() {
     use rl_envs::cassie::{Push, SUPPORT_MARGIN_CAP};
@@ -503,8 +504,14 @@ fn the_support_term_pays_for_the_capture_point_inside_the_feet() {
     let [back, front] = still.support_interval().expect("standing on both feet");
     let foot = front - back;
     assert!((0.1..0.3).contains(&foot), "support {back}..{front}");
+    // At rest the capture point is the centre of mass, over the feet.
+    let at_rest = still.capture_point_x() - still.centre_of_mass()[0];
+    assert!(
+        at_rest.abs() < 1e-3,
+        "capture point {at_rest} m from the centre of mass"
+    );
     let margin = still.support_margin();
-    assert!(margin > 0.0 && margin <= foot / 2.0, "margin {margin}");
+    assert!(margin > 0.0, "margin {margin}");
 
     let impulse = 10.0;
     let (mut unpushed, mut pushed) = (env(), env());
@@ -559,11 +566,29 @@ fn the_support_term_pays_for_the_capture_point_inside_the_feet() {
         .iter()
         .fold((f64::MAX, f64::MIN), |(l, h), &m| (l.min(m), h.max(m)));
     assert!(high - low > 0.05, "margins {low}..{high}");
+    assert!(
+        margins.iter().any(|m| m.abs() > 0.05),
+        "no margin beyond the cap: {low}..{high}"
+    );
 
-    let mut hung = env();
-    hung.hang_on_rig([0.0, 1.5, 0.0]);
-    assert_eq!(hung.support_interval(), None);
-    assert_eq!(hung.support_margin(), f64::NEG_INFINITY);
+    // In the air: no support, and the term charges the whole cap, a finite amount.
+    let (mut hung, mut hung_paid) = (env(), env());
+    hung_paid.set_support_weight(2.0).unwrap();
+    for e in [&mut hung, &mut hung_paid] {
+        e.hang_on_rig([0.0, 1.5, 0.0]);
+    }
+    let (a, b) = (
+        hung.step(&[0.0; 6]).unwrap(),
+        hung_paid.step(&[0.0; 6]).unwrap(),
+    );
+    assert_eq!(hung_paid.support_interval(), None);
+    assert_eq!(hung_paid.support_margin(), f64::NEG_INFINITY);
+    assert!(
+        (b.reward - a.reward + 2.0 * SUPPORT_MARGIN_CAP).abs() < 1e-12,
+        "in the air: {} against {}",
+        b.reward,
+        a.reward
+    );
     for bad in [-1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             paid.set_support_weight(bad),

@@ -483,6 +483,15 @@ fn cassie_stand_reward_weight_options_change_the_reward() {
         .expect_err("negative weight")
         .to_string();
     assert!(err.contains("support weight"), "{err}");
+    let narrow = evaluate(r#", "support_weight": 2, "support_margin_cap": 0.01"#).unwrap();
+    assert_ne!(
+        narrow, supported,
+        "the cap 0.01 left the return at {supported}"
+    );
+    let err = evaluate(r#", "support_weight": 2, "support_margin_cap": 0"#)
+        .expect_err("a cap of zero")
+        .to_string();
+    assert!(err.contains("support margin cap"), "{err}");
 }
 
 /// A run stopped after any iteration and resumed from the checkpoint the runner handed out

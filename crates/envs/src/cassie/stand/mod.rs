@@ -75,11 +75,12 @@ pub const STUDY_FOOT_WEIGHT: f64 = 2.0;
 /// The support margin the reward's support term pays for at most, and charges for at most
 /// below zero, unless set otherwise (m; see [`CassieStand::set_support_margin_cap`]). A push
 /// of 10 N s moves the capture point of the 33 kg robot by about 0.09 m (`J / (m omega)`);
-/// feet side by side (a foot's heel-to-toe, 0.17 m) leave at most 0.085 m either way. The
+/// feet side by side (a foot's heel-to-toe, 0.17 m) leave at most 0.085 m either way. Most
 /// push-trained stances that take 10 N s both ways stand with margins of 0.18-0.37 m (the
-/// ankles cannot move the centre of pressure all the way to a toe or heel), those with
-/// 0.15-0.17 m fall from 10 N s forwards: at 0.25 m the term pays for a stagger of about
-/// 0.35 m between the feet and not for wider splits.
+/// ankles cannot move the centre of pressure all the way to a toe or heel; one takes
+/// 12 / 10 N s at 0.13 m), and with a cap of 0.15 m one seed's margin stayed at 0.18 m and
+/// fell from 10 N s forwards: at 0.25 m the term pays for a stagger of about 0.35 m between
+/// the feet and not for wider splits.
 pub const SUPPORT_MARGIN_CAP: f64 = 0.25;
 
 /// The joint PD gains of the scripted standing controller and of the hip roll/yaw servo,
@@ -163,8 +164,9 @@ struct Motor {
 ///   raised ([`CassieStand::set_height_weight`]): at 5 a stance 5 cm too tall loses only
 ///   0.0125 per step; the foot weight 2 and the effort weight 0.01 are set by
 ///   [`CassieStand::set_foot_weight`] and [`CassieStand::set_effort_weight`]. Not in the
-///   study: a support term, `+ w * clamp(margin, +-0.25 m)` for the capture point's margin
-///   inside the feet ([`CassieStand::set_support_weight`]; 0 by default).
+///   study: a support term, `+ w * clamp(margin, -cap, cap)` for the capture point's margin
+///   inside the feet ([`CassieStand::set_support_weight`]: 0 by default; the cap 0.25 m by
+///   default).
 /// - **Termination** when the pelvis is below 0.5 m; **truncation** after 1000 steps (5 s).
 /// - **Reset**: the standing pose, every actuated joint perturbed by uniform noise of
 ///   +-[`RESET_NOISE`] (1 mrad) from the env's seeded generator.
@@ -468,10 +470,12 @@ impl CassieStand {
     /// Sets the weight of the support term (not in the study: 0 by default): the reward gains
     /// `weight * clamp(support_margin, -cap, cap)`, the capture point's distance inside the
     /// feet's support ([`CassieStand::support_margin`], capped at
-    /// [`CassieStand::set_support_margin_cap`], by default [`SUPPORT_MARGIN_CAP`]). It pays for the margin a push uses up, so a stance learns to
-    /// widen its support before any push shows it must: the stances that ride out 10 N s
-    /// either way stand with the feet staggered, those that stand with them side by side fall
-    /// (docs/results.md, "What the stances that survive pushes do").
+    /// [`CassieStand::set_support_margin_cap`], by default [`SUPPORT_MARGIN_CAP`]). It pays
+    /// for the margin a push uses up, so a stance can learn to widen its support before any
+    /// push shows it must: the push-trained stances that ride out 10 N s either way stand
+    /// with the feet staggered, those with the feet side by side fall (docs/results.md,
+    /// "What the stances that survive pushes do"). In single support only the stance foot
+    /// counts, so a recovery step costs margin while the foot is in the air.
     ///
     /// ```no_run
     /// let mut env = rl_envs::cassie::CassieStand::new(rl_envs::cassie::CassieActionSpace::Torque)?;
@@ -653,19 +657,18 @@ impl CassieStand {
         let x_left = site_xpos[self.sites[0][0]][0] - com_x;
         let x_right = site_xpos[self.sites[1][0]][0] - com_x;
         let effort: f64 = action.iter().map(|&a| (a as f64).powi(2)).sum();
-        // Computed only when paid for: the study's reward stays bit for bit what it was.
-        let support = if self.support_weight > 0.0 {
-            let margin = self.support_margin();
-            let cap = self.support_margin_cap;
-            self.support_weight * margin.clamp(-cap, cap)
-        } else {
-            0.0
-        };
-        1.0 - self.height_weight * (self.target_height - q[1]).powi(2)
+        let study = 1.0
+            - self.height_weight * (self.target_height - q[1]).powi(2)
             - self.foot_weight * x_left.powi(2)
             - self.foot_weight * x_right.powi(2)
-            - self.effort_weight * effort
-            + support
+            - self.effort_weight * effort;
+        // Added only when paid for: the study's reward is then the same expression, bit for bit.
+        if self.support_weight > 0.0 {
+            let cap = self.support_margin_cap;
+            study + self.support_weight * self.support_margin().clamp(-cap, cap)
+        } else {
+            study
+        }
     }
 }
 

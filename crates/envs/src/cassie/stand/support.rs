@@ -8,19 +8,17 @@
 //! by `J / (m omega)`; the distance from it to the nearer end of the support is the push the
 //! stance can still take that way (Koolen et al. 2012, "Capturability-based analysis and
 //! control of legged locomotion, part 1"). Feet side by side support only a foot's length
-//! (about 0.2 m); a staggered stance many times that.
+//! (0.17 m heel to toe); a staggered stance several times that.
 
 use super::CassieStand;
 
-/// Standard gravity (m/s^2), as in the model.
-const GRAVITY: f64 = 9.81;
-
 impl CassieStand {
     /// The instantaneous capture point's world x (m): the centre of mass's x plus its
-    /// horizontal velocity over `sqrt(g / z_com)`.
+    /// horizontal velocity over `sqrt(g / z_com)`, with the model's own gravity.
     pub fn capture_point_x(&self) -> f64 {
         let [x, _, z] = self.centre_of_mass();
-        x + self.centre_of_mass_velocity_x() / (GRAVITY / z.max(1e-3)).sqrt()
+        let g = self.model.opt().gravity[2].abs();
+        x + self.centre_of_mass_velocity_x() / (g / z.max(1e-3)).sqrt()
     }
 
     /// The world x interval (back, front) spanned by the heels and toes of the feet that
