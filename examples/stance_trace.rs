@@ -11,13 +11,10 @@
 
 use std::io::Write;
 
-use cassie_rl::core::checkpoint::PolicyCheckpoint;
-use cassie_rl::core::tensor::cpu_device;
 use cassie_rl::core::{Env, Policy};
 use cassie_rl::envs::cassie::{CassieActionSpace, CassieStand, Push};
 use cassie_rl::runner::EnvCatalog;
-use cassie_rl::runner::checkpoint::is_run_checkpoint;
-use cassie_rl::runner::run_dir::policy_of_checkpoint;
+use cassie_rl::runner::run_dir::load_policy;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -39,11 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("EVERY must be positive".into());
     }
 
-    let policy = if is_run_checkpoint(path.as_ref()) {
-        policy_of_checkpoint(&EnvCatalog::builtin(), path.as_ref())?.0
-    } else {
-        PolicyCheckpoint::load(path)?.policy(&cpu_device())?
-    };
+    let (policy, _) = load_policy(&EnvCatalog::builtin(), path.as_ref())?;
     let kind = match (policy.observation_dim(), policy.action_dim()) {
         (18, 6) => CassieActionSpace::Torque,
         (18, 7) => CassieActionSpace::OperationalSpace,

@@ -8,6 +8,8 @@ use rl_runner::EnvCatalog;
 use rl_runner::checkpoint::TrainedOn;
 use rl_runner::config::RunConfig;
 use rl_runner::evaluation::Perturbation;
+/// The loader every command that reads a policy uses (policy.json or a run's checkpoint.json).
+pub use rl_runner::run_dir::load_policy;
 use rl_runner::spec::EnvChoice;
 
 /// The main job's preset: what `train` runs when neither `--config` nor `--env` is given,
@@ -190,29 +192,4 @@ pub fn default_dir(name: &str) -> PathBuf {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     PathBuf::from("runs").join(format!("{name}-{time}"))
-}
-
-/// The policy of the policy checkpoint at `path` (policy.json, `train --save`), or of a run
-/// checkpoint (a run directory's checkpoint.json, also while the run still trains: its
-/// latest policy), and the env it records.
-///
-/// # Errors
-/// An unreadable or foreign file.
-pub fn load_policy(
-    catalog: &EnvCatalog,
-    path: &Path,
-) -> Result<(rl_core::GaussianMlpPolicy, Option<TrainedOn>)> {
-    if rl_runner::checkpoint::is_run_checkpoint(path) {
-        let (policy, trained_on) = rl_runner::run_dir::policy_of_checkpoint(catalog, path)?;
-        return Ok((policy, Some(trained_on)));
-    }
-    let saved = rl_core::checkpoint::PolicyCheckpoint::load(path)?;
-    let policy = saved
-        .policy(&rl_core::tensor::cpu_device())
-        .map_err(|e| RlError::Checkpoint {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
-    let trained_on = rl_runner::checkpoint::trained_on_of_policy(saved.env.as_ref());
-    Ok((policy, trained_on))
 }

@@ -307,6 +307,40 @@ pub fn policy_of_checkpoint(
     Ok((agent.policy().clone(), saved.trained_on))
 }
 
+/// The policy of the policy checkpoint at `path` (policy.json, `train --save`), or of a run
+/// checkpoint (a run directory's checkpoint.json, also while the run still trains: its
+/// latest policy), and the env it records.
+///
+/// ```no_run
+/// let catalog = rl_runner::EnvCatalog::builtin();
+/// let (policy, trained_on) = rl_runner::run_dir::load_policy(&catalog, "runs/R/policy.json".as_ref())?;
+/// # Ok::<(), rl_core::RlError>(())
+/// ```
+///
+/// # Errors
+/// An unreadable or foreign file.
+pub fn load_policy(
+    catalog: &EnvCatalog,
+    path: &Path,
+) -> Result<(
+    rl_core::GaussianMlpPolicy,
+    Option<crate::checkpoint::TrainedOn>,
+)> {
+    if crate::checkpoint::is_run_checkpoint(path) {
+        let (policy, trained_on) = policy_of_checkpoint(catalog, path)?;
+        return Ok((policy, Some(trained_on)));
+    }
+    let saved = rl_core::checkpoint::PolicyCheckpoint::load(path)?;
+    let policy = saved
+        .policy(&rl_core::tensor::cpu_device())
+        .map_err(|e| RlError::Checkpoint {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+    let trained_on = crate::checkpoint::trained_on_of_policy(saved.env.as_ref());
+    Ok((policy, trained_on))
+}
+
 /// The checkpoint at `path` and its directory's config.json are of runs on the same env, or
 /// an error naming both.
 fn ensure_same_env(path: &Path, checkpoint: &RunCheckpoint, settings: &RunSettings) -> Result<()> {
