@@ -141,10 +141,9 @@ pub const PENDULUM_TRPO_VARIANTS: &[Variant] = &[
 
 /// The torque pushed preset's changes over the tuned preset under pushes, each undone on its
 /// own: no support term (without it seed 1 kept its feet side by side and only seed 0 met the
-/// push line), the learned std
-/// without its schedule (the mean action came to need the noise), the study's foot term back
-/// (it charges the step a recovery needs), and the tuned preset's KL radius back (with it the
-/// stance that rode out the pushes was lost again).
+/// push line), the learned std without its schedule (the mean action came to need the noise),
+/// the study's foot term back (it charges the step a recovery needs), and the tuned preset's
+/// KL radius back (with it the stance that rode out the pushes was lost again).
 pub const TORQUE_PUSHED_VARIANTS: &[Variant] = &[
     Variant {
         id: "no-support",

@@ -510,12 +510,8 @@ impl CassieStand {
     /// # Errors
     /// If `cap` is not a positive finite number.
     pub fn set_support_margin_cap(&mut self, cap: f64) -> Result<()> {
-        if !(cap.is_finite() && cap > 0.0) {
-            return Err(RlError::InvalidConfig(format!(
-                "the support margin cap must be a positive number (m), not {cap}"
-            )));
-        }
-        self.support_margin_cap = cap;
+        self.support_margin_cap =
+            positive(cap, "the support margin cap must be a positive number (m)")?;
         Ok(())
     }
 
@@ -675,6 +671,16 @@ impl CassieStand {
 /// `value` if it is a finite number >= 0, else an error: `rule`, then the value given.
 fn non_negative(value: f64, rule: &str) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(RlError::InvalidConfig(format!("{rule}, not {value}")))
+    }
+}
+
+/// `value` if it is a finite number > 0, else an error: `rule`, then the value given.
+fn positive(value: f64, rule: &str) -> Result<f64> {
+    let value = non_negative(value, rule)?;
+    if value > 0.0 {
         Ok(value)
     } else {
         Err(RlError::InvalidConfig(format!("{rule}, not {value}")))

@@ -13,8 +13,8 @@ use super::Push;
 ///
 /// With a [`ramp`](Self::ramp), the pushes of training grow: the impulse is scaled by how
 /// far training is through the ramp (0 up to and including its `start_step` env steps, so no
-/// push; 1 from its `end_step`), so that a stance can be learned before it is shoved. An env that is not
-/// training (never told its env steps) pushes at full size.
+/// push; 1 from its `end_step`), so that a stance can be learned before it is shoved. An env
+/// that is not training (never told its env steps) pushes at full size.
 ///
 /// The draws come from the env's own generator after the reset's joint noise, so a seeded
 /// reset gives the same episode, push included, on any thread.
@@ -50,8 +50,8 @@ pub struct RandomPushes {
     /// The largest impulse's size (N s).
     pub max_impulse: f64,
     /// Pushes that grow over training: none up to and including the ramp's `start_step` env
-    /// steps of training, impulses scaled linearly up to full size at its `end_step`; `None`: full
-    /// size from the start.
+    /// steps of training, impulses scaled linearly up to full size at its `end_step`; `None`:
+    /// full size from the start.
     pub ramp: Option<StepRamp>,
 }
 
