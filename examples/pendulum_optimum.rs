@@ -10,7 +10,7 @@
 //! optimises instead (a stationary controller, the values of infinite-horizon discounted
 //! return) and rolls that out, still scored by the undiscounted 200-step return: what a
 //! perfect optimiser of that objective would be evaluated at. At `G` 0.95 that is about 16
-//! below the undiscounted optimum over seeds 0-4 (docs/results.md, "Pendulum-v1").
+//! below the undiscounted optimum over seeds 0-4 (docs/findings/pendulum.md, "Pendulum-v1").
 //!
 //! With `-- --starts` it prints the evaluation starts themselves, one `reset_seed angle
 //! speed` line each (seeds 0-14's ten, then the 100 common ones), for scoring another

@@ -219,11 +219,11 @@ fn fetch(dir: &Path) -> Result<(), String> {
 /// [`REGRESSION_STEPS`] env steps; the last iteration's exploring return must reach
 /// [`REGRESSION_MIN_RETURN`] and the final mean-action evaluation must stand. Deterministic:
 /// on this project's reference machine the same command gives the same numbers (see
-/// docs/results.md for the measured value).
+/// docs/findings/cassie-stand.md for the measured value).
 const REGRESSION_STEPS: &str = "370000";
-/// Measured: see docs/results.md ("Regression check"); set below the measured value by a
-/// margin that a change of floating-point summation order cannot cross but a real regression
-/// (a slower climb of the exploring return) does.
+/// Measured: see docs/findings/cassie-stand.md ("Regression check"); set below the measured
+/// value by a margin that a change of floating-point summation order cannot cross but a real
+/// regression (a slower climb of the exploring return) does.
 const REGRESSION_MIN_RETURN: f64 = 950.0;
 
 fn regression(mujoco: &Path) -> Result<(), String> {

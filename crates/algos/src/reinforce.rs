@@ -45,14 +45,14 @@ pub struct ReinforceConfig {
     /// Adam's step grows once the batches' gradients agree (its momentum builds while its
     /// second moment, averaged over the whole run, stays): on the operational-space stand
     /// from KL 0.005 while learning to 0.025 on the plateau, where it overshoots and the
-    /// stance falls (docs/results.md, "REINFORCE with a KL cap").
+    /// stance falls (docs/findings/collapse.md, "REINFORCE without momentum").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_kl: Option<f64>,
     /// Adam's first-moment decay, in [0, 1): 0.9 (Adam's own, the default) carries about ten
     /// batches' gradients into each step; 0 steps on this batch's gradient alone. On the
     /// operational-space stand the momentum keeps pushing the way the last rise went after
-    /// the stance is reached, and the stance falls (docs/results.md, "REINFORCE without
-    /// momentum").
+    /// the stance is reached, and the stance falls (docs/findings/collapse.md, "REINFORCE
+    /// without momentum").
     #[serde(
         default = "default_adam_beta1",
         skip_serializing_if = "is_default_adam_beta1"

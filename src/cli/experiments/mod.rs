@@ -1,5 +1,6 @@
-//! The experiments `results` reruns, in docs/results.md's order: each a `compare` of a
-//! built-in preset over seeds, and the tables its docs/results/<id>.md file holds.
+//! The experiments `results` reruns, grouped by the docs page that reads them: each a
+//! `compare` of a built-in preset over seeds, and the tables its docs/results/<id>.md file
+//! holds.
 
 mod table;
 mod variants;
@@ -12,7 +13,7 @@ pub use table::{Experiment, SweepTable, Table, Variant};
 use super::suite::{SuiteTask, TASKS};
 use variants::{PENDULUM_PPO_VARIANTS, PENDULUM_TRPO_VARIANTS, TORQUE_PUSHED_VARIANTS};
 
-/// One of Gymnasium's locomotion tasks as docs/results.md runs it: TRPO and PPO on its
+/// One of Gymnasium's locomotion tasks as `results` runs it: TRPO and PPO on its
 /// preset (RL Zoo's TRPO settings, the PPO paper's), 1M env steps, seeds 0-2, evaluations
 /// every 25 iterations (the preset's); the per-seed final evaluations with the first to
 /// reach `$level`, 90 % of RL Zoo's published TRPO agent (#22's "within 10 %").
@@ -20,6 +21,7 @@ macro_rules! locomotion {
     ($id:literal, $title:literal, $preset:literal, $level:literal $(,)?) => {
         Experiment {
             id: $id,
+            page: GYMNASIUM,
             title: $title,
             preset: $preset,
             algos: &[Algorithm::Trpo, Algorithm::Ppo],
@@ -33,6 +35,15 @@ macro_rules! locomotion {
         }
     };
 }
+
+// The docs pages (relative to docs/) that read each experiment's tables.
+const PENDULUM: &str = "findings/pendulum.md";
+const CASSIE_STAND: &str = "findings/cassie-stand.md";
+const COLLAPSE: &str = "findings/collapse.md";
+const PUSHES: &str = "findings/pushes.md";
+const WALK: &str = "findings/walk.md";
+const GYMNASIUM: &str = "findings/gymnasium-tasks.md";
+const SUITE: &str = "benchmarks.md";
 
 /// Pendulum's tables: final evaluations, and which seeds reach -200 by 40k and 80k steps
 /// (issues #20 and #23).
@@ -76,6 +87,7 @@ const fn pendulum_seeds(
 ) -> Experiment {
     Experiment {
         id,
+        page: PENDULUM,
         title,
         preset: "pendulum.json",
         algos: algorithm,
@@ -95,6 +107,7 @@ const fn pendulum_seeds(
 const fn suite_task(task: &'static SuiteTask, id: &'static str, title: &'static str) -> Experiment {
     Experiment {
         id,
+        page: SUITE,
         title,
         preset: task.preset,
         algos: &[Algorithm::Reinforce, Algorithm::Trpo, Algorithm::Ppo],
@@ -126,6 +139,7 @@ const fn study(torque: bool) -> Experiment {
     };
     Experiment {
         id,
+        page: CASSIE_STAND,
         title,
         preset,
         algos: &[Algorithm::Trpo],
@@ -154,6 +168,7 @@ const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 /// each change undone.
 const TORQUE_PUSHED: Experiment = Experiment {
     id: "torque-pushed",
+    page: PUSHES,
     title: "cassie-stand, torque space, the push-trained preset (one push of 2-14 N s either way per episode, no foot term, the support term at weight 2, KL 0.0025, the std taken from 0.2 to 0.05 over 1M-2.5M), TRPO, 3M env steps, seeds 0-2",
     preset: "cassie-torque-pushed.json",
     algos: &[Algorithm::Trpo],
@@ -174,6 +189,7 @@ const TORQUE_PUSHED: Experiment = Experiment {
 pub const EXPERIMENTS: [Experiment; 34] = [
     Experiment {
         id: "pendulum",
+        page: PENDULUM,
         title: "Pendulum-v1, PPO and TRPO, 100k env steps, seeds 0-4",
         preset: "pendulum.json",
         algos: &[Algorithm::Ppo, Algorithm::Trpo],
@@ -220,6 +236,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     ),
     Experiment {
         id: "pendulum-ppo-variants",
+        page: PENDULUM,
         title: "Pendulum-v1, PPO on the preset and on variants of it, 100k env steps, seeds 0-4",
         preset: "pendulum.json",
         algos: &[Algorithm::Ppo],
@@ -232,6 +249,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "pendulum-trpo-variants",
+        page: PENDULUM,
         title: "Pendulum-v1, TRPO on the preset and on variants of it, 100k env steps, seeds 0-4",
         preset: "pendulum.json",
         algos: &[Algorithm::Trpo],
@@ -244,6 +262,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "main-job",
+        page: CASSIE_STAND,
         title: "cassie-stand, operational space, the tuned preset (the main job), TRPO, 450k env steps, seeds 0-5",
         preset: "cassie-operational-space-tuned.json",
         algos: &[Algorithm::Trpo],
@@ -261,6 +280,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "pushed",
+        page: PUSHES,
         title: "cassie-stand, operational space, the push-trained preset (one push of 2-14 N s either way per episode, in training and evaluation), TRPO, 2M env steps, seeds 0-2",
         preset: "cassie-operational-space-pushed.json",
         algos: &[Algorithm::Trpo],
@@ -278,6 +298,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "reinforce-tuned",
+        page: CASSIE_STAND,
         title: "cassie-stand, operational space, the tuned preset's reinforce section, REINFORCE, 450k env steps, seeds 0-2",
         preset: "cassie-operational-space-tuned.json",
         algos: &[Algorithm::Reinforce],
@@ -290,6 +311,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "ppo-operational-space",
+        page: CASSIE_STAND,
         title: "cassie-stand, operational space, the tuned preset's ppo section, PPO, 1M env steps, seeds 0-2",
         preset: "cassie-operational-space-tuned.json",
         algos: &[Algorithm::Ppo],
@@ -306,6 +328,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "collapse",
+        page: COLLAPSE,
         title: "Collapse after success: the tuned operational-space preset, TRPO, 1M env steps, seeds 0-5",
         preset: "cassie-operational-space-tuned.json",
         algos: &[Algorithm::Trpo],
@@ -318,6 +341,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "collapse-keep-actions",
+        page: COLLAPSE,
         title: "Collapse after success with filter updates that keep the actions, TRPO, 1M env steps, seeds 0-5",
         preset: "cassie-operational-space-tuned.json",
         algos: &[Algorithm::Trpo],
@@ -330,6 +354,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "collapse-steady",
+        page: COLLAPSE,
         title: "Collapse after success: the steady operational-space preset (KL radius 0.0025, kept actions), TRPO, 1M env steps, seeds 0-5",
         preset: "cassie-operational-space-steady.json",
         algos: &[Algorithm::Trpo],
@@ -342,6 +367,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "reinforce-steady",
+        page: COLLAPSE,
         title: "REINFORCE on the steady operational-space preset (Adam 3e-3 without momentum, steps capped at KL 0.0025, kept actions), 1M env steps, seeds 0-5",
         preset: "cassie-operational-space-steady.json",
         algos: &[Algorithm::Reinforce],
@@ -354,6 +380,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "torque-height",
+        page: CASSIE_STAND,
         title: "cassie-stand, torque space, the height preset (height weight 50, kept actions), TRPO, 3M env steps, seeds 0-5",
         preset: "cassie-torque-height.json",
         algos: &[Algorithm::Trpo],
@@ -372,6 +399,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "torque-ppo-trpo",
+        page: CASSIE_STAND,
         title: "cassie-stand, torque space, the tuned preset, PPO and TRPO, 3M env steps, seeds 0-1",
         preset: "cassie-torque-tuned.json",
         algos: &[Algorithm::Ppo, Algorithm::Trpo],
@@ -385,6 +413,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     TORQUE_PUSHED,
     Experiment {
         id: "torque-pushed-ablation",
+        page: PUSHES,
         title: "cassie-stand, torque space, the push-trained preset and each of its changes undone, TRPO, 3M env steps, seeds 0-2",
         variants: TORQUE_PUSHED_VARIANTS,
         tables: &[
@@ -397,6 +426,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     study(true),
     Experiment {
         id: "inverted-pendulum",
+        page: GYMNASIUM,
         title: "InvertedPendulum-v5, TRPO and PPO, 300k env steps, seeds 0-2",
         preset: "inverted-pendulum.json",
         algos: &[Algorithm::Trpo, Algorithm::Ppo],
@@ -412,6 +442,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     },
     Experiment {
         id: "inverted-double-pendulum",
+        page: GYMNASIUM,
         title: "InvertedDoublePendulum-v5, TRPO and PPO, 1M env steps, seeds 0-2",
         preset: "inverted-double-pendulum.json",
         algos: &[Algorithm::Trpo, Algorithm::Ppo],
@@ -451,6 +482,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
     ),
     Experiment {
         id: "walk",
+        page: WALK,
         title: "cassie-walk, TRPO, 8M env steps (the preset), seeds 0-2",
         preset: "cassie-walk.json",
         algos: &[Algorithm::Trpo],

@@ -64,12 +64,14 @@ pub struct SweepTable {
     pub figure: Option<&'static str>,
 }
 
-/// One experiment of docs/results.md.
+/// One experiment of `cargo xtask results` (docs/results.md).
 pub struct Experiment {
     /// Its name for `--only` and its file, docs/results/<id>.md.
     pub id: &'static str,
     /// The file's heading.
     pub title: &'static str,
+    /// The docs page that reads its tables, relative to docs/ (e.g. `findings/walk.md`).
+    pub page: &'static str,
     /// The built-in preset it runs ([`crate::cli::presets::PRESETS`]).
     pub preset: &'static str,
     /// The algorithms compared.

@@ -3,7 +3,7 @@
 //!
 //! Why: with a fixed rate PPO keeps moving a converged policy by about the same amount per
 //! update (Pendulum-v1 at Adam 1e-3: an approximate KL of 0.02-0.05 per update from 30k
-//! to 100k steps), and now and then that drift loses what was learned (docs/results.md,
+//! to 100k steps), and now and then that drift loses what was learned (docs/findings/pendulum.md,
 //! "PPO's late falls"). CleanRL's `anneal_lr` and RL Zoo's `lin_` schedules anneal linearly
 //! over the whole run (Stable-Baselines3's default is a fixed rate); that slows the first
 //! learning too (the Pendulum trials there), so this schedule starts late:

@@ -3,7 +3,7 @@
 //!
 //! Why: a learned std barely moves under a small trust region (the torque pushed preset's
 //! TRPO, KL 0.0025: 0.20 to 0.18 in 3M steps), and a policy trained all along under that
-//! noise can come to need it. Measured on Cassie in torque space (docs/results.md, "Why the
+//! noise can come to need it. Measured on Cassie in torque space (docs/findings/pushes.md, "Why the
 //! mean action falls"): a policy whose sampled actions stand 9 of 10 episodes falls in every
 //! one with its mean, and with its noise scaled by 0.25 or 0.5 too; scaled by 1.5 it stands.
 //! Before `start_step` there is no ceiling (the run is the unscheduled one); from there it

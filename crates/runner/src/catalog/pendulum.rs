@@ -57,12 +57,12 @@ fn pendulum_gsde_policy() -> rl_core::GaussianMlpConfig {
     }
 }
 
-/// TRPO on Pendulum-v1: the small-task settings (KL radius 0.01) on batches of 1000 steps,
-/// with gamma 0.98 and GAE 0.9, and the gSDE policy's noise held for 8 steps. Why not the
-/// preset's gamma 0.95: the evaluation scores the undiscounted 200-step return, and even
-/// the best policy for gamma 0.95 scores -166 over seeds 0-4's evaluation starts, -202 on
-/// seed 0's (`examples/pendulum_optimum.rs --discount 0.95`); at 0.98 that bound is -156.
-/// Measured on 15 seeds against the earlier gamma 0.95 / GAE 0.95 / 4 steps (docs/results.md,
+/// TRPO on Pendulum-v1: the small-task settings (KL radius 0.01) on batches of 1000 steps, with
+/// gamma 0.98 and GAE 0.9, and the gSDE policy's noise held for 8 steps. Why not the preset's
+/// gamma 0.95: the evaluation scores the undiscounted 200-step return, and even the best policy
+/// for gamma 0.95 scores -166 over seeds 0-4's evaluation starts, -202 on seed 0's
+/// (`examples/pendulum_optimum.rs --discount 0.95`); at 0.98 that bound is -156. Measured on 15
+/// seeds against the earlier gamma 0.95 / GAE 0.95 / 4 steps (docs/findings/pendulum.md,
 /// "Pendulum-v1").
 fn pendulum_trpo() -> rl_algos::TrpoConfig {
     let mut common = rl_core::PolicyGradientConfig {
@@ -82,9 +82,10 @@ fn pendulum_trpo() -> rl_algos::TrpoConfig {
 /// 0.9, 5 epochs and an entropy bonus of 0.01 where RL Zoo has 4 x 1024, 0.9, 0.95, 10 and
 /// none, and a critic on normalised inputs and targets (`pendulum_ppo_baseline`; RL Zoo
 /// normalises observations and rewards instead): those learned better here (the sweep in
-/// docs/results.md, "PPO's preset"). Adam's rate falls from 1e-3 at 40k steps to 1e-4 at
-/// 80k (RL Zoo: fixed): each of seeds 0-14 has swung up by 40k, and the fixed rate's drift
-/// after that lost a learned swing-up on 2 of 25 seeds (docs/results.md, "PPO's late falls").
+/// docs/findings/pendulum.md, "PPO's preset"). Adam's rate falls from 1e-3 at 40k steps to 1e-4
+/// at 80k (RL Zoo: fixed): each of seeds 0-14 has swung up by 40k, and the fixed rate's drift
+/// after that lost a learned swing-up on 2 of 25 seeds (docs/findings/pendulum.md, "PPO's late
+/// falls").
 fn pendulum_ppo() -> PpoConfig {
     let mut common = rl_core::PolicyGradientConfig {
         batch_size: 2048,

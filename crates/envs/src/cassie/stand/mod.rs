@@ -421,7 +421,7 @@ impl CassieStand {
     /// Sets the weight of the squared action in the reward (the study's:
     /// [`STUDY_EFFORT_WEIGHT`], 0.01). The effort term is the one reward term that prefers
     /// weaker feedback: a policy that corrects less saves effort now and falls hundreds of
-    /// steps later (docs/results.md, "Collapse after success").
+    /// steps later (docs/findings/collapse.md, "Collapse after success").
     ///
     /// ```no_run
     /// let mut env = rl_envs::cassie::CassieStand::new(rl_envs::cassie::CassieActionSpace::Torque)?;
@@ -473,7 +473,7 @@ impl CassieStand {
     /// [`CassieStand::set_support_margin_cap`], by default [`SUPPORT_MARGIN_CAP`]). It pays
     /// for the margin a push uses up, so a stance can learn to widen its support before any
     /// push shows it must: the push-trained stances that ride out 10 N s either way stand
-    /// with the feet staggered, those with the feet side by side fall (docs/results.md,
+    /// with the feet staggered, those with the feet side by side fall (docs/findings/pushes.md,
     /// "What the stances that survive pushes do"). In single support only the stance foot
     /// counts, so a recovery step costs margin while the foot is in the air.
     ///

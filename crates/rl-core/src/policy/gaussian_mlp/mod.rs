@@ -46,8 +46,9 @@ pub struct GaussianMlpConfig {
     /// actions stay what they were, as PopArt does for value targets (van Hasselt et al.,
     /// 2016). Then only the algorithm's step changes the policy, inside its trust region or
     /// clip range: a plain filter update after a batch of falls moved the operational-space
-    /// Cassie policy by a KL of 0.10, five times TRPO's radius (docs/results.md, "Collapse
-    /// after success"). The first batch's update, from the identity filter, is not undone.
+    /// Cassie policy by a KL of 0.10, five times TRPO's radius (docs/findings/collapse.md,
+    /// "Collapse after success"). The first batch's update, from the identity filter, is not
+    /// undone.
     /// Exact up to f32 rounding and the filter's clip at +-10 std. Off by default.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub keep_actions_on_filter_update: bool,
