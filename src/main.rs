@@ -7,7 +7,7 @@ mod cli;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use cli::args::{EnvArgs, PerturbationArgs};
+use cli::args::{EnvArgs, EvalThreadsArgs, PerturbationArgs};
 use cli::output::say;
 use rl_runner::EnvCatalog;
 use rl_runner::evaluation::EvalActions;
@@ -48,6 +48,8 @@ enum Command {
         sampled: bool,
         #[command(flatten)]
         perturbation: PerturbationArgs,
+        #[command(flatten)]
+        threads: EvalThreadsArgs,
     },
     /// Draw one episode as a stick figure: a saved policy's mean action on the env it was
     /// trained on, or the env's scripted controller (`--env`, no --checkpoint). Writes a
@@ -111,6 +113,8 @@ enum Command {
         /// The impulse increment (N s).
         #[arg(long, default_value_t = 2.0)]
         impulse_step: f64,
+        #[command(flatten)]
+        threads: EvalThreadsArgs,
     },
     /// A saved policy evaluated at several values of one numeric env option, e.g.
     /// cassie-walk's speed against its command: `sweep --checkpoint policy.json --option
@@ -142,6 +146,8 @@ enum Command {
         /// Write the figure here (SVG, with a PNG beside it).
         #[arg(long)]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        threads: EvalThreadsArgs,
     },
     /// Train each algorithm on several seeds and write the learning curves as CSV, with
     /// figures and a summary.
@@ -220,11 +226,12 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
             seed,
             sampled,
             perturbation,
+            threads,
         } => cli::evaluate::evaluate(
             catalog,
             &checkpoint,
             &env,
-            (count(episodes), seed),
+            (count(episodes), seed, threads.get()),
             if sampled {
                 EvalActions::Sampled
             } else {
@@ -259,6 +266,7 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
             push_step,
             max_impulse,
             impulse_step,
+            threads,
         } => {
             let sweep = rl_runner::robustness::Sweep {
                 episodes: count(episodes),
@@ -267,6 +275,7 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
                 push_step,
                 max_impulse,
                 impulse_step,
+                threads: threads.get(),
             };
             cli::evaluate::robustness(catalog, &checkpoint, &env, &sweep)?;
         }
@@ -280,12 +289,14 @@ fn execute(command: Command, catalog: &EnvCatalog) -> Result<(), Box<dyn std::er
             metric,
             diagonal,
             out,
+            threads,
         } => {
             let sweep = rl_runner::option_sweep::OptionSweep {
                 key: option,
                 values,
                 episodes: count(episodes),
                 seed,
+                threads: threads.get(),
             };
             let figure = out.as_deref().map(|out| (metric.as_str(), diagonal, out));
             cli::evaluate::sweep(catalog, &checkpoint, &env, &sweep, figure)?;

@@ -62,6 +62,20 @@ fn train_leaves_a_complete_run_directory_and_refuses_to_overwrite_it() {
         ok && out.contains("3 episodes: mean return") && out.contains("full length 100%"),
         "{out}"
     );
+    // The episodes side by side on threads: the same report, line for line.
+    let (ok, threaded) = run(binary()
+        .args([
+            "evaluate",
+            "--env",
+            "pendulum",
+            "--episodes",
+            "3",
+            "--threads",
+            "3",
+            "--checkpoint",
+        ])
+        .arg(dir.join("policy.json")));
+    assert!(ok && threaded == out, "{threaded}\n{out}");
     let (ok, out) = run(binary()
         .args([
             "evaluate",

@@ -25,6 +25,26 @@ const DEFAULT_CONFIG: [(&str, &str); 2] = [
     ),
 ];
 
+/// `--threads` of the commands that evaluate a saved policy (`evaluate`, `robustness`,
+/// `sweep`).
+#[derive(Args, Clone, Copy, Debug, Default)]
+pub struct EvalThreadsArgs {
+    /// Episodes run side by side, one env per thread [default: one per core]; any number
+    /// gives the same numbers.
+    #[arg(long, value_parser = super::train::positive, allow_negative_numbers = true)]
+    pub threads: Option<u64>,
+}
+
+impl EvalThreadsArgs {
+    /// The threads: the flag's, or one per core.
+    pub fn get(self) -> usize {
+        self.threads
+            .map_or_else(rl_runner::spec::default_threads, |t| {
+                usize::try_from(t).unwrap_or(usize::MAX)
+            })
+    }
+}
+
 /// Which env: flags win over the config file's `env` section, which wins over the defaults.
 #[derive(Args, Clone, Debug, Default)]
 pub struct EnvArgs {

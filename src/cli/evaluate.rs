@@ -10,8 +10,9 @@ use rl_runner::robustness::Sweep;
 use super::args::{EnvArgs, PerturbationArgs, load_policy};
 use super::output::say;
 
-/// `evaluate`: `episodes` episodes from resets seeded `seed, seed + 1, ...`, one line each
-/// and a summary, taking `actions` (the mean unless asked otherwise).
+/// `evaluate`: `episodes` episodes from resets seeded `seed, seed + 1, ...` on `threads`
+/// envs side by side, one line each and a summary, taking `actions` (the mean unless asked
+/// otherwise).
 ///
 /// # Errors
 /// An unreadable policy, an env it does not fit, a bad perturbation.
@@ -19,7 +20,7 @@ pub fn evaluate(
     catalog: &EnvCatalog,
     checkpoint: &Path,
     env: &EnvArgs,
-    (episodes, seed): (usize, u64),
+    (episodes, seed, threads): (usize, u64, usize),
     actions: EvalActions,
     perturbation: &PerturbationArgs,
 ) -> rl_core::Result<()> {
@@ -35,7 +36,9 @@ pub fn evaluate(
         );
     }
     let entry = catalog.get(&env.name)?;
-    let mut evaluator = entry.evaluator(&env.options, &perturbation.get())?;
+    let mut evaluator = entry
+        .evaluator(&env.options, &perturbation.get())?
+        .with_threads(threads)?;
     let summary = evaluator.evaluate_with(&policy, episodes, seed, actions)?;
     if actions == EvalActions::Sampled {
         say!("sampled actions (the exploring policy), not the mean");

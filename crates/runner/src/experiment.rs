@@ -93,7 +93,9 @@ pub fn run(
     if let Some(state) = resume {
         agent.restore(state)?;
     }
-    let mut evaluator = entry.evaluator(&settings.env.options, &Perturbation::default())?;
+    let mut evaluator = entry
+        .evaluator(&settings.env.options, &Perturbation::default())?
+        .with_threads(settings.threads)?;
     let (total, mut curve, mut stopped) = (settings.steps, Vec::new(), false);
     while !stopped && agent.total_env_steps() < total {
         // Iterations until the next checkpoint is due.

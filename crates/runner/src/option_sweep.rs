@@ -19,6 +19,9 @@ pub struct OptionSweep {
     pub episodes: usize,
     /// Seed of the first episode's reset at each value (then seed + 1, ...).
     pub seed: u64,
+    /// Episodes run side by side, one env per thread ([`crate::evaluation::Evaluator::with_threads`]);
+    /// any number gives the same points.
+    pub threads: usize,
 }
 
 /// One value of the sweep and the evaluation there.
@@ -48,7 +51,13 @@ impl OptionPoint {
 /// let catalog = rl_runner::EnvCatalog::builtin();
 /// let walk = catalog.get("cassie-walk")?;
 /// let options = walk.resolve_options(&serde_json::Map::new())?;
-/// let sweep = OptionSweep { key: "command".into(), values: vec![0.5, 1.0], episodes: 10, seed: 0 };
+/// let sweep = OptionSweep {
+///     key: "command".into(),
+///     values: vec![0.5, 1.0],
+///     episodes: 10,
+///     seed: 0,
+///     threads: 2,
+/// };
 /// for point in measure(walk, &options, policy, &sweep)? {
 ///     println!("{}: {:?}", point.value, point.metric_mean_std("ForwardSpeed"));
 /// }
@@ -84,7 +93,8 @@ pub fn measure(
             let resolved = env.resolve_options(&section).map_err(refused)?;
             let mut evaluator = env
                 .evaluator(&resolved, &Perturbation::default())
-                .map_err(refused)?;
+                .map_err(refused)?
+                .with_threads(sweep.threads)?;
             let summary = evaluator.evaluate(policy, sweep.episodes, sweep.seed)?;
             Ok(OptionPoint { value, summary })
         })

@@ -33,6 +33,9 @@ pub struct Sweep {
     pub max_impulse: f64,
     /// The impulse increment (N s).
     pub impulse_step: f64,
+    /// Episodes run side by side, one env per thread ([`crate::evaluation::Evaluator::with_threads`]);
+    /// any number gives the same report.
+    pub threads: usize,
 }
 
 /// One evaluated setting.
@@ -97,7 +100,9 @@ pub fn measure(
         ));
     }
     let evaluate = |perturbation: Perturbation| -> Result<SettingResult> {
-        let mut evaluator = env.evaluator(options, &perturbation)?;
+        let mut evaluator = env
+            .evaluator(options, &perturbation)?
+            .with_threads(sweep.threads)?;
         let summary = evaluator.evaluate(policy, sweep.episodes, sweep.seed)?;
         Ok(SettingResult::new(perturbation, &summary))
     };
@@ -197,6 +202,7 @@ impl RobustnessReport {
     ///     push_step: 200,
     ///     max_impulse: 14.0,
     ///     impulse_step: 2.0,
+    ///     threads: 1,
     /// };
     /// let head = RobustnessReport::markdown_head(&sweep, Some("HeightError"));
     /// assert!(head.starts_with("| policy | as trained (noise 1x): full length, HeightError | noise 10x |"));
@@ -288,6 +294,7 @@ mod tests {
             push_step: 200,
             max_impulse: 14.0,
             impulse_step: 2.0,
+            threads: 1,
         };
         let report = RobustnessReport {
             reset_noise: vec![

@@ -146,6 +146,7 @@ fn robustness_sweeps_push_the_legged_tasks_and_refuse_the_others() {
         push_step: 10,
         max_impulse: 60.0,
         impulse_step: 30.0,
+        threads: 2,
     };
     let walker = catalog.get("walker2d").unwrap();
     let report =

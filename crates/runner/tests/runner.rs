@@ -583,6 +583,86 @@ fn fresh_policy(observations: usize, actions: usize) -> rl_core::GaussianMlpPoli
     .unwrap()
 }
 
+/// Evaluations spread over threads give the episodes of one thread, bit for bit and in seed
+/// order, on every kind of env (MuJoCo's too, pushed by the task or by a robustness setting),
+/// with the mean action and the sampled one; an evaluator keeps its envs for the next
+/// evaluation, which is the same again; and zero threads is an error.
+#[test]
+fn evaluations_are_the_same_on_any_number_of_threads() {
+    use rl_runner::evaluation::{EvalActions, Perturbation};
+    let calm = Perturbation::default();
+    let mut cases = vec![("pendulum", "{}", calm)];
+    if cfg!(feature = "mujoco") {
+        let pushed = Perturbation {
+            reset_noise_scale: 10.0,
+            push: Some((20, 5.0)),
+        };
+        cases.extend([
+            (
+                "cassie-stand",
+                r#"{"action_space": "torque", "pushes": {"first_step": 5, "last_step": 60,
+                    "min_impulse": 20, "max_impulse": 30}}"#,
+                calm,
+            ),
+            (
+                "cassie-stand",
+                r#"{"action_space": "operational-space"}"#,
+                pushed,
+            ),
+            ("cassie-walk", "{}", calm),
+            ("hopper", "{}", pushed),
+        ]);
+    }
+    let catalog = EnvCatalog::builtin();
+    for (name, options, perturbation) in cases {
+        let entry = catalog.get(name).unwrap();
+        let options = entry
+            .resolve_options(&serde_json::from_str(options).unwrap())
+            .unwrap();
+        let (observations, actions) = entry.dims(&options).unwrap();
+        let policy = fresh_policy(observations, actions);
+        let episodes = |threads: usize, actions: EvalActions| {
+            let mut evaluator = entry
+                .evaluator(&options, &perturbation)
+                .unwrap()
+                .with_threads(threads)
+                .unwrap();
+            let first = evaluator.evaluate_with(&policy, 5, 3, actions).unwrap();
+            let again = evaluator.evaluate_with(&policy, 5, 3, actions).unwrap();
+            assert_eq!(first.episodes, again.episodes, "{name}: the kept envs");
+            first.episodes
+        };
+        for actions in [EvalActions::Mean, EvalActions::Sampled] {
+            let one = episodes(1, actions);
+            let lengths: Vec<usize> = one.iter().map(|e| e.length).collect();
+            assert!(
+                one.windows(2).any(|w| w[0] != w[1]),
+                "{name}: the seeds give different episodes ({lengths:?})"
+            );
+            assert_eq!(
+                one,
+                episodes(3, actions),
+                "{name}, {actions:?}: 1 and 3 threads"
+            );
+            assert_eq!(
+                one,
+                episodes(8, actions),
+                "{name}, {actions:?}: more threads than episodes"
+            );
+        }
+    }
+    let err = catalog
+        .get("pendulum")
+        .unwrap()
+        .evaluator(&serde_json::Map::new(), &calm)
+        .unwrap()
+        .with_threads(0)
+        .err()
+        .expect("zero threads")
+        .to_string();
+    assert!(err.contains("evaluation threads"), "{err}");
+}
+
 #[test]
 fn evaluating_a_policy_on_an_env_of_other_sizes_is_a_clear_error() {
     let err = EnvCatalog::builtin()
@@ -647,6 +727,7 @@ fn robustness_sweep_and_film_on_cassie() {
         push_step: 20,
         max_impulse: 400.0,
         impulse_step: 200.0,
+        threads: 1,
     };
     let report = rl_runner::robustness::measure(cassie, &options, &policy, &sweep).unwrap();
     assert_eq!(report.reset_noise.len(), 2);

@@ -284,7 +284,7 @@ fn write_experiment(
                 dir,
                 catalog,
                 max_impulse,
-                args.quick,
+                args,
             )?,
             Table::OptionSweep(sweep) => {
                 policy_tables::sweep_table(experiment, &plan.seeds, dir, catalog, &sweep, args)?
@@ -304,7 +304,7 @@ fn write_experiment(
                 dir,
                 catalog,
                 (steps, impulses),
-                args.quick,
+                args,
             )?,
             Table::Variants(reached, by) => {
                 let mut rows = vec![("the experiment's runs".to_string(), points.clone())];

@@ -61,8 +61,9 @@ pub fn robustness_table(
     dir: &Path,
     catalog: &EnvCatalog,
     max_impulse: f64,
-    quick: bool,
+    args: &ResultsArgs,
 ) -> Result<String, Box<dyn std::error::Error>> {
+    let quick = args.quick;
     let sweep = Sweep {
         episodes: if quick { 1 } else { 10 },
         seed: 0,
@@ -70,6 +71,7 @@ pub fn robustness_table(
         push_step: 200,
         max_impulse,
         impulse_step: 2.0,
+        threads: evaluation_threads(args),
     };
     let mut text = format!(
         "Robustness of the final policies (`cargo xtask robustness --checkpoint P --max-impulse \
@@ -111,6 +113,7 @@ pub fn sweep_table(
         values: table.values.to_vec(),
         episodes,
         seed: 0,
+        threads: evaluation_threads(args),
     };
     let values: Vec<String> = table.values.iter().map(f64::to_string).collect();
     let mut text = format!(
@@ -244,9 +247,10 @@ pub fn push_times(
     dir: &Path,
     catalog: &EnvCatalog,
     (steps, impulses): (&[usize], &[f64]),
-    quick: bool,
+    args: &ResultsArgs,
 ) -> Result<String, Box<dyn std::error::Error>> {
-    let episodes = if quick { 1 } else { 10 };
+    let episodes = if args.quick { 1 } else { 10 };
+    let threads = evaluation_threads(args);
     let list = |xs: Vec<String>| xs.join(" / ");
     let impulse_list = list(impulses.iter().map(|i| format!("{i:+}")).collect());
     let mut text = format!(
@@ -270,7 +274,9 @@ pub fn push_times(
                     reset_noise_scale: 1.0,
                     push: Some((step, impulse)),
                 };
-                let mut evaluator = entry.evaluator(&f.env.options, &perturbation)?;
+                let mut evaluator = entry
+                    .evaluator(&f.env.options, &perturbation)?
+                    .with_threads(threads)?;
                 let summary = evaluator.evaluate(&f.policy, episodes, 0)?;
                 fractions.push(format!("{:.0}", 100.0 * summary.full_length_fraction()));
             }
@@ -279,4 +285,12 @@ pub fn push_times(
         text.push_str(&format!("| {} |{cells}\n", f.label));
     }
     Ok(text)
+}
+
+/// The evaluations' threads: `--threads` (the runs' sampler threads), or one per core.
+fn evaluation_threads(args: &ResultsArgs) -> usize {
+    args.threads
+        .map_or_else(rl_runner::spec::default_threads, |t| {
+            usize::try_from(t).unwrap_or(usize::MAX)
+        })
 }

@@ -170,15 +170,23 @@ impl<T: CatalogEnv> EnvEntry for Registered<T> {
         options: &Map<String, Value>,
         perturbation: &Perturbation,
     ) -> Result<Evaluator> {
-        let mut env = self.0.perturbed(&self.options(options)?, perturbation)?;
+        let (options, perturbation) = (self.options(options)?, *perturbation);
+        // One env now (so that a bad option fails here); more when an evaluation runs on more
+        // threads, kept for the next ones (work done when an env is made, such as Cassie's
+        // stance search, is done once per env).
+        let mut envs = vec![self.0.perturbed(&options, &perturbation)?];
         let catalog_env = Arc::clone(&self.0);
         Ok(Evaluator::new(
             self.0.metrics(),
             self.0.success(),
-            Box::new(move |policy, episodes, seed, actions| {
+            Box::new(move |policy, episodes, seed, actions, threads| {
+                let wanted = threads.min(episodes).max(1);
+                while envs.len() < wanted {
+                    envs.push(catalog_env.perturbed(&options, &perturbation)?);
+                }
                 crate::evaluation::run_episodes(
-                    &mut env,
-                    |env, values| catalog_env.measure(env, values),
+                    &mut envs[..wanted],
+                    &|env: &T::Env, values: &mut [f64]| catalog_env.measure(env, values),
                     catalog_env.metrics(),
                     catalog_env.success(),
                     policy,

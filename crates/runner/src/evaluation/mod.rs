@@ -3,11 +3,12 @@
 //! optionally with the exploring policy's sampled actions instead of its mean.
 
 use burn::module::Module;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rl_core::policy::Actor;
 use rl_core::{Env, GaussianMlpPolicy, Policy, Result, RlError};
 use serde::Serialize;
+
+mod episodes;
+
+pub(crate) use episodes::run_episodes;
 
 /// Which actions an evaluation takes.
 ///
@@ -209,9 +210,9 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { sum / n as f64 }
 }
 
-/// The episodes of an evaluation: policy, count, first seed, which actions.
+/// The episodes of an evaluation: policy, count, first seed, which actions, threads.
 type Episodes =
-    dyn FnMut(&GaussianMlpPolicy, usize, u64, EvalActions) -> Result<EvalSummary> + Send;
+    dyn FnMut(&GaussianMlpPolicy, usize, u64, EvalActions, usize) -> Result<EvalSummary> + Send;
 
 /// An env kept for repeated evaluations (so that work done once, such as Cassie's stance
 /// search, is done once); made by [`crate::catalog::EnvEntry::evaluator`].
@@ -219,6 +220,7 @@ pub struct Evaluator {
     metrics: &'static [Metric],
     success: Option<Success>,
     episodes: Box<Episodes>,
+    threads: usize,
 }
 
 impl Evaluator {
@@ -231,7 +233,25 @@ impl Evaluator {
             metrics,
             success,
             episodes,
+            threads: 1,
         }
+    }
+
+    /// Runs each evaluation's episodes on `threads` envs side by side (made on the first
+    /// evaluation that needs them, kept for the next): one by default. Every episode depends
+    /// on its reset seed alone and the summary keeps episode order, so any number of threads
+    /// gives the same summary, bit for bit.
+    ///
+    /// # Errors
+    /// If `threads` is zero.
+    pub fn with_threads(mut self, threads: usize) -> Result<Self> {
+        if threads == 0 {
+            return Err(RlError::InvalidConfig(
+                "the number of evaluation threads must be positive".into(),
+            ));
+        }
+        self.threads = threads;
+        Ok(self)
     }
 
     /// What the evaluations measure.
@@ -274,79 +294,8 @@ impl Evaluator {
                 "the number of evaluation episodes must be positive".into(),
             ));
         }
-        (self.episodes)(&policy.valid(), episodes, seed, actions)
+        (self.episodes)(&policy.valid(), episodes, seed, actions, self.threads)
     }
-}
-
-/// Mixed into an episode's reset seed to seed its action noise ([`EvalActions::Sampled`]), so
-/// that the noise is not the reset's own random stream.
-const ACTION_NOISE_SEED: u64 = 0x6e6f_6973_655f_6576;
-
-/// Runs the episodes, measuring the env's metrics after every step.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn run_episodes<E: Env>(
-    env: &mut E,
-    measure: impl Fn(&E, &mut [f64]),
-    metrics: &'static [Metric],
-    success: Option<Success>,
-    policy: &GaussianMlpPolicy,
-    episodes: usize,
-    seed: u64,
-    actions: EvalActions,
-) -> Result<EvalSummary> {
-    ensure_policy_fits(env, policy)?;
-    let actor = (actions == EvalActions::Sampled).then(|| policy.actor());
-    let mut values = vec![0.0; metrics.len()];
-    let episodes = (0..episodes as u64)
-        .map(|i| {
-            let episode_seed = seed.wrapping_add(i);
-            let mut observation = env.reset(Some(episode_seed));
-            // The sampled episodes' noise generator and path noise state (gSDE's held draw).
-            let mut sampling = actor.as_ref().map(|actor| {
-                let rng = ChaCha8Rng::seed_from_u64(episode_seed ^ ACTION_NOISE_SEED);
-                (actor, rng, Vec::new())
-            });
-            let (mut total, mut length) = (0.0, 0);
-            let mut sums = vec![0.0; metrics.len()];
-            loop {
-                let action = match &mut sampling {
-                    None => policy.deterministic_action(&observation),
-                    Some((actor, rng, noise)) => {
-                        actor.sample_action_in_path(&observation, length, noise, rng)
-                    }
-                };
-                let step = env.step(&action)?;
-                total += step.reward;
-                length += 1;
-                measure(env, &mut values);
-                for (s, v) in sums.iter_mut().zip(&values) {
-                    *s += v;
-                }
-                observation = step.observation;
-                if step.terminated || step.truncated {
-                    break;
-                }
-            }
-            Ok(EpisodeReport {
-                episode_return: total,
-                length,
-                metrics: metrics
-                    .iter()
-                    .zip(sums.iter().zip(&values))
-                    .map(|(m, (sum, last))| match m.aggregate {
-                        Aggregate::StepMean => sum / length as f64,
-                        Aggregate::AtEnd => *last,
-                    })
-                    .collect(),
-            })
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(EvalSummary {
-        episodes,
-        max_episode_steps: env.max_episode_steps(),
-        metrics,
-        success,
-    })
 }
 
 #[cfg(test)]
