@@ -50,19 +50,21 @@ pub fn rows(task: &str, points: &[CurvePoint]) -> Vec<SuiteRow> {
         .collect()
 }
 
+/// The head of [`markdown`]'s table: its column names and alignment row.
+pub const MARKDOWN_HEAD: &str = "| task | algorithm | seeds | final policy succeeds | ever succeeded | env steps to first success (median) | wall s to first success (median) | final eval return | final metrics (mean) |\n\
+     |---|---|---:|---:|---:|---:|---:|---:|---|\n";
+
 /// The suite table as Markdown: success over seeds, the median env steps and wall time to
 /// first success (over the seeds that succeeded), the final evaluation's mean +- std and its
 /// metrics' means.
 ///
 /// ```
 /// let table = rl_runner::suite::markdown(&[]);
+/// assert_eq!(table, rl_runner::suite::MARKDOWN_HEAD);
 /// assert!(table.starts_with("| task | algorithm |"));
 /// ```
 pub fn markdown(rows: &[SuiteRow]) -> String {
-    let mut out = String::from(
-        "| task | algorithm | seeds | final policy succeeds | ever succeeded | env steps to first success (median) | wall s to first success (median) | final eval return | final metrics (mean) |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---|\n",
-    );
+    let mut out = String::from(MARKDOWN_HEAD);
     for r in rows {
         let s = &r.summary;
         let n = s.seeds.len();

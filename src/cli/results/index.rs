@@ -17,7 +17,8 @@ pub fn write_index(out: &Path) -> rl_core::Result<PathBuf> {
         "# The generated results\n\n\
          Every file here is written by `cargo xtask results` (docs/results.md says how), and\n\
          this index with them: each experiment, the build and the date that made its file,\n\
-         and the page that reads its tables. An experiment with no file has not been run yet.\n\n\
+         and the page that reads its tables. An experiment with no file has not been run yet.\n\
+         The suite's full table, from the `suite-*` files: [suite.md](suite.md).\n\n\
          | experiment | what it runs | generated | read in |\n|---|---|---|---|\n",
     );
     for experiment in &EXPERIMENTS {

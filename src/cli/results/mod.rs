@@ -26,6 +26,7 @@ use super::train::positive;
 mod index;
 mod policy_tables;
 mod stamp;
+mod suite_table;
 
 use stamp::Stamp;
 
@@ -56,8 +57,9 @@ pub struct ResultsArgs {
     /// List the experiments and exit.
     #[arg(long)]
     pub list: bool,
-    /// Rewrite only the index (`<out>/README.md`) from the files in --out, and exit (every
-    /// other `results` rewrites it after each experiment).
+    /// Rewrite only the index (`<out>/README.md`) and the suite's full table (`<out>/suite.md`
+    /// and its block in `<out>/../benchmarks.md`) from the files in --out, and exit (every
+    /// other `results` rewrites them after each experiment).
     #[arg(long, conflicts_with_all = ["only", "resume", "quick", "list"])]
     pub index: bool,
 }
@@ -71,8 +73,7 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
         return Ok(());
     }
     if args.index {
-        let path = index::write_index(&args.out)?;
-        say!("written: {}", path.display());
+        write_index_and_suite_table(&args.out)?;
         return Ok(());
     }
     let chosen = chosen(&args.only)?;
@@ -129,7 +130,18 @@ pub fn results(args: ResultsArgs, catalog: &EnvCatalog) -> CliResult {
         }
         let path = write_experiment(experiment, &plan, &dir, &args, &stamp, catalog)?;
         say!("written: {}", path.display());
-        index::write_index(&args.out)?;
+        write_index_and_suite_table(&args.out)?;
+    }
+    Ok(())
+}
+
+/// The index of `out` and the suite's full table, from the files in `out` (docs/results/README.md
+/// and suite.md, and the suite table's block of docs/benchmarks.md).
+fn write_index_and_suite_table(out: &Path) -> rl_core::Result<()> {
+    let index = index::write_index(out)?;
+    say!("written: {}", index.display());
+    for path in suite_table::write_suite_table(out)? {
+        say!("written: {}", path.display());
     }
     Ok(())
 }
