@@ -37,7 +37,7 @@ enum Command {
         checkpoint: PathBuf,
         #[command(flatten)]
         env: EnvArgs,
-        #[arg(long, default_value_t = 10, value_parser = cli::train::positive, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 10, value_parser = cli::args::positive, allow_negative_numbers = true)]
         episodes: u64,
         /// Seed of the first episode's reset (then seed + 1, ...).
         #[arg(long, default_value_t = 0)]
@@ -66,7 +66,7 @@ enum Command {
         seed: u64,
         /// A filmstrip frame every this many control steps (Cassie: 5 ms each; pendulum:
         /// 50 ms).
-        #[arg(long, default_value_t = 100, value_parser = cli::train::positive, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 100, value_parser = cli::args::positive, allow_negative_numbers = true)]
         every: u64,
         /// The filmstrip to write (SVG; the PNG and the animation go beside it).
         #[arg(long, default_value = "results/stance.svg")]
@@ -99,7 +99,7 @@ enum Command {
         checkpoint: PathBuf,
         #[command(flatten)]
         env: EnvArgs,
-        #[arg(long, default_value_t = 10, value_parser = cli::train::positive, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 10, value_parser = cli::args::positive, allow_negative_numbers = true)]
         episodes: u64,
         /// Seed of the first episode's reset (then seed + 1, ...).
         #[arg(long, default_value_t = 0)]
@@ -132,7 +132,7 @@ enum Command {
         /// Its values, comma-separated.
         #[arg(long, value_delimiter = ',', num_args = 1.., required = true, allow_negative_numbers = true)]
         values: Vec<f64>,
-        #[arg(long, default_value_t = 10, value_parser = cli::train::positive, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 10, value_parser = cli::args::positive, allow_negative_numbers = true)]
         episodes: u64,
         /// Seed of the first episode's reset at each value (then seed + 1, ...).
         #[arg(long, default_value_t = 0)]

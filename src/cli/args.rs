@@ -31,7 +31,7 @@ const DEFAULT_CONFIG: [(&str, &str); 2] = [
 pub struct EvalThreadsArgs {
     /// Episodes run side by side, one env per thread [default: one per core]; any number
     /// gives the same numbers.
-    #[arg(long, value_parser = super::train::positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub threads: Option<u64>,
 }
 
@@ -212,4 +212,18 @@ pub fn default_dir(name: &str) -> PathBuf {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     PathBuf::from("runs").join(format!("{name}-{time}"))
+}
+
+/// A count that must be positive, with a message naming the value.
+pub fn positive(text: &str) -> Result<u64, String> {
+    match text.parse::<i128>() {
+        Ok(n) if n > 0 => u64::try_from(n).map_err(|_| format!("{text} is too large")),
+        Ok(_) => Err(format!("must be positive, not {text}")),
+        Err(_) => Err(format!("must be a positive integer, not {text:?}")),
+    }
+}
+
+/// A flag's count as a `usize` (saturating on a 32-bit host).
+pub fn to_usize(v: Option<u64>) -> Option<usize> {
+    v.map(|v| usize::try_from(v).unwrap_or(usize::MAX))
 }

@@ -17,8 +17,8 @@ use rl_runner::training::save_policy;
 use rl_runner::{Algorithm, CurvePoint, DynAgent, EnvCatalog, Overrides, RunSettings};
 
 use super::args::{EnvArgs, command_line, default_dir, load_config};
+use super::args::{positive, to_usize};
 use super::output::say;
-use super::train::{positive, to_usize};
 
 type CliResult = Result<(), Box<dyn std::error::Error>>;
 

@@ -12,11 +12,11 @@ use rl_runner::{Algorithm, EnvCatalog};
 
 use rl_runner::run_dir::RunDirectory;
 
+use super::args::positive;
 use super::args::{EnvArgs, command_line, default_dir};
 use super::compare::{CompareArgs, compare_config};
 use super::output::say;
 use super::presets::{PRESETS, QUICK_SETS, QUICK_STEPS};
-use super::train::positive;
 
 type CliResult = Result<(), Box<dyn std::error::Error>>;
 

@@ -8,7 +8,7 @@ use rl_runner::run_dir::{RunDirectory, ensure_writable, prepare_resume};
 use rl_runner::training::{DirectoryRun, FinishedRun, save_policy};
 use rl_runner::{Algorithm, EnvCatalog, Overrides, RunSettings, RunSpec};
 
-use super::args::{EnvArgs, command_line, default_dir, load_config};
+use super::args::{EnvArgs, command_line, default_dir, load_config, positive, to_usize};
 use super::console::Console;
 use super::output::say;
 
@@ -75,19 +75,6 @@ pub struct TrainArgs {
         "force", "set", "eval_every", "eval_episodes",
     ])]
     pub resume: Option<PathBuf>,
-}
-
-/// A count that must be positive, with a message naming the value.
-pub fn positive(text: &str) -> Result<u64, String> {
-    match text.parse::<i128>() {
-        Ok(n) if n > 0 => u64::try_from(n).map_err(|_| format!("{text} is too large")),
-        Ok(_) => Err(format!("must be positive, not {text}")),
-        Err(_) => Err(format!("must be a positive integer, not {text:?}")),
-    }
-}
-
-pub fn to_usize(v: Option<u64>) -> Option<usize> {
-    v.map(|v| usize::try_from(v).unwrap_or(usize::MAX))
 }
 
 /// `train`.

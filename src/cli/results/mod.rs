@@ -16,12 +16,12 @@ use rl_runner::seed_tables::{
     collapse_criterion, final_evaluations, training_course, variants_table,
 };
 
+use super::args::positive;
 use super::args::{EnvArgs, command_line};
 use super::compare::{CompareArgs, compare_config};
 use super::experiments::{EXPERIMENTS, Experiment, Table};
 use super::output::say;
 use super::presets::{PRESETS, QUICK_SETS, QUICK_STEPS};
-use super::train::positive;
 
 mod index;
 mod policy_tables;
