@@ -101,10 +101,16 @@ const fn pendulum_seeds(
 }
 
 /// A task of the suite (`cassie-rl suite`, docs/benchmarks.md) as `suite` runs it:
-/// REINFORCE, TRPO and PPO on its preset, seeds 0-2, the preset's budget and evaluations;
-/// the suite's table and the per-seed final evaluations. `id` is `suite-<task name>` (a
-/// test keeps the two lists together).
-const fn suite_task(task: &'static SuiteTask, id: &'static str, title: &'static str) -> Experiment {
+/// REINFORCE, TRPO and PPO on its preset, seeds 0-2, the preset's budget and evaluations,
+/// into `tables` (the suite's table and the per-seed final evaluations, and for the torque
+/// pushed task its robustness too). `id` is `suite-<task name>` (a test keeps the two lists
+/// together).
+const fn suite_task(
+    task: &'static SuiteTask,
+    id: &'static str,
+    title: &'static str,
+    tables: &'static [Table],
+) -> Experiment {
     Experiment {
         id,
         page: SUITE,
@@ -116,7 +122,7 @@ const fn suite_task(task: &'static SuiteTask, id: &'static str, title: &'static 
         eval_every: None,
         sets: &[],
         variants: &[],
-        tables: STAND_TABLES,
+        tables,
     }
 }
 
@@ -166,6 +172,16 @@ const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
 /// The torque pushed preset on three seeds (#21's pushes); its ablation runs the same with
 /// each change undone.
+/// The torque pushed stand's tables (its experiment and the suite's task): the summary, the
+/// final evaluations with who stood by 1M and 2M, the robustness of the final policies and
+/// #21's pushes of 10 N s either way at every 100th step.
+const TORQUE_PUSHED_TABLES: &[Table] = &[
+    Table::Summary,
+    Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
+    Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
+    PUSH_TIMES_10,
+];
+
 const TORQUE_PUSHED: Experiment = Experiment {
     id: "torque-pushed",
     page: PUSHES,
@@ -177,12 +193,7 @@ const TORQUE_PUSHED: Experiment = Experiment {
     eval_every: None,
     sets: &[],
     variants: &[],
-    tables: &[
-        Table::Summary,
-        Table::FinalEvaluations(Reached::Success, &[1_000_000, 2_000_000]),
-        Table::Robustness(ROBUSTNESS_MAX_IMPULSE),
-        PUSH_TIMES_10,
-    ],
+    tables: TORQUE_PUSHED_TABLES,
 };
 
 /// The experiments, grouped by task.
@@ -520,25 +531,30 @@ pub const EXPERIMENTS: [Experiment; 34] = [
         &TASKS[0],
         "suite-stand-operational-space",
         "The suite's stand-operational-space: cassie-stand, operational space, the tuned preset, REINFORCE, TRPO and PPO, 450k env steps, seeds 0-2",
+        STAND_TABLES,
     ),
     suite_task(
         &TASKS[1],
         "suite-stand-pushed",
         "The suite's stand-pushed: cassie-stand, operational space, the push-trained preset, REINFORCE, TRPO and PPO, 1M env steps, seeds 0-2",
+        STAND_TABLES,
     ),
     suite_task(
         &TASKS[2],
         "suite-stand-torque",
         "The suite's stand-torque: cassie-stand, torque space, the tuned preset, REINFORCE, TRPO and PPO, 2M env steps, seeds 0-2",
+        STAND_TABLES,
     ),
     suite_task(
         &TASKS[3],
         "suite-stand-torque-pushed",
         "The suite's stand-torque-pushed: cassie-stand, torque space, the push-trained preset, REINFORCE, TRPO and PPO, 3M env steps, seeds 0-2",
+        TORQUE_PUSHED_TABLES,
     ),
     suite_task(
         &TASKS[4],
         "suite-walk",
         "The suite's walk: cassie-walk, the presets, REINFORCE, TRPO and PPO, 8M env steps, seeds 0-2",
+        STAND_TABLES,
     ),
 ];
