@@ -11,8 +11,15 @@ use crate::cli::experiments::EXPERIMENTS;
 /// The index's file name in the output folder.
 pub const INDEX: &str = "README.md";
 
-/// Writes `<out>/README.md` from the experiments' files in `out`.
+/// Writes `<out>/README.md`, [`index_text`].
 pub fn write_index(out: &Path) -> rl_core::Result<PathBuf> {
+    let path = out.join(INDEX);
+    rl_runner::run_dir::write_file(&path, index_text(out).as_bytes())?;
+    Ok(path)
+}
+
+/// The index of the experiments' files in `out`.
+pub fn index_text(out: &Path) -> String {
     let mut text = String::from(
         "# The generated results\n\n\
          Every file here is written by `cargo xtask results` (docs/results.md says how), and\n\
@@ -34,7 +41,5 @@ pub fn write_index(out: &Path) -> rl_core::Result<PathBuf> {
             experiment.id, experiment.title, experiment.page, experiment.page
         ));
     }
-    let path = out.join(INDEX);
-    rl_runner::run_dir::write_file(&path, text.as_bytes())?;
-    Ok(path)
+    text
 }

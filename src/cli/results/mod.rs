@@ -459,6 +459,33 @@ mod tests {
         }
     }
 
+    /// The committed index, suite table and benchmarks.md's block are what the committed
+    /// files give: regenerated, not edited by hand (after regenerating an experiment with an
+    /// older binary, `cargo xtask results --index` brings them up to date).
+    #[test]
+    fn the_committed_index_and_suite_table_are_the_ones_the_files_give() {
+        let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs");
+        let out = docs.join("results");
+        let read = |path: &Path| std::fs::read_to_string(path).unwrap();
+        let stale = "stale: run `cargo xtask results --index`";
+        assert_eq!(
+            read(&out.join(index::INDEX)),
+            index::index_text(&out),
+            "{stale}"
+        );
+        assert_eq!(
+            read(&out.join(suite_table::SUITE_TABLE)),
+            suite_table::suite_table_text(&out),
+            "{stale}"
+        );
+        let page = read(&docs.join("benchmarks.md"));
+        assert_eq!(
+            suite_table::benchmarks_with_table(&page, &out).as_deref(),
+            Some(page.as_str()),
+            "{stale}"
+        );
+    }
+
     #[test]
     fn every_experiment_names_a_docs_page_that_exists_and_names_its_file() {
         let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs");

@@ -63,41 +63,48 @@ fn block(out: &Path, to_out: &str) -> String {
     text
 }
 
+/// `<out>/suite.md`'s text: the table of [`block`] under a heading.
+pub fn suite_table_text(out: &Path) -> String {
+    format!(
+        "# The Cassie suite: every task\n\nWritten by `cargo xtask results` with the index, \
+         from the suite's experiments' files in this folder (docs/benchmarks.md has the tasks \
+         and how to read the columns).\n\n{}",
+        block(out, "")
+    )
+}
+
+/// `page` (benchmarks.md, in the folder above `out`) with the block between [`BEGIN`] and
+/// [`END`] rewritten from the files in `out`; `None` if it has no such block.
+pub fn benchmarks_with_table(page: &str, out: &Path) -> Option<String> {
+    let (begin, end) = (page.find(BEGIN)?, page.find(END)?);
+    (begin < end).then(|| {
+        let folder = out
+            .file_name()
+            .map_or(String::new(), |f| format!("{}/", f.to_string_lossy()));
+        format!(
+            "{}{BEGIN}\n{}{}",
+            &page[..begin],
+            block(out, &folder),
+            &page[end..]
+        )
+    })
+}
+
 /// Writes `<out>/suite.md`, and the block between [`BEGIN`] and [`END`] of
 /// `<out>/../benchmarks.md` where that file has them (the rest of it as it was). Returns the
 /// files written.
 ///
 /// # Errors
-/// A file that cannot be written or read.
+/// A file that cannot be written.
 pub fn write_suite_table(out: &Path) -> rl_core::Result<Vec<PathBuf>> {
     let path = out.join(SUITE_TABLE);
-    let text = format!(
-        "# The Cassie suite: every task\n\nWritten by `cargo xtask results` with the index, \
-         from the suite's experiments' files in this folder (docs/benchmarks.md has the tasks \
-         and how to read the columns).\n\n{}",
-        block(out, "")
-    );
-    rl_runner::run_dir::write_file(&path, text.as_bytes())?;
+    rl_runner::run_dir::write_file(&path, suite_table_text(out).as_bytes())?;
     let mut written = vec![path];
-    let Some(benchmarks) = out.parent().map(|d| d.join("benchmarks.md")) else {
-        return Ok(written);
-    };
-    let Ok(page) = std::fs::read_to_string(&benchmarks) else {
-        return Ok(written);
-    };
-    let (Some(begin), Some(end)) = (page.find(BEGIN), page.find(END)) else {
-        return Ok(written);
-    };
-    if begin < end {
-        let folder = out
-            .file_name()
-            .map_or(String::new(), |f| format!("{}/", f.to_string_lossy()));
-        let page = format!(
-            "{}{BEGIN}\n{}{}",
-            &page[..begin],
-            block(out, &folder),
-            &page[end..]
-        );
+    let benchmarks = out.parent().map(|d| d.join("benchmarks.md"));
+    if let Some(benchmarks) = benchmarks
+        && let Ok(page) = std::fs::read_to_string(&benchmarks)
+        && let Some(page) = benchmarks_with_table(&page, out)
+    {
         rl_runner::run_dir::write_file(&benchmarks, page.as_bytes())?;
         written.push(benchmarks);
     }
