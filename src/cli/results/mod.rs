@@ -51,7 +51,8 @@ pub struct ResultsArgs {
     /// nothing; the files say so).
     #[arg(long)]
     pub quick: bool,
-    /// Sampler threads per run [default: one per core]; any number gives the same runs.
+    /// Sampler threads per run, and the threads of the tables' evaluations [default: one per
+    /// core]; any number gives the same runs and tables.
     #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub threads: Option<u64>,
     /// List the experiments and exit.
