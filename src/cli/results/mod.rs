@@ -506,6 +506,24 @@ mod tests {
         assert!(unread.is_empty(), "{}", unread.join("\n"));
     }
 
+    /// The walk experiment's TRPO runs are the suite's walk task's: the same preset, seeds,
+    /// budget and evaluation schedule (so one's finished runs are the other's;
+    /// runs/results/suite-walk took over runs/results/walk's).
+    #[test]
+    fn the_walk_experiment_runs_the_suite_walk_tasks_trpo_runs() {
+        let find = |id: &str| EXPERIMENTS.iter().find(|e| e.id == id).unwrap();
+        let (walk, suite) = (find("walk"), find("suite-walk"));
+        assert_eq!(walk.preset, suite.preset);
+        assert!(walk.algos.contains(&rl_runner::Algorithm::Trpo));
+        assert!(suite.algos.contains(&rl_runner::Algorithm::Trpo));
+        assert_eq!(walk.seeds, suite.seeds);
+        assert!(walk.sets.is_empty() && suite.sets.is_empty());
+        let preset = RunConfig::from_embedded(&PRESETS, suite.preset).unwrap();
+        let as_usize = |v: Option<u64>| v.map(|v| usize::try_from(v).unwrap());
+        assert_eq!(as_usize(walk.steps), preset.steps().unwrap());
+        assert_eq!(as_usize(walk.eval_every), preset.eval_every().unwrap());
+    }
+
     #[test]
     fn every_suite_task_has_its_experiment_as_the_suite_runs_it() {
         use rl_runner::Algorithm;
