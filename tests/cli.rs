@@ -689,6 +689,15 @@ fn results_quick_writes_a_stamped_table_and_resumes_without_rerunning() {
     );
 }
 
+/// The row of experiment `id` in the index of the generated files (docs/results/README.md).
+fn index_row(index: &str, id: &str) -> String {
+    index
+        .lines()
+        .find(|l| l.starts_with(&format!("| `{id}` |")))
+        .unwrap_or_else(|| panic!("{id}: {index}"))
+        .to_string()
+}
+
 /// `results --index` also rewrites the suite's full table from the suite files in --out
 /// (their summary rows, in the suite's order; the missing tasks named) into suite.md and,
 /// where --out is docs/results, between the markers of docs/benchmarks.md (the rest of the
@@ -753,13 +762,7 @@ fn results_index_lists_each_generated_file_with_its_build() {
     let (ok, log) = run(binary().args(["results", "--index", "--out"]).arg(&dir));
     assert!(ok, "{log}");
     let index = std::fs::read_to_string(dir.join("README.md")).unwrap();
-    let row = |id: &str| {
-        index
-            .lines()
-            .find(|l| l.starts_with(&format!("| `{id}` |")))
-            .unwrap_or_else(|| panic!("{id}: {index}"))
-            .to_string()
-    };
+    let row = |id: &str| index_row(&index, id);
     assert!(
         row("walk").contains("| [walk.md](walk.md): build 0.1.0 (d0b5636), 2026-12-23 | [findings/walk.md](../findings/walk.md) |"),
         "{}",
@@ -901,13 +904,7 @@ fn results_quick_writes_robustness_and_training_course_tables() {
     }
     // The index: what was written with its stamp, the rest not yet.
     let index = std::fs::read_to_string(dir.join("docs/README.md")).unwrap();
-    let row = |id: &str| {
-        index
-            .lines()
-            .find(|l| l.starts_with(&format!("| `{id}` |")))
-            .unwrap_or_else(|| panic!("{id}: {index}"))
-            .to_string()
-    };
+    let row = |id: &str| index_row(&index, id);
     for id in ["pushed", "study-torque", "walk"] {
         assert!(
             row(id).contains(&format!("[{id}.md]({id}.md): build ")),

@@ -38,10 +38,7 @@ pub struct EvalThreadsArgs {
 impl EvalThreadsArgs {
     /// The threads: the flag's, or one per core.
     pub fn get(self) -> usize {
-        self.threads
-            .map_or_else(rl_runner::spec::default_threads, |t| {
-                usize::try_from(t).unwrap_or(usize::MAX)
-            })
+        threads_or_cores(self.threads)
     }
 }
 
@@ -226,4 +223,9 @@ pub fn positive(text: &str) -> Result<u64, String> {
 /// A flag's count as a `usize` (saturating on a 32-bit host).
 pub fn to_usize(v: Option<u64>) -> Option<usize> {
     v.map(|v| usize::try_from(v).unwrap_or(usize::MAX))
+}
+
+/// A `--threads` flag's count, or one thread per core without it.
+pub fn threads_or_cores(flag: Option<u64>) -> usize {
+    to_usize(flag).unwrap_or_else(rl_runner::spec::default_threads)
 }

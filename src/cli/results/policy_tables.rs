@@ -7,7 +7,7 @@ use rl_runner::EnvCatalog;
 use rl_runner::robustness::{RobustnessReport, Sweep};
 
 use super::ResultsArgs;
-use crate::cli::args::{EnvArgs, load_policy};
+use crate::cli::args::{EnvArgs, load_policy, threads_or_cores};
 use crate::cli::experiments::{Experiment, SweepTable};
 use crate::cli::output::say;
 
@@ -71,7 +71,7 @@ pub fn robustness_table(
         push_step: 200,
         max_impulse,
         impulse_step: 2.0,
-        threads: evaluation_threads(args),
+        threads: threads_or_cores(args.threads),
     };
     let mut text = format!(
         "Robustness of the final policies (`cargo xtask robustness --checkpoint P --max-impulse \
@@ -113,7 +113,7 @@ pub fn sweep_table(
         values: table.values.to_vec(),
         episodes,
         seed: 0,
-        threads: evaluation_threads(args),
+        threads: threads_or_cores(args.threads),
     };
     let values: Vec<String> = table.values.iter().map(f64::to_string).collect();
     let mut text = format!(
@@ -250,7 +250,7 @@ pub fn push_times(
     args: &ResultsArgs,
 ) -> Result<String, Box<dyn std::error::Error>> {
     let episodes = if args.quick { 1 } else { 10 };
-    let threads = evaluation_threads(args);
+    let threads = threads_or_cores(args.threads);
     let list = |xs: Vec<String>| xs.join(" / ");
     let impulse_list = list(impulses.iter().map(|i| format!("{i:+}")).collect());
     let mut text = format!(
@@ -285,12 +285,4 @@ pub fn push_times(
         text.push_str(&format!("| {} |{cells}\n", f.label));
     }
     Ok(text)
-}
-
-/// The evaluations' threads: `--threads` (the runs' sampler threads), or one per core.
-fn evaluation_threads(args: &ResultsArgs) -> usize {
-    args.threads
-        .map_or_else(rl_runner::spec::default_threads, |t| {
-            usize::try_from(t).unwrap_or(usize::MAX)
-        })
 }
