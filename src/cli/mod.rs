@@ -2,6 +2,7 @@
 //! binary only parses, calls the runner (`rl_runner`) and prints; nothing here is public API.
 
 pub mod args;
+pub mod build;
 pub mod compare;
 pub mod console;
 pub mod draw;

@@ -109,7 +109,7 @@ pub fn train(args: TrainArgs, catalog: &EnvCatalog) -> CliResult {
     let name = format!("{}-{}-seed{}", settings.env.name, args.algo, args.seed);
     let run_dir = args.run_dir.clone().unwrap_or_else(|| default_dir(&name));
     #[cfg(feature = "mpi")]
-    if rl_runner::mpi_launch::join(catalog, &settings, &run_dir)? {
+    if rl_runner::mpi_launch::join(catalog, &settings, &run_dir, &crate::cli::build::build())? {
         return Ok(()); // a worker rank: it served rank 0's paths until the run ended
     }
     let dir = RunDirectory::create(&run_dir, args.force)?;
@@ -146,7 +146,12 @@ fn resume(dir: &Path, args: &TrainArgs, catalog: &EnvCatalog) -> CliResult {
     )?;
     // Under mpirun every rank reads the run directory; only rank 0 goes on to write it.
     #[cfg(feature = "mpi")]
-    if rl_runner::mpi_launch::join(catalog, &resumption.spec.settings, dir)? {
+    if rl_runner::mpi_launch::join(
+        catalog,
+        &resumption.spec.settings,
+        dir,
+        &crate::cli::build::build(),
+    )? {
         return Ok(()); // a worker rank: it served rank 0's paths until the run ended
     }
     if let Some(path) = &args.save {

@@ -23,6 +23,9 @@ use serde::{Deserialize, Serialize};
 /// let b = Fingerprint::new(r#"{"trpo":{"step_size":0.02}}"#, &mut env);
 /// assert!(a.mismatch(&a).is_none());
 /// assert!(b.mismatch(&a).unwrap().contains("configuration"));
+/// // The same version built from another commit: its paths may differ, so it is refused.
+/// let c = a.clone().with_build("0.1.0 (f827eee)");
+/// assert!(c.mismatch(&a.clone().with_build("0.1.0 (fabdc75)")).unwrap().contains("f827eee"));
 /// ```
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Fingerprint {
@@ -33,6 +36,12 @@ pub struct Fingerprint {
     pub env: String,
     /// This program's version.
     pub version: String,
+    /// The program's build (e.g. `git describe` of the tree it was built from), empty where
+    /// the caller does not know it ([`Fingerprint::with_build`]). Two trees with uncommitted
+    /// changes on the same commit both read `<commit>-dirty`: the env probe and the
+    /// configuration are then what tells them apart.
+    #[serde(default)]
+    pub build: String,
     /// The host, for the error message.
     pub host: String,
 }
@@ -45,7 +54,19 @@ impl Fingerprint {
             config: hex(fnv1a(config_json.as_bytes())),
             env: hex(env_probe(env)),
             version: env!("CARGO_PKG_VERSION").to_string(),
+            build: String::new(),
             host: host_name(),
+        }
+    }
+
+    /// The same fingerprint naming the program's `build`: ranks of one version built from
+    /// different commits (whose policies or samplers may roll out other paths) are then
+    /// refused at the handshake.
+    #[must_use]
+    pub fn with_build(self, build: &str) -> Self {
+        Self {
+            build: build.to_string(),
+            ..self
         }
     }
 
@@ -56,6 +77,12 @@ impl Fingerprint {
             Some(format!(
                 "runs version {} of rl-mpi, rank 0 runs {}: install the same build on every host",
                 self.version, root.version
+            ))
+        } else if self.build != root.build {
+            Some(format!(
+                "runs build {}, rank 0 runs build {}: install the same build on every host",
+                or_unknown(&self.build),
+                or_unknown(&root.build)
             ))
         } else if self.config != root.config {
             Some(
@@ -73,6 +100,10 @@ impl Fingerprint {
             None
         }
     }
+}
+
+fn or_unknown(build: &str) -> &str {
+    if build.is_empty() { "(unknown)" } else { build }
 }
 
 /// FNV-1a, 64 bit.

@@ -13,16 +13,22 @@ use crate::spec::RunSettings;
 
 /// Joins the MPI job if this process was launched by `mpirun` (else returns `Ok(false)` at
 /// once). `settings` are the run's (their `threads` may differ between ranks); `run_dir` the
-/// directory rank 0 will write.
+/// directory rank 0 will write; `build` names the program's build (`git describe`, say),
+/// which every rank must share.
 ///
 /// On rank 0, returns `Ok(false)` once every rank has checked in with the same fingerprint:
 /// the caller runs as usual. On any other rank, serves paths until rank 0's run ends, then
 /// returns `Ok(true)`: the caller exits.
 ///
 /// # Errors
-/// On rank 0, a rank whose configuration or env differs, or that does not check in within
+/// On rank 0, a rank whose build, configuration or env differs, or that does not check in within
 /// the timeout (`CASSIE_RL_MPI_TIMEOUT_S`, default 120 s).
-pub fn join(catalog: &EnvCatalog, settings: &RunSettings, run_dir: &Path) -> Result<bool> {
+pub fn join(
+    catalog: &EnvCatalog,
+    settings: &RunSettings,
+    run_dir: &Path,
+    build: &str,
+) -> Result<bool> {
     let Some(cluster) = Cluster::init(Settings::from_env()?)? else {
         return Ok(false);
     };
@@ -37,6 +43,7 @@ pub fn join(catalog: &EnvCatalog, settings: &RunSettings, run_dir: &Path) -> Res
         Joining {
             cluster,
             config,
+            build: build.to_string(),
             // A worker rolls out on as many threads as its own `threads` says.
             threads: settings.threads,
             log,

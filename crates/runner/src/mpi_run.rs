@@ -2,7 +2,8 @@
 //!
 //! Every rank parses the same command line. [`crate::mpi_launch::join`] (called by `train` once the
 //! configuration is resolved, before anything is written) initialises MPI and checks that
-//! every rank resolved the same configuration and built the same env ([`Fingerprint`]).
+//! every rank runs the same build, resolved the same configuration and built the same env
+//! ([`Fingerprint`]).
 //! Then rank 0 goes on as a normal run, its sampler being an [`MpiSampler`]
 //! ([`crate::sampling::sampler`] asks [`root_sampler`]); it alone writes the run directory,
 //! plus `mpi.csv` there: one row per batch with what it cost in communication
@@ -27,6 +28,7 @@ thread_local! {
 pub struct Joining {
     pub(crate) cluster: Cluster,
     pub(crate) config: String,
+    pub(crate) build: String,
     pub(crate) threads: usize,
     pub(crate) log: PathBuf,
 }
@@ -39,19 +41,20 @@ impl Joining {
     /// # Errors
     /// As [`crate::mpi_launch::join`].
     pub fn with_factory<E: Env + Send>(self, factory: impl EnvFactory<Env = E>) -> Result<bool> {
-        join_with(self.cluster, &self.config, self.threads, self.log, factory)
+        let fingerprint = |env: &mut E| Fingerprint::new(&self.config, env).with_build(&self.build);
+        join_with(self.cluster, fingerprint, self.threads, self.log, factory)
     }
 }
 
 /// The handshake, then rank 0 keeps the cluster for its sampler and workers serve.
 fn join_with<E: Env + Send>(
     mut cluster: Cluster,
-    config: &str,
+    fingerprint: impl FnOnce(&mut E) -> Fingerprint,
     threads: usize,
     log: PathBuf,
     factory: impl EnvFactory<Env = E>,
 ) -> Result<bool> {
-    cluster.handshake(&Fingerprint::new(config, &mut factory.make()))?;
+    cluster.handshake(&fingerprint(&mut factory.make()))?;
     if cluster.is_root() {
         ROOT.with(|root| *root.borrow_mut() = Some((cluster, log)));
         return Ok(false);

@@ -23,11 +23,7 @@ impl Stamp {
             })
             .unwrap_or_else(|| std::env::consts::ARCH.to_string());
         let cores = std::thread::available_parallelism().map_or(1, usize::from);
-        // Recorded by build.rs when the binary was built.
-        let build = match env!("CASSIE_RL_BUILD") {
-            "" => env!("CARGO_PKG_VERSION").to_string(),
-            describe => format!("{} ({describe})", env!("CARGO_PKG_VERSION")),
-        };
+        let build = crate::cli::build::build();
         let seconds = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
