@@ -182,6 +182,22 @@ const TORQUE_PUSHED_TABLES: &[Table] = &[
     PUSH_TIMES_10,
 ];
 
+/// #21's acceptance check of a walking policy: 10 episodes at each of the two commands.
+const WALK_ACCEPTANCE: Table = Table::OptionSweep(SweepTable {
+    key: "command",
+    values: &[0.5, 1.0],
+    episodes: 10,
+    figure: None,
+});
+
+/// The suite's walk task: the suite's tables and #21's acceptance check of every final
+/// policy, so that PPO's and REINFORCE's are measured as TRPO's are in `walk`.
+const WALK_SUITE_TABLES: &[Table] = &[
+    Table::Summary,
+    Table::FinalEvaluations(Reached::Success, &[]),
+    WALK_ACCEPTANCE,
+];
+
 const TORQUE_PUSHED: Experiment = Experiment {
     id: "torque-pushed",
     page: PUSHES,
@@ -505,13 +521,7 @@ pub const EXPERIMENTS: [Experiment; 34] = [
         tables: &[
             Table::Summary,
             Table::Collapse,
-            // #21's acceptance check: 10 episodes at each of the two commands.
-            Table::OptionSweep(SweepTable {
-                key: "command",
-                values: &[0.5, 1.0],
-                episodes: 10,
-                figure: None,
-            }),
+            WALK_ACCEPTANCE,
             // Speed against command, inside the training range (0.3-1.0 m/s) and past it.
             Table::OptionSweep(SweepTable {
                 key: "command",
@@ -555,6 +565,6 @@ pub const EXPERIMENTS: [Experiment; 34] = [
         &TASKS[4],
         "suite-walk",
         "The suite's walk: cassie-walk, the presets, REINFORCE, TRPO and PPO, 8M env steps, seeds 0-2",
-        STAND_TABLES,
+        WALK_SUITE_TABLES,
     ),
 ];
