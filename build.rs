@@ -1,8 +1,10 @@
 //! With the `mujoco` feature, records MuJoCo's directory in the run path of the `cassie-rl`
 //! binary and the examples, so they find `libmujoco.so.3.17.0` without `LD_LIBRARY_PATH`.
 //! And records the build (`git describe` of the tree it was built from) as
-//! `CASSIE_RL_BUILD`, which `results` stamps on its tables: a run can outlive many commits,
-//! and the tables come from the binary, not from whatever is checked out when they are written.
+//! `CASSIE_RL_BUILD`, and with the package version as `CASSIE_RL_VERSION` (`0.1.0 (fabdc75)`),
+//! which `--version` prints, `results` stamps on its tables (a run can outlive many commits,
+//! and the tables come from the binary, not from whatever is checked out when they are
+//! written) and every rank of an MPI job must share.
 fn main() {
     println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
     record_build();
@@ -40,5 +42,12 @@ fn record_build() {
         .and_then(|o| String::from_utf8(o.stdout).ok())
         .map(|s| s.trim().to_string())
         .unwrap_or_default();
+    let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
+    let full = if describe.is_empty() {
+        version
+    } else {
+        format!("{version} ({describe})")
+    };
     println!("cargo::rustc-env=CASSIE_RL_BUILD={describe}");
+    println!("cargo::rustc-env=CASSIE_RL_VERSION={full}");
 }

@@ -13,7 +13,10 @@ use rl_runner::EnvCatalog;
 use rl_runner::evaluation::EvalActions;
 
 #[derive(Parser)]
-#[command(version, about = "Policy-gradient RL (REINFORCE, TRPO, PPO) on burn")]
+#[command(
+    version = cli::build::BUILD,
+    about = "Policy-gradient RL (REINFORCE, TRPO, PPO) on burn"
+)]
 struct Cli {
     /// Print nothing on stdout but what was asked for (`--print-config`); errors still go to
     /// stderr.

@@ -969,3 +969,27 @@ fn suite_quick_writes_its_table_and_resumes_without_rerunning() {
     assert!(!ok && out.contains("no suite task \"jump\""), "{out}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--version` names the build as `results` stamps it and as MPI ranks compare it: the
+/// package version, then `git describe` of the tree it was built from (in a checkout).
+#[test]
+fn version_names_the_build_it_was_made_from() {
+    let (ok, out) = run(binary().arg("--version"));
+    assert!(ok, "{out}");
+    let line = out.trim();
+    let version = concat!("cassie-rl ", env!("CARGO_PKG_VERSION"));
+    assert!(line.starts_with(version), "{line}");
+    if Path::new(env!("CARGO_MANIFEST_DIR")).join(".git").exists() {
+        let describe = line
+            .strip_prefix(version)
+            .and_then(|rest| rest.strip_prefix(" ("))
+            .and_then(|rest| rest.strip_suffix(')'))
+            .unwrap_or_else(|| panic!("no (git describe) after the version: {line}"));
+        let commit = describe.trim_end_matches("-dirty");
+        let commit = commit.rsplit("-g").next().unwrap_or(commit);
+        assert!(
+            commit.len() >= 7 && commit.chars().all(|c| c.is_ascii_hexdigit()),
+            "{line}"
+        );
+    }
+}

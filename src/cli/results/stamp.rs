@@ -23,7 +23,7 @@ impl Stamp {
             })
             .unwrap_or_else(|| std::env::consts::ARCH.to_string());
         let cores = std::thread::available_parallelism().map_or(1, usize::from);
-        let build = crate::cli::build::build();
+        let build = crate::cli::build::BUILD.to_string();
         let seconds = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
