@@ -252,7 +252,11 @@ fn write_experiment(
     stamp: &Stamp,
     catalog: &EnvCatalog,
 ) -> Result<PathBuf, Box<dyn std::error::Error>> {
-    let points = rl_runner::progress::read_csv(&dir.join("curves.csv"), "")?;
+    let mut points = rl_runner::progress::read_csv(&dir.join("curves.csv"), "")?;
+    // Rows in the experiment's order of algorithms, whatever order the runs were made in
+    // (a resumed or copied run lands in curves.csv out of turn); stable, so each run's
+    // points keep theirs.
+    points.sort_by_key(|p| experiment.algos.iter().position(|&a| a == p.algorithm));
     let mut text = format!(
         "# {}\n\n{}{}\n\n",
         experiment.title,
