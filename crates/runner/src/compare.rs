@@ -26,7 +26,8 @@ pub struct CompareSpec {
 /// What a comparison produced.
 #[derive(Clone, Debug)]
 pub struct Comparison {
-    /// Every run's curve, in the order they ran (runs kept from before first).
+    /// Every run's curve, algorithm by algorithm in the order of `algorithms` (within one, runs
+    /// kept from before first, then in the order they ran).
     pub curves: Vec<CurvePoint>,
     /// One row per algorithm.
     pub summary: Vec<SummaryRow>,
@@ -254,6 +255,9 @@ pub fn compare(
             }
         }
     }
+    // In the order of `spec.algorithms`, however the runs were made (finished ones read back
+    // or copied in come first): stable, so each run keeps the order of its points.
+    curves.sort_by_key(|p| spec.algorithms.iter().position(|&a| a == p.algorithm));
     let summary = summarize(&curves);
     Ok(Comparison {
         curves,

@@ -890,3 +890,67 @@ fn an_algorithm_section_may_hold_its_own_baseline() {
         .to_string();
     assert!(kind.contains("ppo.baseline: unknown kind \"gp\""), "{kind}");
 }
+
+/// A comparison that finds the second algorithm's runs finished (copied in, or from an
+/// earlier compare) gives the uninterrupted comparison's curves and summary, in the order of
+/// its algorithms, not in the order its runs were made.
+#[test]
+fn a_comparison_keeps_the_order_of_its_algorithms_whatever_ran_first() {
+    use rl_runner::compare::{CompareSpec, compare};
+    let catalog = EnvCatalog::builtin();
+    let mut config = RunConfig::default();
+    config.set("trpo.batch_size", "200").unwrap();
+    config.set("reinforce.batch_size", "200").unwrap();
+    let overrides = Overrides {
+        steps: Some(400),
+        threads: Some(1),
+        ..Overrides::default()
+    };
+    let settings = RunSettings::resolve(&catalog, &config, &overrides).unwrap();
+    let spec = |algorithms: Vec<Algorithm>| CompareSpec {
+        algorithms,
+        seeds: vec![0, 1],
+        settings: settings.clone(),
+    };
+    let whole = compare(
+        &catalog,
+        &spec(vec![Algorithm::Trpo, Algorithm::Reinforce]),
+        Default::default(),
+        &mut (),
+    )
+    .unwrap();
+    let reinforce_first = compare(
+        &catalog,
+        &spec(vec![Algorithm::Reinforce]),
+        Default::default(),
+        &mut (),
+    )
+    .unwrap();
+    let resumed = compare(
+        &catalog,
+        &spec(vec![Algorithm::Trpo, Algorithm::Reinforce]),
+        reinforce_first.curves.into(),
+        &mut (),
+    )
+    .unwrap();
+    let order = |c: &rl_runner::compare::Comparison| -> Vec<(Algorithm, u64, usize, u64)> {
+        c.curves
+            .iter()
+            .map(|p| {
+                let s = &p.stats;
+                (
+                    p.algorithm,
+                    p.seed,
+                    s.total_env_steps,
+                    s.average_return.to_bits(),
+                )
+            })
+            .collect()
+    };
+    assert_eq!(order(&resumed), order(&whole));
+    assert_eq!(resumed.summary[0].algorithm, Algorithm::Trpo);
+    assert_eq!(
+        resumed.summary[1].final_eval_return,
+        whole.summary[1].final_eval_return
+    );
+}
