@@ -16,13 +16,18 @@ fn main() {
     }
 }
 
-/// `CASSIE_RL_BUILD`: `git describe --always --dirty` now, or empty outside a git checkout
-/// (a packaged crate). Reruns on a commit or a checkout and on any change to the sources, so
-/// the describe is the one the binary's code came from.
+/// `CASSIE_RL_BUILD`: `git describe --always --long --dirty` now (`fabdc75`, or
+/// `v0.2-3-gfabdc75` once tagged, `-dirty` with uncommitted changes), or empty outside a git
+/// checkout (a packaged crate); `CASSIE_RL_VERSION`: the package version with it;
+/// `CASSIE_RL_COMMIT`: the full commit hash (with `-dirty`), which does not depend on the
+/// clone's tags or its abbreviation length, for MPI ranks to compare. Reruns on a commit or a
+/// checkout and on any change to the sources, so they name the tree the binary's code came
+/// from.
 fn record_build() {
     for watched in [
         ".git/HEAD",
         ".git/refs/heads",
+        ".git/packed-refs",
         "src",
         "crates",
         "configs",
@@ -34,14 +39,21 @@ fn record_build() {
             println!("cargo::rerun-if-changed={watched}");
         }
     }
-    let describe = std::process::Command::new("git")
-        .args(["describe", "--always", "--dirty"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .and_then(|o| String::from_utf8(o.stdout).ok())
-        .map(|s| s.trim().to_string())
-        .unwrap_or_default();
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .and_then(|o| String::from_utf8(o.stdout).ok())
+            .map(|s| s.trim().to_string())
+            .unwrap_or_default()
+    };
+    let describe = git(&["describe", "--always", "--long", "--dirty"]);
+    let commit = match git(&["rev-parse", "HEAD"]) {
+        hash if hash.is_empty() || !describe.ends_with("-dirty") => hash,
+        hash => format!("{hash}-dirty"),
+    };
     let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
     let full = if describe.is_empty() {
         version
@@ -50,4 +62,5 @@ fn record_build() {
     };
     println!("cargo::rustc-env=CASSIE_RL_BUILD={describe}");
     println!("cargo::rustc-env=CASSIE_RL_VERSION={full}");
+    println!("cargo::rustc-env=CASSIE_RL_COMMIT={commit}");
 }

@@ -970,8 +970,10 @@ fn suite_quick_writes_its_table_and_resumes_without_rerunning() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `--version` names the build as `results` stamps it and as MPI ranks compare it: the
-/// package version, then `git describe` of the tree it was built from (in a checkout).
+/// `--version` names the build as `results` stamps it: the package version, then `git
+/// describe` of the tree it was built from, whose hash is the checkout's HEAD (where git
+/// reads the checkout; a packaged crate, or a git that refuses the directory, gives the
+/// version alone).
 #[test]
 fn version_names_the_build_it_was_made_from() {
     let (ok, out) = run(binary().arg("--version"));
@@ -979,17 +981,27 @@ fn version_names_the_build_it_was_made_from() {
     let line = out.trim();
     let version = concat!("cassie-rl ", env!("CARGO_PKG_VERSION"));
     assert!(line.starts_with(version), "{line}");
-    if Path::new(env!("CARGO_MANIFEST_DIR")).join(".git").exists() {
-        let describe = line
-            .strip_prefix(version)
-            .and_then(|rest| rest.strip_prefix(" ("))
-            .and_then(|rest| rest.strip_suffix(')'))
-            .unwrap_or_else(|| panic!("no (git describe) after the version: {line}"));
-        let commit = describe.trim_end_matches("-dirty");
-        let commit = commit.rsplit("-g").next().unwrap_or(commit);
-        assert!(
-            commit.len() >= 7 && commit.chars().all(|c| c.is_ascii_hexdigit()),
-            "{line}"
-        );
-    }
+    let head = std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    let Some(head) = head else {
+        assert_eq!(line, version, "no git here, so no describe: {line}");
+        return;
+    };
+    let describe = line
+        .strip_prefix(version)
+        .and_then(|rest| rest.strip_prefix(" ("))
+        .and_then(|rest| rest.strip_suffix(')'))
+        .unwrap_or_else(|| panic!("no (git describe) after the version: {line}"));
+    // `fabdc75`, or `v0.2-3-gfabdc75` once tagged (`--long`), `-dirty` with changes.
+    let describe = describe.trim_end_matches("-dirty");
+    let hash = describe.rsplit("-g").next().unwrap_or_default();
+    assert!(
+        hash.len() >= 7 && head.starts_with(hash),
+        "{line} is not of HEAD {head}"
+    );
 }

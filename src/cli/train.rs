@@ -109,7 +109,7 @@ pub fn train(args: TrainArgs, catalog: &EnvCatalog) -> CliResult {
     let name = format!("{}-{}-seed{}", settings.env.name, args.algo, args.seed);
     let run_dir = args.run_dir.clone().unwrap_or_else(|| default_dir(&name));
     #[cfg(feature = "mpi")]
-    if rl_runner::mpi_launch::join(catalog, &settings, &run_dir, crate::cli::build::BUILD)? {
+    if rl_runner::mpi_launch::join(catalog, &settings, &run_dir, crate::cli::build::COMMIT)? {
         return Ok(()); // a worker rank: it served rank 0's paths until the run ended
     }
     let dir = RunDirectory::create(&run_dir, args.force)?;
@@ -150,7 +150,7 @@ fn resume(dir: &Path, args: &TrainArgs, catalog: &EnvCatalog) -> CliResult {
         catalog,
         &resumption.spec.settings,
         dir,
-        crate::cli::build::BUILD,
+        crate::cli::build::COMMIT,
     )? {
         return Ok(()); // a worker rank: it served rank 0's paths until the run ended
     }

@@ -24,8 +24,8 @@ use serde::{Deserialize, Serialize};
 /// assert!(a.mismatch(&a).is_none());
 /// assert!(b.mismatch(&a).unwrap().contains("configuration"));
 /// // The same version built from another commit: its paths may differ, so it is refused.
-/// let c = a.clone().with_build("0.1.0 (f827eee)");
-/// assert!(c.mismatch(&a.clone().with_build("0.1.0 (fabdc75)")).unwrap().contains("f827eee"));
+/// let c = a.clone().with_build("f827eee");
+/// assert!(c.mismatch(&a.clone().with_build("fabdc75")).unwrap().contains("f827eee"));
 /// ```
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Fingerprint {
@@ -36,10 +36,12 @@ pub struct Fingerprint {
     pub env: String,
     /// This program's version.
     pub version: String,
-    /// The program's build (e.g. `git describe` of the tree it was built from), empty where
-    /// the caller does not know it ([`Fingerprint::with_build`]). Two trees with uncommitted
-    /// changes on the same commit both read `<commit>-dirty`: the env probe and the
-    /// configuration are then what tells them apart.
+    /// The program's build (the CLI gives its full commit hash, with `-dirty` for
+    /// uncommitted changes), empty where the caller does not know it
+    /// ([`Fingerprint::with_build`]). Two trees with different uncommitted changes on one
+    /// commit read the same: only the configuration and the env probe can tell them apart,
+    /// and a change to the algorithm or sampler code slips through. A rank 0 from before this
+    /// field ignores it (same version): it does not refuse a newer worker.
     #[serde(default)]
     pub build: String,
     /// The host, for the error message.
@@ -164,4 +166,34 @@ fn host_name() -> String {
         .filter(|s| !s.is_empty())
         .or_else(|| std::env::var("HOSTNAME").ok())
         .unwrap_or_else(|| "unknown host".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Fingerprint;
+
+    fn card(build: &str) -> Fingerprint {
+        Fingerprint {
+            config: "c".into(),
+            env: "e".into(),
+            version: "0.1.0".into(),
+            build: build.into(),
+            host: "h".into(),
+        }
+    }
+
+    /// A worker from before the build field sends none: it reads as unknown and is refused
+    /// by a rank 0 that knows its own, with both named.
+    #[test]
+    fn a_worker_that_sends_no_build_is_refused_by_a_rank_0_that_has_one() {
+        let old = r#"{"config":"c","env":"e","version":"0.1.0","host":"h"}"#;
+        let worker: Fingerprint = serde_json::from_str(old).unwrap();
+        assert_eq!(worker, card(""));
+        let why = worker.mismatch(&card("4f1c0de")).unwrap();
+        assert!(
+            why.contains("(unknown)") && why.contains("4f1c0de"),
+            "{why}"
+        );
+        assert!(card("4f1c0de").mismatch(&card("4f1c0de")).is_none());
+    }
 }

@@ -26,8 +26,9 @@ pub struct CompareSpec {
 /// What a comparison produced.
 #[derive(Clone, Debug)]
 pub struct Comparison {
-    /// Every run's curve, algorithm by algorithm in the order of `algorithms` (within one, runs
-    /// kept from before first, then in the order they ran).
+    /// Every run's curve, algorithm by algorithm and seed by seed in the order of the spec
+    /// (runs of others that `earlier` kept go last). The CSV the observer writes keeps the
+    /// order the runs were made in.
     pub curves: Vec<CurvePoint>,
     /// One row per algorithm.
     pub summary: Vec<SummaryRow>,
@@ -255,9 +256,15 @@ pub fn compare(
             }
         }
     }
-    // In the order of `spec.algorithms`, however the runs were made (finished ones read back
-    // or copied in come first): stable, so each run keeps the order of its points.
-    curves.sort_by_key(|p| spec.algorithms.iter().position(|&a| a == p.algorithm));
+    // Algorithm by algorithm and seed by seed in the order of `spec`, however the runs were
+    // made (finished ones read back or copied in come first; runs of other algorithms or
+    // seeds kept in the CSV go last): stable, so each run keeps the order of its points.
+    let place = |p: &CurvePoint| {
+        let algorithm = spec.algorithms.iter().position(|&a| a == p.algorithm);
+        let seed = spec.seeds.iter().position(|&s| s == p.seed);
+        (algorithm.unwrap_or(usize::MAX), seed.unwrap_or(usize::MAX))
+    };
+    curves.sort_by_key(place);
     let summary = summarize(&curves);
     Ok(Comparison {
         curves,

@@ -891,9 +891,9 @@ fn an_algorithm_section_may_hold_its_own_baseline() {
     assert!(kind.contains("ppo.baseline: unknown kind \"gp\""), "{kind}");
 }
 
-/// A comparison that finds the second algorithm's runs finished (copied in, or from an
+/// A comparison that finds a run of its second algorithm finished (copied in, or from an
 /// earlier compare) gives the uninterrupted comparison's curves and summary, in the order of
-/// its algorithms, not in the order its runs were made.
+/// its algorithms and seeds, not in the order its runs were made.
 #[test]
 fn a_comparison_keeps_the_order_of_its_algorithms_whatever_ran_first() {
     use rl_runner::compare::{CompareSpec, compare};
@@ -919,9 +919,13 @@ fn a_comparison_keeps_the_order_of_its_algorithms_whatever_ran_first() {
         &mut (),
     )
     .unwrap();
+    // REINFORCE's seed 1 alone, kept: in the CSV it comes before TRPO's runs and its seed 0.
     let reinforce_first = compare(
         &catalog,
-        &spec(vec![Algorithm::Reinforce]),
+        &CompareSpec {
+            seeds: vec![1],
+            ..spec(vec![Algorithm::Reinforce])
+        },
         Default::default(),
         &mut (),
     )
