@@ -256,15 +256,8 @@ pub fn compare(
             }
         }
     }
-    // Algorithm by algorithm and seed by seed in the order of `spec`, however the runs were
-    // made (finished ones read back or copied in come first; runs of other algorithms or
-    // seeds kept in the CSV go last): stable, so each run keeps the order of its points.
-    let place = |p: &CurvePoint| {
-        let algorithm = spec.algorithms.iter().position(|&a| a == p.algorithm);
-        let seed = spec.seeds.iter().position(|&s| s == p.seed);
-        (algorithm.unwrap_or(usize::MAX), seed.unwrap_or(usize::MAX))
-    };
-    curves.sort_by_key(place);
+    // However the runs were made (finished ones read back or copied in come first).
+    crate::curve::sort_runs(&mut curves, &spec.algorithms, &spec.seeds);
     let summary = summarize(&curves);
     Ok(Comparison {
         curves,

@@ -96,3 +96,29 @@ impl CurvePoint {
         (self.algorithm, self.seed, &self.run)
     }
 }
+
+/// Puts pooled curves in the order a comparison asked for them: algorithm by algorithm in
+/// the order of `algorithms`, seed by seed in the order of `seeds`, whatever order the runs
+/// were made in (a run read back, copied in or resumed lands in a CSV out of turn); points
+/// of other algorithms or seeds go last. Stable: each run keeps the order of its points.
+///
+/// ```
+/// use rl_runner::Algorithm;
+/// use rl_runner::curve::sort_runs;
+/// # use rl_runner::curve::CurvePoint;
+/// # fn point(algorithm: Algorithm, seed: u64) -> CurvePoint {
+/// #     CurvePoint { algorithm, env: "pendulum".into(), seed, run: String::new(),
+/// #                  stats: Default::default(), eval: None }
+/// # }
+/// let mut points = vec![point(Algorithm::Trpo, 1), point(Algorithm::Ppo, 0), point(Algorithm::Trpo, 0)];
+/// sort_runs(&mut points, &[Algorithm::Ppo, Algorithm::Trpo], &[0, 1]);
+/// let order: Vec<(Algorithm, u64)> = points.iter().map(|p| (p.algorithm, p.seed)).collect();
+/// assert_eq!(order, [(Algorithm::Ppo, 0), (Algorithm::Trpo, 0), (Algorithm::Trpo, 1)]);
+/// ```
+pub fn sort_runs(points: &mut [CurvePoint], algorithms: &[Algorithm], seeds: &[u64]) {
+    points.sort_by_key(|p| {
+        let algorithm = algorithms.iter().position(|&a| a == p.algorithm);
+        let seed = seeds.iter().position(|&s| s == p.seed);
+        (algorithm.unwrap_or(usize::MAX), seed.unwrap_or(usize::MAX))
+    });
+}

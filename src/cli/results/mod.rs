@@ -253,14 +253,9 @@ fn write_experiment(
     catalog: &EnvCatalog,
 ) -> Result<PathBuf, Box<dyn std::error::Error>> {
     let mut points = rl_runner::progress::read_csv(&dir.join("curves.csv"), "")?;
-    // Rows in the experiment's order of algorithms and seeds, whatever order the runs were
-    // made in (a resumed or copied run lands in curves.csv out of turn); stable, so each
-    // run's points keep theirs.
-    points.sort_by_key(|p| {
-        let algorithm = experiment.algos.iter().position(|&a| a == p.algorithm);
-        let seed = experiment.seeds.iter().position(|&s| s == p.seed);
-        (algorithm.unwrap_or(usize::MAX), seed.unwrap_or(usize::MAX))
-    });
+    // Rows in the experiment's order, however its runs were made (a resumed or copied run
+    // lands in curves.csv out of turn).
+    rl_runner::curve::sort_runs(&mut points, experiment.algos, experiment.seeds);
     let mut text = format!(
         "# {}\n\n{}{}\n\n",
         experiment.title,
