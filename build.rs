@@ -1,10 +1,10 @@
 //! With the `mujoco` feature, records MuJoCo's directory in the run path of the `cassie-rl`
 //! binary and the examples, so they find `libmujoco.so.3.17.0` without `LD_LIBRARY_PATH`.
-//! And records the build (`git describe` of the tree it was built from) as
-//! `CASSIE_RL_BUILD`, and with the package version as `CASSIE_RL_VERSION` (`0.1.0 (fabdc75)`),
-//! which `--version` prints, `results` stamps on its tables (a run can outlive many commits,
-//! and the tables come from the binary, not from whatever is checked out when they are
-//! written) and every rank of an MPI job must share.
+//! And records the build: `git describe` of the tree it was built from, with the package
+//! version, as `CASSIE_RL_VERSION` (`0.1.0 (fabdc75)`), which `--version` prints and
+//! `results` stamps on its tables (a run can outlive many commits, and the tables come from
+//! the binary, not from whatever is checked out when they are written); and the commit's
+//! full hash as `CASSIE_RL_COMMIT`, which every rank of an MPI job must share.
 fn main() {
     println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
     record_build();
@@ -16,9 +16,9 @@ fn main() {
     }
 }
 
-/// `CASSIE_RL_BUILD`: `git describe --always --long --dirty` now (`fabdc75`, or
-/// `v0.2-3-gfabdc75` once tagged, `-dirty` with uncommitted changes), or empty outside a git
-/// checkout (a packaged crate); `CASSIE_RL_VERSION`: the package version with it;
+/// `CASSIE_RL_VERSION`: the package version with `git describe --always --long --dirty` now
+/// (`0.1.0 (fabdc75)`, or `0.1.0 (v0.2-3-gfabdc75)` once tagged, `-dirty` with uncommitted
+/// changes), or the version alone outside a git checkout (a packaged crate);
 /// `CASSIE_RL_COMMIT`: the full commit hash (with `-dirty`), which does not depend on the
 /// clone's tags or its abbreviation length, for MPI ranks to compare. Reruns on a commit or a
 /// checkout and on any change to the sources, so they name the tree the binary's code came
@@ -60,7 +60,6 @@ fn record_build() {
     } else {
         format!("{version} ({describe})")
     };
-    println!("cargo::rustc-env=CASSIE_RL_BUILD={describe}");
     println!("cargo::rustc-env=CASSIE_RL_VERSION={full}");
     println!("cargo::rustc-env=CASSIE_RL_COMMIT={commit}");
 }

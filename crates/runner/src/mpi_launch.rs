@@ -13,8 +13,8 @@ use crate::spec::RunSettings;
 
 /// Joins the MPI job if this process was launched by `mpirun` (else returns `Ok(false)` at
 /// once). `settings` are the run's (their `threads` may differ between ranks); `run_dir` the
-/// directory rank 0 will write; `build` names the program's build (`git describe`, say),
-/// which every rank must share.
+/// directory rank 0 will write; `build` names the program's build (the CLI gives its commit
+/// hash), which every rank must share.
 ///
 /// On rank 0, returns `Ok(false)` once every rank has checked in with the same fingerprint:
 /// the caller runs as usual. On any other rank, serves paths until rank 0's run ends, then

@@ -41,27 +41,22 @@ impl Joining {
     /// # Errors
     /// As [`crate::mpi_launch::join`].
     pub fn with_factory<E: Env + Send>(self, factory: impl EnvFactory<Env = E>) -> Result<bool> {
-        let fingerprint = |env: &mut E| Fingerprint::new(&self.config, env).with_build(&self.build);
-        join_with(self.cluster, fingerprint, self.threads, self.log, factory)
+        let Self {
+            mut cluster,
+            config,
+            build,
+            threads,
+            log,
+        } = self;
+        cluster.handshake(&Fingerprint::new(&config, &mut factory.make()).with_build(&build))?;
+        if cluster.is_root() {
+            ROOT.with(|root| *root.borrow_mut() = Some((cluster, log)));
+            return Ok(false);
+        }
+        // The CLI's policy is a GaussianMlpPolicy: its actor is what rank 0 sends.
+        cluster.serve::<_, GaussianMlpActor>(&factory, threads)?;
+        Ok(true)
     }
-}
-
-/// The handshake, then rank 0 keeps the cluster for its sampler and workers serve.
-fn join_with<E: Env + Send>(
-    mut cluster: Cluster,
-    fingerprint: impl FnOnce(&mut E) -> Fingerprint,
-    threads: usize,
-    log: PathBuf,
-    factory: impl EnvFactory<Env = E>,
-) -> Result<bool> {
-    cluster.handshake(&fingerprint(&mut factory.make()))?;
-    if cluster.is_root() {
-        ROOT.with(|root| *root.borrow_mut() = Some((cluster, log)));
-        return Ok(false);
-    }
-    // The CLI's policy is a GaussianMlpPolicy: its actor is what rank 0 sends.
-    cluster.serve::<_, GaussianMlpActor>(&factory, threads)?;
-    Ok(true)
 }
 
 /// Rank 0's MPI sampler, if [`crate::mpi_launch::join`] made this process rank 0 of an MPI job (once: the

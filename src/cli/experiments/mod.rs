@@ -102,9 +102,9 @@ const fn pendulum_seeds(
 
 /// A task of the suite (`cassie-rl suite`, docs/benchmarks.md) as `suite` runs it:
 /// REINFORCE, TRPO and PPO on its preset, seeds 0-2, the preset's budget and evaluations,
-/// into `tables` (the suite's table and the per-seed final evaluations, and for the torque
-/// pushed task its robustness too). `id` is `suite-<task name>` (a test keeps the two lists
-/// together).
+/// into `tables` (the suite's table and the per-seed final evaluations, and what the task
+/// adds: robustness and push times for the torque pushed stand, the acceptance check for
+/// walking). `id` is `suite-<task name>` (a test keeps the two lists together).
 const fn suite_task(
     task: &'static SuiteTask,
     id: &'static str,
@@ -170,8 +170,6 @@ const FIFTEEN_SEEDS: [u64; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 
 const SIX_SEEDS: [u64; 6] = [0, 1, 2, 3, 4, 5];
 const THREE_SEEDS: [u64; 3] = [0, 1, 2];
 
-/// The torque pushed preset on three seeds (#21's pushes); its ablation runs the same with
-/// each change undone.
 /// The torque pushed stand's tables (its experiment and the suite's task): the summary, the
 /// final evaluations with who stood by 1M and 2M, the robustness of the final policies and
 /// #21's pushes of 10 N s either way at every 100th step.
@@ -198,6 +196,8 @@ const WALK_SUITE_TABLES: &[Table] = &[
     WALK_ACCEPTANCE,
 ];
 
+/// The torque pushed preset on three seeds (#21's pushes); its ablation runs the same with
+/// each change undone.
 const TORQUE_PUSHED: Experiment = Experiment {
     id: "torque-pushed",
     page: PUSHES,
